@@ -85,6 +85,15 @@ static const conf_key collide_keys[] = {
     {"speed", "wake_fraction", CONF_REAL, "1", "1e-3", 0, 1, NULL,
      offsetof(collide_params, wake_fraction),
      "wake speed as a fraction of the impact speed (speed.freeze)"},
+    {"speed", "sleep_fraction", CONF_REAL, "1", "0", 0, 1, NULL,
+     offsetof(collide_params, sleep_fraction),
+     "re-freezing: an active grain whose speed and spin speed |w| r stay below this x the impact "
+     "speed for speed.sleep_window is put back to rest (its kinetic energy booked as "
+     "dissipation) and wakes again like a frozen grain; keep it below speed.wake_fraction; "
+     "0 = off"},
+    {"speed", "sleep_window", CONF_REAL, "s", "2e-8", 0, 1e-3, NULL,
+     offsetof(collide_params, sleep_window),
+     "re-freezing: how long a grain must stay that slow before it is put to rest"},
     {"speed", "drop_radius", CONF_REAL, "m", "0", 0, 1e-2, NULL,
      offsetof(collide_params, drop_radius),
      "far grains dropped: pile grains farther from the projectile centre at t = 0 than the reach "
@@ -136,6 +145,12 @@ int collide_load(const char *path, const cli_sets *sets, collide_params *P, mate
         key[len] = 0;
         if (conf_find(&material_schema, key)) ERR_TRY(conf_set(&material_schema, mat, sets->sets[i], e));
     }
+    /* a grain put to rest below the sleep speed must not be woken at once by
+     * a neighbour that is just as slow */
+    if (P->sleep_fraction > 0.0 && P->sleep_fraction >= P->wake_fraction)
+        return err_set(e, ERR_INPUT, "%s: speed.sleep_fraction = %g must be below "
+                       "speed.wake_fraction = %g", path ? path : "defaults", P->sleep_fraction,
+                       P->wake_fraction);
     return ERR_OK;
 }
 
@@ -529,6 +544,8 @@ int collide_run(const collide_params *P, const material_t *mat, const collide_in
     par.overlap_max = P->overlap_max;
     par.dt_max_fraction = P->dt_max_fraction;
     par.wake_speed = P->wake_fraction * in->speed;
+    par.sleep_speed = P->sleep_fraction * in->speed;
+    par.sleep_time = P->sleep_window;
     if (P->settle && np > 1)
         ERR_TRY_GOTO(st, settle_pile(P, &cm, &par, np, r->pos0, r->radius, r->mass, rmin_pile,
                                      sphere_mass(rmin_pile, mat->rho), r, e), fail);
@@ -635,7 +652,6 @@ int collide_run(const collide_params *P, const material_t *mat, const collide_in
     }
     ERR_TRY_GOTO(st, dem_init(&d, m, spos, svel, NULL, srad, smass, sorig, &cm, &par, e), fail);
     if (P->freeze || r->n_pinned) ERR_TRY_GOTO(st, dem_freeze(&d, flag, e), run_fail);
-    size_t frozen0 = m - d.nactive;
     double w0 = now_s();
     clock_t c0 = clock();
     long nsteps = (long)ceil(P->t_end / cm.dt - 1e-9);
@@ -694,7 +710,7 @@ int collide_run(const collide_params *P, const material_t *mat, const collide_in
     if (in->frames) ERR_TRY_GOTO(st, keep_frame(r, COLLIDE_FRAME_END, &d, sel, tmp + 6 * n, e), run_fail);
     scene_state(r, &d, sel, tmp + 6 * n, r->pos1, r->vel1, r->omega1);
     r->t_stop = d.t;
-    r->n_woken = frozen0 + d.nactive - m;
+    r->n_woken = (size_t)d.n_woken;
     r->steps = d.step;
     r->particle_steps = d.particle_steps;
     r->wall_s = now_s() - w0;

@@ -51,6 +51,8 @@ typedef struct {
     double settle_tmax;      /* s, settling gives up after this long */
     int freeze;              /* 1, pile grains start frozen and wake when reached */
     double wake_fraction;    /* 1, wake speed = this x impact speed */
+    double sleep_fraction;   /* 1, sleep speed = this x impact speed (0: grains never re-freeze) */
+    double sleep_window;     /* s, a grain slower than the sleep speed this long is re-frozen */
     double drop_radius;      /* m, grains farther than the reach from the impact point are dropped
                                 (0: off) */
     double drop_ke_ref;      /* J, reach = drop_radius x max(1, (KE / drop_ke_ref)^(1/3)) + the

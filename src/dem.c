@@ -38,7 +38,7 @@ static double **grain_arrays(dem_t *d, int *count)
                     &d->fx, &d->fy, &d->fz, &d->tx, &d->ty, &d->tz, &d->xp, &d->yp, &d->zp,
                     &d->x0, &d->y0, &d->z0, &d->r, &d->m, &d->invm, &d->invI, &d->wd[0],
                     &d->wd[1], &d->wg[0], &d->wg[1], &d->vpx, &d->vpy, &d->vpz, &d->wpx, &d->wpy,
-                    &d->wpz, NULL, NULL};
+                    &d->wpz, &d->calm, NULL, NULL};
     int k = 0;
     for (int i = 0; i < N && l[i]; i++) a[k++] = (double *)l[i];
     *count = k;
@@ -64,8 +64,14 @@ static int pair_capacity(dem_t *d, size_t np, err_t *e)
     int32_t *wl = realloc(d->wlist, (cap / DEM_CHUNK + 1) * DEM_CHUNK * sizeof(int32_t));
     if (!wl) return err_set(e, ERR_RUNTIME, "out of memory for %zu pairs", cap);
     d->wlist = wl;
-    uint8_t **u[] = {&d->ps[0], &d->ps[1], &d->pact, &d->pcross};
-    for (size_t i = 0; i < 4; i++) {
+    int32_t **li[] = {&d->plist, &d->newp};
+    for (size_t i = 0; i < 2; i++) {
+        int32_t *q = realloc(*li[i], cap * sizeof(int32_t));
+        if (!q) return err_set(e, ERR_RUNTIME, "out of memory for %zu pairs", cap);
+        *li[i] = q;
+    }
+    uint8_t **u[] = {&d->ps[0], &d->ps[1], &d->pact, &d->pcross, &d->pin};
+    for (size_t i = 0; i < 5; i++) {
         uint8_t *q = realloc(*u[i], cap);
         if (!q) return err_set(e, ERR_RUNTIME, "out of memory for %zu pairs", cap);
         *u[i] = q;
@@ -160,6 +166,71 @@ static inline uint64_t pair_key(int64_t a, int64_t b)
     return a < b ? ((uint64_t)a << 32) | (uint64_t)b : ((uint64_t)b << 32) | (uint64_t)a;
 }
 
+static int cmp_i32(const void *a, const void *b)
+{
+    int32_t x = *(const int32_t *)a, y = *(const int32_t *)b;
+    return (x > y) - (x < y);
+}
+
+/* The active set from scratch (after a list build or a freeze): the active
+ * grains and every pair with an active grain, in index order. */
+static void active_rebuild(dem_t *d)
+{
+    const uint8_t *fz = d->frozen;
+    d->na_list = d->na_dead = 0;
+    for (size_t p = 0; p < d->n; p++) {
+        d->ain[p] = (uint8_t)(!fz || !fz[p]);
+        if (d->ain[p]) d->alist[d->na_list++] = (int32_t)p;
+    }
+    d->np_list = d->np_dead = 0;
+    for (size_t k = 0; k < d->nl.np; k++) {
+        int32_t i = d->nl.pi[k], j = d->nl.pj[k];
+        d->pin[k] = (uint8_t)(!fz || !fz[i] || !fz[j]);
+        if (d->pin[k]) d->plist[d->np_list++] = (int32_t)k;
+    }
+}
+
+/* Merge the m entries of b (any order, none in a) into the ascending list a
+ * of *len entries (room for *len + m): the active set stays in index order,
+ * so every loop visits grains and pairs in the order of a full sweep. */
+static void merge_sorted(int32_t *a, size_t *len, int32_t *b, size_t m)
+{
+    if (!m) return;
+    qsort(b, m, sizeof *b, cmp_i32);
+    size_t i = *len, j = m, w = *len + m;
+    while (j > 0) {
+        if (i > 0 && a[i - 1] > b[j - 1]) a[--w] = a[--i];
+        else a[--w] = b[--j];
+    }
+    *len += m;
+}
+
+/* Drop the entries at rest from the active lists once they are half dead. */
+static void active_compact(dem_t *d)
+{
+    const uint8_t *fz = d->frozen;
+    if (d->na_dead > 0 && 2 * d->na_dead > d->na_list) {
+        size_t w = 0;
+        for (size_t a = 0; a < d->na_list; a++) {
+            int32_t p = d->alist[a];
+            if (fz[p]) d->ain[p] = 0;
+            else d->alist[w++] = p;
+        }
+        d->na_list = w;
+        d->na_dead = 0;
+    }
+    if (d->np_dead > 0 && 2 * d->np_dead > d->np_list) {
+        size_t w = 0;
+        for (size_t a = 0; a < d->np_list; a++) {
+            int32_t k = d->plist[a];
+            if (fz[d->nl.pi[k]] && fz[d->nl.pj[k]]) d->pin[k] = 0;
+            else d->plist[w++] = k;
+        }
+        d->np_list = w;
+        d->np_dead = 0;
+    }
+}
+
 /* Rebuild the pair list at the current positions; the pairs' previous
  * overlaps come from the positions before the last drift, their states
  * (bonds) carry over by the grains' original ids. */
@@ -215,6 +286,7 @@ static int build_list(dem_t *d, err_t *e)
     memcpy(d->y0, d->y, d->n * sizeof(double));
     memcpy(d->z0, d->z, d->n * sizeof(double));
     d->rebuilds++;
+    active_rebuild(d);
     size_t nch = (d->nl.np + DEM_CHUNK - 1) / DEM_CHUNK + (d->n + DEM_CHUNK - 1) / DEM_CHUNK;
     return chunk_capacity(d, nch, e);
 }
@@ -268,14 +340,19 @@ static inline __attribute__((always_inline)) void one_contact(const contact_mode
     }
 }
 
-/* Forces and torques at the current positions, with velocities predicted to
- * the end of the step (v + dt/2 F/m on top of the half-kicked v). */
-static void compute_forces(dem_t *d, int init)
+/* The force sweep over the active set: the pair loop, a barrier, then the
+ * per-grain sums (with the closing half-kick fused in).  Its loops are
+ * orphaned work-sharing loops: inside a parallel region they are shared
+ * out, called alone they run on the calling thread without any OpenMP
+ * start-up (small active sets). */
+static void force_sweep(dem_t *d, int init)
 {
     const int o = d->cur, c = o ^ 1;
     const double h = 0.5 * d->par.dt;
     const contact_model *cm = &d->cm;
-    const size_t np = d->nl.np, n = d->n;
+    /* only the active set: pairs with an active grain, active grains */
+    const size_t np = d->np_list, n = d->na_list;
+    const int32_t *plist = d->plist, *alist = d->alist;
     const size_t nchp = (np + DEM_CHUNK - 1) / DEM_CHUNK, nchg = (n + DEM_CHUNK - 1) / DEM_CHUNK;
     const int stateful = d->reach_max > 0.0;
     const double wr = d->par.wall_radius, *wc = d->par.wall_center;
@@ -284,17 +361,14 @@ static void compute_forces(dem_t *d, int init)
     static const double zero3[3] = {0.0, 0.0, 0.0};
     const uint8_t *fz = d->frozen;
     const double wake2 = d->par.wake_speed * d->par.wake_speed;
-    /* one parallel region: the pair loop, a barrier, then the per-grain sums
-     * (with the closing half-kick fused in) */
-#pragma omp parallel if (n > DEM_OMP_MIN)
-    {
 #pragma omp for schedule(static)
     for (size_t ch = 0; ch < nchp; ch++) {
         double P[DEM_NDISS] = {0};
         int64_t first = -1;
         int32_t nw = 0;
         size_t k1 = (ch + 1) * DEM_CHUNK < np ? (ch + 1) * DEM_CHUNK : np;
-        for (size_t k = ch * DEM_CHUNK; k < k1; k++) {
+        for (size_t kk = ch * DEM_CHUNK; kk < k1; kk++) {
+            const size_t k = (size_t)plist[kk];
             int32_t i = d->nl.pi[k], j = d->nl.pj[k];
             /* both at rest: the contact stands (both buffers hold it, see
              * dem_freeze and build_list), no force is evaluated */
@@ -334,7 +408,8 @@ static void compute_forces(dem_t *d, int init)
             P[DEM_DISS_SLIDE] += out.p_slide;
             P[DEM_DISS_ROLL] += out.p_roll;
             P[DEM_DISS_TWIST] += out.p_twist;
-            if (first < 0 && d->origin[i] != d->origin[j]) first = (int64_t)k;
+            if (d->origin[i] != d->origin[j] && (first < 0 || (int64_t)k < first))
+                first = (int64_t)k;
         }
         memcpy(d->chunk_p + ch * DEM_NDISS, P, sizeof P);
         d->chunk_first[ch] = first;
@@ -344,7 +419,8 @@ static void compute_forces(dem_t *d, int init)
     for (size_t ch = 0; ch < nchg; ch++) {
         double P[DEM_NDISS] = {0};
         size_t p1 = (ch + 1) * DEM_CHUNK < n ? (ch + 1) * DEM_CHUNK : n;
-        for (size_t p = ch * DEM_CHUNK; p < p1; p++) {
+        for (size_t pp = ch * DEM_CHUNK; pp < p1; pp++) {
+            const size_t p = (size_t)alist[pp];
             if (fz && fz[p]) continue; /* at rest: its wall contact stands (dem_freeze) */
             /* velocities predicted to the end of the step, for the wall and drag */
             double v[3] = {d->vpx[p], d->vpy[p], d->vpz[p]};
@@ -417,26 +493,53 @@ static void compute_forces(dem_t *d, int init)
         }
         memcpy(d->chunk_p + (nchp + ch) * DEM_NDISS, P, sizeof P);
     }
-    }
+}
+
+/* Forces and torques at the current positions, with velocities predicted to
+ * the end of the step (v + dt/2 F/m on top of the half-kicked v). */
+static void compute_forces(dem_t *d, int init)
+{
+    const int o = d->cur, c = o ^ 1;
+    /* chunk counts of this sweep (the wakes below lengthen the lists) */
+    const size_t nchp = (d->np_list + DEM_CHUNK - 1) / DEM_CHUNK;
+    const size_t nchg = (d->na_list + DEM_CHUNK - 1) / DEM_CHUNK;
+    const uint8_t *fz = d->frozen;
+    if (d->na_list > DEM_OMP_MIN) {
+#pragma omp parallel
+        force_sweep(d, init);
+    } else
+        force_sweep(d, init);
     d->cur = c;
-    if (fz) /* the woken start at rest with zero force (their first half-kick) */
+    if (fz) { /* the woken start at rest with zero force (their first half-kick) */
+        size_t ng = 0, npn = 0;
+        int32_t *newg = d->newg, *newp = d->newp;
         for (size_t ch = 0; ch < nchp; ch++)
             for (int32_t w = 0; w < d->chunk_nw[ch]; w++) {
                 int32_t p = d->wlist[ch * DEM_CHUNK + w];
                 if (d->frozen[p] != DEM_FROZEN) continue;
                 d->frozen[p] = DEM_ACTIVE;
                 d->nactive++;
+                d->n_woken++;
+                d->calm[p] = 0.0;
                 d->fx[p] = d->fy[p] = d->fz[p] = d->tx[p] = d->ty[p] = d->tz[p] = 0.0;
+                if (d->ain[p]) d->na_dead--; /* a dead entry lives again */
+                else d->ain[p] = 1, newg[ng++] = p;
+                for (int32_t s = d->nl.start[p]; s < d->nl.start[p + 1]; s++) {
+                    int32_t q = d->nl.inc[s], k = q >> 1, other = q & 1 ? d->nl.pi[k] : d->nl.pj[k];
+                    if (!d->pin[k]) d->pin[k] = 1, newp[npn++] = k;
+                    else if (d->frozen[other]) d->np_dead--; /* was at rest at both ends */
+                }
             }
+        merge_sorted(d->alist, &d->na_list, newg, ng);
+        merge_sorted(d->plist, &d->np_list, newp, npn);
+    }
     double Ptot[DEM_NDISS] = {0};
     for (size_t ch = 0; ch < nchp + nchg; ch++)
         for (int a = 0; a < DEM_NDISS; a++) Ptot[a] += d->chunk_p[ch * DEM_NDISS + a];
-    d->first_cross = -1;
+    d->first_cross = -1; /* the lowest pair index, as a full sweep finds it first */
     for (size_t ch = 0; ch < nchp; ch++)
-        if (d->chunk_first[ch] >= 0) {
+        if (d->chunk_first[ch] >= 0 && (d->first_cross < 0 || d->chunk_first[ch] < d->first_cross))
             d->first_cross = d->chunk_first[ch];
-            break;
-        }
     if (init) memcpy(d->p_prev, Ptot, sizeof Ptot);
     for (int a = 0; a < DEM_NDISS; a++) {
         d->diss[a] += 0.5 * (d->p_prev[a] + Ptot[a]) * (init ? 0.0 : d->par.dt);
@@ -472,7 +575,8 @@ static void jump_correction(dem_t *d, double mred, double d0, int s0, double g0,
 static void corrections(dem_t *d)
 {
     const int c = d->cur, o = c ^ 1;
-    for (size_t k = 0; k < d->nl.np; k++) {
+    for (size_t kk = 0; kk < d->np_list; kk++) {
+        const size_t k = (size_t)d->plist[kk];
         if (!d->pcross[k]) continue;
         d->events++;
         int32_t i = d->nl.pi[k], j = d->nl.pj[k];
@@ -491,7 +595,8 @@ static void corrections(dem_t *d)
     }
     if (!d->par.wall) return;
     const double *wc = d->par.wall_center, wr = d->par.wall_radius;
-    for (size_t p = 0; p < d->n; p++) {
+    for (size_t pp = 0; pp < d->na_list; pp++) {
+        const size_t p = (size_t)d->alist[pp];
         if (!(d->wact[p] & 2)) continue;
         d->events++;
         double ex = d->x[p] - wc[0], ey = d->y[p] - wc[1], ez = d->z[p] - wc[2];
@@ -526,9 +631,13 @@ int dem_init(dem_t *d, size_t n, const double *pos, const double *vel, const dou
     if (!st) st = alloc_u8(&d->wstate[0], n, e);
     if (!st) st = alloc_u8(&d->wstate[1], n, e);
     if (!st) st = alloc_u8(&d->wact, n, e);
+    if (!st) st = alloc_u8(&d->ain, n, e);
+    if (!st && par->sleep_speed > 0.0) st = alloc_u8(&d->frozen, n, e); /* all active */
     if (!st) {
         d->id = calloc(n, sizeof *d->id);
-        if (!d->id) st = err_set(e, ERR_RUNTIME, "out of memory");
+        d->alist = calloc(n, sizeof *d->alist);
+        d->newg = calloc(n, sizeof *d->newg);
+        if (!d->id || !d->alist || !d->newg) st = err_set(e, ERR_RUNTIME, "out of memory");
     }
     if (st) {
         dem_free(d);
@@ -617,6 +726,7 @@ void dem_free(dem_t *d)
     }
     free(d->origin), free(d->wstate[0]), free(d->wstate[1]), free(d->wact), free(d->id);
     free(d->frozen), free(d->wlist), free(d->chunk_nw);
+    free(d->ain), free(d->alist), free(d->newg), free(d->plist), free(d->newp), free(d->pin);
     free(d->prred), free(d->pmred), free(d->pd[0]), free(d->pd[1]), free(d->pg[0]);
     free(d->pg[1]), free(d->ps[0]), free(d->ps[1]), free(d->pact), free(d->pcross);
     free(d->pf), free(d->pti), free(d->ptj), free(d->chunk_p), free(d->chunk_first);
@@ -659,43 +769,112 @@ int dem_freeze(dem_t *d, const uint8_t *flag, err_t *e)
         d->fx[p] = d->fy[p] = d->fz[p] = d->tx[p] = d->ty[p] = d->tz[p] = 0.0;
         d->xp[p] = d->x[p], d->yp[p] = d->y[p], d->zp[p] = d->z[p];
     }
+    active_rebuild(d);
     return ERR_OK;
+}
+
+/* Put back to rest every active grain that has been slower than
+ * par.sleep_speed (speed and spin speed |w| r) for par.sleep_time: its
+ * kinetic energy is booked as DEM_DISS_SLEEP, its contacts with grains at
+ * rest stand (both buffers hold the current state, as in dem_freeze), and it
+ * wakes again like a frozen grain.  In alist order: the same for any thread
+ * count. */
+static void sleep_pass(dem_t *d)
+{
+    const double vs2 = d->par.sleep_speed * d->par.sleep_speed, dt = d->par.dt;
+    const int c = d->cur, o = c ^ 1;
+    uint8_t *fz = d->frozen;
+    for (size_t a = 0; a < d->na_list; a++) {
+        const int32_t p = d->alist[a];
+        if (fz[p]) continue;
+        double v2 = d->vx[p] * d->vx[p] + d->vy[p] * d->vy[p] + d->vz[p] * d->vz[p];
+        double w2 = d->wx[p] * d->wx[p] + d->wy[p] * d->wy[p] + d->wz[p] * d->wz[p];
+        if (v2 >= vs2 || w2 * d->r[p] * d->r[p] >= vs2) {
+            d->calm[p] = 0.0;
+            continue;
+        }
+        d->calm[p] += dt;
+        if (d->calm[p] < d->par.sleep_time) continue;
+        d->diss[DEM_DISS_SLEEP] += 0.5 * d->m[p] * v2 + 0.5 * w2 / d->invI[p];
+        d->vx[p] = d->vy[p] = d->vz[p] = d->wx[p] = d->wy[p] = d->wz[p] = 0.0;
+        d->vpx[p] = d->vpy[p] = d->vpz[p] = d->wpx[p] = d->wpy[p] = d->wpz[p] = 0.0;
+        d->fx[p] = d->fy[p] = d->fz[p] = d->tx[p] = d->ty[p] = d->tz[p] = 0.0;
+        d->xp[p] = d->x[p], d->yp[p] = d->y[p], d->zp[p] = d->z[p];
+        d->calm[p] = 0.0;
+        fz[p] = DEM_FROZEN;
+        d->nactive--;
+        d->n_slept++;
+        d->na_dead++;
+        for (int32_t s = d->nl.start[p]; s < d->nl.start[p + 1]; s++) {
+            int32_t q = d->nl.inc[s], k = q >> 1, other = q & 1 ? d->nl.pi[k] : d->nl.pj[k];
+            if (!fz[other]) continue; /* still evaluated, from the active side */
+            d->pd[o][k] = d->pd[c][k];
+            d->ps[o][k] = d->ps[c][k];
+            d->pg[o][k] = d->pg[c][k];
+            d->pcross[k] = 0;
+            d->np_dead++;
+        }
+        d->wd[o][p] = d->wd[c][p];
+        d->wstate[o][p] = d->wstate[c][p];
+        d->wg[o][p] = d->wg[c][p];
+        d->wact[p] &= 1;
+    }
+    active_compact(d);
+}
+
+/* The opening half-kick and the drift of grain p; returns the square of its
+ * displacement since the last list build (m^2). */
+static inline double drift_one(dem_t *d, size_t p, double dt)
+{
+    const double h = 0.5 * dt;
+    d->vx[p] += h * d->fx[p] * d->invm[p];
+    d->vy[p] += h * d->fy[p] * d->invm[p];
+    d->vz[p] += h * d->fz[p] * d->invm[p];
+    d->wx[p] += h * d->tx[p] * d->invI[p];
+    d->wy[p] += h * d->ty[p] * d->invI[p];
+    d->wz[p] += h * d->tz[p] * d->invI[p];
+    /* velocities predicted to the end of the step, for the velocity-
+     * dependent forces: v + dt/2 F_old / m on top of the half-kick */
+    d->vpx[p] = d->vx[p] + h * d->fx[p] * d->invm[p];
+    d->vpy[p] = d->vy[p] + h * d->fy[p] * d->invm[p];
+    d->vpz[p] = d->vz[p] + h * d->fz[p] * d->invm[p];
+    d->wpx[p] = d->wx[p] + h * d->tx[p] * d->invI[p];
+    d->wpy[p] = d->wy[p] + h * d->ty[p] * d->invI[p];
+    d->wpz[p] = d->wz[p] + h * d->tz[p] * d->invI[p];
+    d->xp[p] = d->x[p], d->yp[p] = d->y[p], d->zp[p] = d->z[p];
+    d->x[p] += dt * d->vx[p];
+    d->y[p] += dt * d->vy[p];
+    d->z[p] += dt * d->vz[p];
+    double ex = d->x[p] - d->x0[p], ey = d->y[p] - d->y0[p], ez = d->z[p] - d->z0[p];
+    return ex * ex + ey * ey + ez * ez;
 }
 
 int dem_step(dem_t *d, err_t *e)
 {
-    const size_t n = d->n;
-    const double dt = d->par.dt, h = 0.5 * dt;
+    const double dt = d->par.dt;
     double maxd2 = 0.0;
     const uint8_t *fz = d->frozen;
-#pragma omp parallel for schedule(static) reduction(max : maxd2) if (n > DEM_OMP_MIN)
-    for (size_t p = 0; p < n; p++) {
-        if (fz && fz[p]) continue; /* at rest: x = xp = x0 stay */
-        d->vx[p] += h * d->fx[p] * d->invm[p];
-        d->vy[p] += h * d->fy[p] * d->invm[p];
-        d->vz[p] += h * d->fz[p] * d->invm[p];
-        d->wx[p] += h * d->tx[p] * d->invI[p];
-        d->wy[p] += h * d->ty[p] * d->invI[p];
-        d->wz[p] += h * d->tz[p] * d->invI[p];
-        /* velocities predicted to the end of the step, for the velocity-
-         * dependent forces: v + dt/2 F_old / m on top of the half-kick */
-        d->vpx[p] = d->vx[p] + h * d->fx[p] * d->invm[p];
-        d->vpy[p] = d->vy[p] + h * d->fy[p] * d->invm[p];
-        d->vpz[p] = d->vz[p] + h * d->fz[p] * d->invm[p];
-        d->wpx[p] = d->wx[p] + h * d->tx[p] * d->invI[p];
-        d->wpy[p] = d->wy[p] + h * d->ty[p] * d->invI[p];
-        d->wpz[p] = d->wz[p] + h * d->tz[p] * d->invI[p];
-        d->xp[p] = d->x[p], d->yp[p] = d->y[p], d->zp[p] = d->z[p];
-        d->x[p] += dt * d->vx[p];
-        d->y[p] += dt * d->vy[p];
-        d->z[p] += dt * d->vz[p];
-        double ex = d->x[p] - d->x0[p], ey = d->y[p] - d->y0[p], ez = d->z[p] - d->z0[p];
-        double d2 = ex * ex + ey * ey + ez * ez;
-        if (d2 > maxd2) maxd2 = d2;
-    }
+    const int32_t *alist = d->alist;
+    const size_t na = d->na_list;
+    if (na > DEM_OMP_MIN) {
+#pragma omp parallel for schedule(static) reduction(max : maxd2)
+        for (size_t pp = 0; pp < na; pp++) {
+            const size_t p = (size_t)alist[pp];
+            if (fz && fz[p]) continue; /* at rest: x = xp = x0 stay */
+            double d2 = drift_one(d, p, dt);
+            if (d2 > maxd2) maxd2 = d2;
+        }
+    } else /* small active sets: no OpenMP start-up */
+        for (size_t pp = 0; pp < na; pp++) {
+            const size_t p = (size_t)alist[pp];
+            if (fz && fz[p]) continue;
+            double d2 = drift_one(d, p, dt);
+            if (d2 > maxd2) maxd2 = d2;
+        }
     if (4.0 * maxd2 > d->par.skin * d->par.skin) ERR_TRY(build_list(d, e));
     compute_forces(d, 0); /* includes the closing half-kick */
     corrections(d);
+    if (d->par.sleep_speed > 0.0) sleep_pass(d);
     d->step++;
     d->t = d->step * dt;
     d->particle_steps += (double)d->nactive;

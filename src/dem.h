@@ -16,7 +16,17 @@
 #include "neigh.h"
 
 /* Dissipation channels (diagnostics and the energy budget). */
-enum { DEM_DISS_NORMAL, DEM_DISS_SLIDE, DEM_DISS_ROLL, DEM_DISS_TWIST, DEM_DISS_DRAG, DEM_NDISS };
+/* DEM_DISS_SLEEP: the kinetic energy a grain still had when it was put back
+ * to rest (dem_params.sleep_speed), booked so that the budget closes. */
+enum {
+    DEM_DISS_NORMAL,
+    DEM_DISS_SLIDE,
+    DEM_DISS_ROLL,
+    DEM_DISS_TWIST,
+    DEM_DISS_DRAG,
+    DEM_DISS_SLEEP,
+    DEM_NDISS
+};
 
 /* Failure codes (record status): 0 ok. */
 enum { DEM_OK = 0, DEM_FAIL_NAN = 3, DEM_FAIL_OVERLAP = 4, DEM_FAIL_DT = 5 };
@@ -35,6 +45,9 @@ typedef struct {
     double dt_max_fraction;  /* 1, stop when dt exceeds this fraction of the shortest contact time */
     double wake_speed;       /* m/s, a frozen grain wakes when an active grain in contact with it
                                 moves faster than this (dem_freeze; 0: any contact wakes) */
+    double sleep_speed;      /* m/s, an active grain whose speed and spin speed (|w| r) stay below
+                                this for sleep_time is put back to rest (0: never) */
+    double sleep_time;       /* s, how long a grain must stay that slow before it sleeps */
 } dem_params;
 
 /* Grain activity (dem_freeze): active grains are integrated; frozen grains
@@ -65,6 +78,7 @@ typedef struct {
     double *vpx, *vpy, *vpz; /* m/s, velocities predicted to the end of the step */
     double *wpx, *wpy, *wpz; /* rad/s, spins predicted to the end of the step */
     double *x0, *y0, *z0;    /* m, positions at the last list build */
+    double *calm;            /* s, how long the grain has been slower than sleep_speed */
     double *r, *m, *invm, *invI; /* m, kg, 1/kg, 1/(kg m^2) */
     int64_t *id;             /* 1, original index of each grain (spatial sorting permutes) */
     uint8_t *origin;         /* 1, caller's tag (0 pile, 1 projectile) */
@@ -74,6 +88,17 @@ typedef struct {
     uint8_t *frozen;         /* 1, DEM_ACTIVE / DEM_FROZEN / DEM_PINNED (NULL: all active) */
     int32_t *wlist;          /* 1, grains to wake, DEM_CHUNK slots per pair chunk */
     int32_t *chunk_nw;       /* 1, used slots per chunk */
+    /* the active set: only these grains and pairs are visited by a step */
+    int32_t *alist;          /* 1, grains that are (or were, until compacted) active, ascending */
+    size_t na_list;          /* 1, entries of alist */
+    size_t na_dead;          /* 1, entries of alist that are at rest again */
+    uint8_t *ain;            /* 1, per grain: listed in alist */
+    int32_t *plist;          /* 1, pairs with an active grain (or dead until compacted), ascending */
+    size_t np_list;          /* 1, entries of plist */
+    size_t np_dead;          /* 1, entries of plist whose grains are both at rest */
+    uint8_t *pin;            /* 1, per pair: listed in plist */
+    int32_t *newp;           /* 1, scratch: pairs joining plist in one step */
+    int32_t *newg;           /* 1, scratch: grains joining alist in one step */
     /* pair data, indexed like nl.pi / nl.pj */
     neigh_t nl;
     size_t pcap;             /* 1, allocated pair rows */
@@ -101,6 +126,8 @@ typedef struct {
     long rebuilds;           /* 1 */
     double particle_steps;   /* 1, sum over steps of the active grains */
     size_t nactive;          /* 1, active grains now */
+    long n_woken;            /* 1, times a frozen or sleeping grain was woken */
+    long n_slept;            /* 1, times an active grain was put back to rest */
     long events;             /* 1, contacts made or broken so far (force regime changes) */
     int64_t first_cross;     /* 1, a pair index with a pile-projectile contact now (-1 none) */
     int fail;                /* 1, DEM_FAIL_* of a stopped run */
@@ -117,7 +144,11 @@ void dem_free(dem_t *d);
  * or DEM_PINNED.  Frozen and pinned grains are put at rest (velocity, spin
  * and force zero).  A frozen grain wakes (with zero force for its first
  * half-kick) when a contact with an active grain is made or broken, or when
- * an active grain touching it moves faster than par.wake_speed. */
+ * an active grain touching it moves faster than par.wake_speed.  With
+ * par.sleep_speed > 0 an active grain that stays slower than that for
+ * par.sleep_time is frozen again (its kinetic energy booked as
+ * DEM_DISS_SLEEP).  A step costs in proportion to the active grains and their
+ * pairs, not to the scene. */
 int dem_freeze(dem_t *d, const uint8_t *flag, err_t *e);
 
 /* One velocity Verlet step. */

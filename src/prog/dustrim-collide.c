@@ -112,6 +112,7 @@ static int write_series(h5io_file *f, const collide_result *r, err_t *e)
         {"diss_roll", "J", "dissipated by rolling friction", 7},
         {"diss_twist", "J", "dissipated by twisting friction", 8},
         {"diss_drag", "J", "dissipated by the drag beyond the pile radius", 9},
+        {"diss_sleep", "J", "kinetic energy of grains put back to rest (speed.sleep_fraction)", 14},
         {"work_wall", "J", "work done by the wall (fixed wall: zero)", 10},
         {"residual", "J", "energy the jump correction could not place", 11},
         {"max_overlap_ratio", "1", "largest overlap / R_red", 12},
@@ -132,6 +133,7 @@ static int write_series(h5io_file *f, const collide_result *r, err_t *e)
             case 11: v = g->residual; break;
             case 12: v = g->max_overlap_ratio; break;
             case 13: v = (double)g->contacts; break;
+            case 14: v = g->diss[DEM_DISS_SLEEP]; break;
             default: v = g->diss[ser[s].which - 5]; break;
             }
             col[i] = v;
