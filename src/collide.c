@@ -30,6 +30,15 @@ static const conf_key collide_keys[] = {
     {"model", "eta_factor", CONF_REAL, "1", "0.1", 1e-6, 10, NULL,
      offsetof(collide_params, eta_factor),
      "friction regularisation eta = eta_factor m_red / dt (paper: 0.1)"},
+    {"model", "energy_max", CONF_REAL, "1", "0.05", 1e-9, 1e9, NULL,
+     offsetof(collide_params, energy_max),
+     "safety: stop (status 6) when the energy budget is off by more than this fraction of the "
+     "largest energy the scene has held (kinetic + |elastic| + |adhesion|)"},
+    {"model", "eta_coordination", CONF_BOOL, "", "true", 0, 1, NULL,
+     offsetof(collide_params, eta_coordination),
+     "divide each contact's eta by the larger coordination number of its two grains: the "
+     "paper's eta on every contact of a packed grain adds up to an unstable explicit damper "
+     "(docs/physics.md); false = the paper's eta on every contact"},
     {"model", "dt", CONF_REAL, "s", "0", 0, 1e-6, NULL, offsetof(collide_params, dt),
      "fixed timestep; 0 = dt_factor x shortest contact time"},
     {"model", "dt_factor", CONF_REAL, "1", "0.02", 1e-5, 1, NULL,
@@ -545,6 +554,7 @@ int collide_run(const collide_params *P, const material_t *mat, const collide_in
     par.dt_max_fraction = P->dt_max_fraction;
     par.wake_speed = P->wake_fraction * in->speed;
     par.sleep_speed = P->sleep_fraction * in->speed;
+    par.eta_coordination = P->eta_coordination;
     par.sleep_time = P->sleep_window;
     if (P->settle && np > 1)
         ERR_TRY_GOTO(st, settle_pile(P, &cm, &par, np, r->pos0, r->radius, r->mass, rmin_pile,
@@ -668,7 +678,7 @@ int collide_run(const collide_params *P, const material_t *mat, const collide_in
     long mid_step = nsteps / 2;
     err_t se = {0};
     long ev_mark = 0;
-    double quiet_since = NAN;
+    double quiet_since = NAN, dev_max = 0.0;
     for (long k = 0; k < nsteps; k++) {
         ERR_TRY_GOTO(st, dem_step(&d, e), run_fail);
         if (!have_fc && d.first_cross >= 0) {
@@ -684,8 +694,22 @@ int collide_run(const collide_params *P, const material_t *mat, const collide_in
         if (d.step % P->diag_every == 0 || k == nsteps - 1) {
             dem_diag(&d, &gd);
             ERR_TRY_GOTO(st, push_diag(r, &gd, e), run_fail);
-            double err = fabs(gd.total - g0.total) / r->energy_scale;
-            if (err > r->energy_error) r->energy_error = err;
+            /* the budget error relative to the largest energy the scene has
+             * held so far: a slow impact can release far more adhesion
+             * energy (woken grains snapping into their wells) than it brings */
+            double held = gd.ekin_trans + gd.ekin_rot + fabs(gd.e_elastic) + fabs(gd.e_adhesion);
+            if (held > r->energy_scale) r->energy_scale = held;
+            double dev = fabs(gd.total - g0.total);
+            if (dev > dev_max) dev_max = dev;
+            r->energy_error = dev_max / r->energy_scale;
+            if (r->energy_error > P->energy_max) {
+                r->status = DEM_FAIL_ENERGY;
+                snprintf(r->message, sizeof r->message,
+                         "step %ld (t = %.6g s): the energy budget is off by %.3g of the largest "
+                         "energy held (%.3g J; limit model.energy_max = %g)", d.step, d.t,
+                         r->energy_error, r->energy_scale, P->energy_max);
+                break;
+            }
             if (dem_check(&d, &gd, &se) != ERR_OK) {
                 r->status = d.fail;
                 snprintf(r->message, sizeof r->message, "%s", se.msg);
@@ -711,6 +735,7 @@ int collide_run(const collide_params *P, const material_t *mat, const collide_in
     scene_state(r, &d, sel, tmp + 6 * n, r->pos1, r->vel1, r->omega1);
     r->t_stop = d.t;
     r->n_woken = (size_t)d.n_woken;
+    r->n_slept = (size_t)d.n_slept;
     r->steps = d.step;
     r->particle_steps = d.particle_steps;
     r->wall_s = now_s() - w0;

@@ -25,6 +25,8 @@ typedef struct {
     char law[CONF_STR_MAX];  /* contact law name (contact_laws) */
     char material[CONF_STR_MAX]; /* material file, "builtin" = the built-in paper ice */
     double eta_factor;       /* 1, eta = eta_factor m_red / dt (paper: 0.1) */
+    double energy_max;       /* 1, stop when the budget error exceeds this x the largest energy held */
+    int eta_coordination;    /* 1, eta of a contact / the larger coordination number of its grains */
     double dt;               /* s, fixed timestep; 0 = the rule dt_factor x t_c */
     double dt_factor;        /* 1, dt = dt_factor x shortest contact time */
     double dt_max_fraction;  /* 1, safety: stop if dt > this x shortest contact time */
@@ -138,7 +140,8 @@ typedef struct {
     double dt;               /* s */
     double ke;               /* J, impact kinetic energy */
     double energy_error;     /* 1, max |budget residual| over the run / E_scale, E_scale = max(impact
-                                KE, kinetic + |elastic| + |adhesive| energy of the scene at t = 0) */
+                                KE, the largest kinetic + |elastic| + |adhesive| energy the scene
+                                held at any sample) */
     double energy_scale;     /* J, that E_scale */
     double t_stop;           /* s, simulated time at the end of the run (t_end unless stopped early) */
     int quiet_stop;          /* 1, the run ended early because the scene was quiet */
@@ -150,7 +153,8 @@ typedef struct {
     double settle_cpu_s;     /* s, CPU time of the settling (not in cpu_s) */
     double settle_ke_end;    /* J, kinetic energy when the settling ended */
     double settle_shift_max; /* m, largest displacement of a grain by the settling */
-    size_t n_woken;          /* 1, frozen grains woken during the run */
+    size_t n_woken;          /* 1, times a frozen or re-frozen grain was woken during the run */
+    size_t n_slept;          /* 1, times an active grain was re-frozen (speed.sleep_fraction) */
     int status;              /* 1, DEM_OK or DEM_FAIL_* */
     char message[ERR_MSG_MAX]; /* the failure message, "" when ok */
 } collide_result;

@@ -37,6 +37,9 @@ typedef struct {
     double vr[3];            /* m/s, rolling velocity R_red (omega_i - omega_j) x n */
     double vtw;              /* m/s, twisting velocity R_red (omega_i - omega_j) . n */
     int state;               /* 1, pair state after this step's state rule */
+    double share;            /* 1, this contact's share of the friction regularisation eta
+                                (dem: 1 / the larger coordination number of its grains when
+                                model.eta_coordination is on; 0 counts as 1, the whole eta) */
 } contact_in;
 
 typedef struct {
@@ -148,7 +151,11 @@ static inline void contact_reg_friction(double eta, const double *v, double cap,
 static inline void contact_friction(const contact_model *cm, const contact_in *in, double a, double froll,
                      contact_out *o)
 {
-    double eta = cm->eta_factor * in->mred / cm->dt;
+    /* The paper's eta = eta_factor m_red / dt, times the contact's share: a
+     * grain with n_c contacts feels n_c such dampers, and their explicit sum
+     * is unstable above a few contacts (docs/physics.md, "Friction
+     * regularisation in packings"). */
+    double eta = cm->eta_factor * in->mred / cm->dt * (in->share > 0.0 ? in->share : 1.0);
     double inv_lever = 1.0 / in->rred;
     double cap_slide = 0.5 * cm->G * M_PI * a * a;            /* eq. e_sl */
     double cap_roll = 2.0 * froll * cm->xi * inv_lever;       /* eq. e_ro, / lever */

@@ -38,7 +38,7 @@ static double **grain_arrays(dem_t *d, int *count)
                     &d->fx, &d->fy, &d->fz, &d->tx, &d->ty, &d->tz, &d->xp, &d->yp, &d->zp,
                     &d->x0, &d->y0, &d->z0, &d->r, &d->m, &d->invm, &d->invI, &d->wd[0],
                     &d->wd[1], &d->wg[0], &d->wg[1], &d->vpx, &d->vpy, &d->vpz, &d->wpx, &d->wpy,
-                    &d->wpz, &d->calm, NULL, NULL};
+                    &d->wpz, &d->calm, &d->ncoord, NULL, NULL};
     int k = 0;
     for (int i = 0; i < N && l[i]; i++) a[k++] = (double *)l[i];
     *count = k;
@@ -188,6 +188,13 @@ static void active_rebuild(dem_t *d)
         d->pin[k] = (uint8_t)(!fz || !fz[i] || !fz[j]);
         if (d->pin[k]) d->plist[d->np_list++] = (int32_t)k;
     }
+    /* coordination numbers of every grain (active ones are recounted by each
+     * force sweep; frozen ones keep theirs: a contact made or broken wakes them) */
+    memset(d->ncoord, 0, d->n * sizeof *d->ncoord);
+    for (size_t k = 0; k < d->nl.np; k++)
+        if (d->pact[k]) d->ncoord[d->nl.pi[k]] += 1.0, d->ncoord[d->nl.pj[k]] += 1.0;
+    for (size_t p = 0; p < d->n; p++)
+        if (d->wact[p] & 1) d->ncoord[p] += 1.0;
 }
 
 /* Merge the m entries of b (any order, none in a) into the ascending list a
@@ -301,7 +308,7 @@ static inline void cross3(const double *a, const double *b, double *c)
 /* One contact between grain i (velocity vi, spin wi, radius ri) and a
  * partner (vj, wj, rj; the wall has zero velocity and spin) along n. */
 static inline __attribute__((always_inline)) void one_contact(const contact_model *cm, double delta, double rred, double mred,
-                               int s, const double *n, const double *vi, const double *wi,
+                               double share, int s, const double *n, const double *vi, const double *wi,
                                double ri, const double *vj, const double *wj, double rj,
                                contact_out *out, double *force, double *ti, double *tj)
 {
@@ -327,6 +334,7 @@ static inline __attribute__((always_inline)) void one_contact(const contact_mode
     }
     in.vtw = rred * (om[0] * n[0] + om[1] * n[1] + om[2] * n[2]);
     in.state = s;
+    in.share = share;
     if (cm->law->force_inline) contact_paper_force(cm, &in, out);
     else cm->law->force(cm, &in, out);
     double nxf[3], nxr[3];
@@ -340,158 +348,191 @@ static inline __attribute__((always_inline)) void one_contact(const contact_mode
     }
 }
 
-/* The force sweep over the active set: the pair loop, a barrier, then the
- * per-grain sums (with the closing half-kick fused in).  Its loops are
- * orphaned work-sharing loops: inside a parallel region they are shared
- * out, called alone they run on the calling thread without any OpenMP
- * start-up (small active sets). */
-static void force_sweep(dem_t *d, int init)
+/* One chunk of the pair loop: forces of the active set's pairs into the
+ * per-pair buffers, the chunk's dissipated power, first pile-projectile
+ * contact and grains to wake. */
+static void pair_chunk(dem_t *d, size_t ch)
 {
+    const int o = d->cur, c = o ^ 1;
+    const contact_model *cm = &d->cm;
+    const size_t np = d->np_list; /* pairs with an active grain */
+    const int32_t *plist = d->plist;
+    const int stateful = d->reach_max > 0.0;
+    const uint8_t *fz = d->frozen;
+    const double wake2 = d->par.wake_speed * d->par.wake_speed;
+    const int ecoord = d->par.eta_coordination;
+    double P[DEM_NDISS] = {0};
+    int64_t first = -1;
+    int32_t nw = 0;
+    size_t k1 = (ch + 1) * DEM_CHUNK < np ? (ch + 1) * DEM_CHUNK : np;
+    for (size_t kk = ch * DEM_CHUNK; kk < k1; kk++) {
+        const size_t k = (size_t)plist[kk];
+        int32_t i = d->nl.pi[k], j = d->nl.pj[k];
+        /* both at rest: the contact stands (both buffers hold it, see
+         * dem_freeze and build_list), no force is evaluated */
+        if (fz && fz[i] && fz[j]) continue;
+        double ex = d->x[i] - d->x[j], ey = d->y[i] - d->y[j], ez = d->z[i] - d->z[j];
+        double dist = sqrt(ex * ex + ey * ey + ez * ez);
+        double delta = d->r[i] + d->r[j] - dist;
+        int s0 = d->ps[o][k];
+        int s = stateful ? cm->law->state(cm, delta, d->prred[k], s0) : 0;
+        int act = contact_active(delta, s);
+        int ro = (d->pd[o][k] > 0.0) | (s0 << 1), rn = (delta > 0.0) | (s << 1);
+        d->pd[c][k] = delta;
+        d->ps[c][k] = (uint8_t)s;
+        d->pact[k] = (uint8_t)act;
+        d->pcross[k] = (uint8_t)(ro != rn);
+        if (fz && (fz[i] == DEM_FROZEN || fz[j] == DEM_FROZEN) && (act || ro != rn)) {
+            /* wake the frozen one on a contact made or broken, or when
+             * the active one touching it is fast */
+            int32_t a = fz[i] ? j : i;
+            double v2 = d->vpx[a] * d->vpx[a] + d->vpy[a] * d->vpy[a] + d->vpz[a] * d->vpz[a];
+            if (ro != rn || v2 > wake2) d->wlist[ch * DEM_CHUNK + nw++] = fz[i] ? i : j;
+        }
+        if (!act) {
+            d->pg[c][k] = 0.0;
+            continue;
+        }
+        double nv[3] = {ex / dist, ey / dist, ez / dist};
+        double vi[3] = {d->vpx[i], d->vpy[i], d->vpz[i]};
+        double vj[3] = {d->vpx[j], d->vpy[j], d->vpz[j]};
+        double wi[3] = {d->wpx[i], d->wpy[i], d->wpz[i]};
+        double wj[3] = {d->wpx[j], d->wpy[j], d->wpz[j]};
+        contact_out out;
+        double nc = d->ncoord[i] > d->ncoord[j] ? d->ncoord[i] : d->ncoord[j];
+        double share = ecoord && nc > 1.0 ? 1.0 / nc : 1.0;
+        one_contact(cm, delta, d->prred[k], d->pmred[k], share, s, nv, vi, wi, d->r[i], vj, wj,
+                    d->r[j], &out, d->pf + 3 * k, d->pti + 3 * k, d->ptj + 3 * k);
+        d->pg[c][k] = out.fcons;
+        P[DEM_DISS_NORMAL] += out.p_damp;
+        P[DEM_DISS_SLIDE] += out.p_slide;
+        P[DEM_DISS_ROLL] += out.p_roll;
+        P[DEM_DISS_TWIST] += out.p_twist;
+        if (d->origin[i] != d->origin[j] && (first < 0 || (int64_t)k < first))
+            first = (int64_t)k;
+    }
+    memcpy(d->chunk_p + ch * DEM_NDISS, P, sizeof P);
+    d->chunk_first[ch] = first;
+    d->chunk_nw[ch] = nw;
+}
+
+/* One chunk of the grain loop: each active grain's force and torque summed
+ * in pair order, its wall contact and drag, the closing half-kick. */
+static void grain_chunk(dem_t *d, size_t ch, int init)
+{
+    static const double zero3[3] = {0.0, 0.0, 0.0};
     const int o = d->cur, c = o ^ 1;
     const double h = 0.5 * d->par.dt;
     const contact_model *cm = &d->cm;
-    /* only the active set: pairs with an active grain, active grains */
-    const size_t np = d->np_list, n = d->na_list;
-    const int32_t *plist = d->plist, *alist = d->alist;
-    const size_t nchp = (np + DEM_CHUNK - 1) / DEM_CHUNK, nchg = (n + DEM_CHUNK - 1) / DEM_CHUNK;
+    const size_t n = d->na_list; /* active grains */
+    const int32_t *alist = d->alist;
     const int stateful = d->reach_max > 0.0;
     const double wr = d->par.wall_radius, *wc = d->par.wall_center;
     const double tau = d->par.drag_tau, rdrag2 = d->par.drag_radius * d->par.drag_radius;
     const double wall_margin = d->par.skin + d->reach_max;
-    static const double zero3[3] = {0.0, 0.0, 0.0};
     const uint8_t *fz = d->frozen;
-    const double wake2 = d->par.wake_speed * d->par.wake_speed;
-#pragma omp for schedule(static)
-    for (size_t ch = 0; ch < nchp; ch++) {
-        double P[DEM_NDISS] = {0};
-        int64_t first = -1;
-        int32_t nw = 0;
-        size_t k1 = (ch + 1) * DEM_CHUNK < np ? (ch + 1) * DEM_CHUNK : np;
-        for (size_t kk = ch * DEM_CHUNK; kk < k1; kk++) {
-            const size_t k = (size_t)plist[kk];
-            int32_t i = d->nl.pi[k], j = d->nl.pj[k];
-            /* both at rest: the contact stands (both buffers hold it, see
-             * dem_freeze and build_list), no force is evaluated */
-            if (fz && fz[i] && fz[j]) continue;
-            double ex = d->x[i] - d->x[j], ey = d->y[i] - d->y[j], ez = d->z[i] - d->z[j];
-            double dist = sqrt(ex * ex + ey * ey + ez * ez);
-            double delta = d->r[i] + d->r[j] - dist;
-            int s0 = d->ps[o][k];
-            int s = stateful ? cm->law->state(cm, delta, d->prred[k], s0) : 0;
+    const int ecoord = d->par.eta_coordination;
+    double P[DEM_NDISS] = {0};
+    size_t p1 = (ch + 1) * DEM_CHUNK < n ? (ch + 1) * DEM_CHUNK : n;
+    for (size_t pp = ch * DEM_CHUNK; pp < p1; pp++) {
+        const size_t p = (size_t)alist[pp];
+        if (fz && fz[p]) continue; /* at rest: its wall contact stands (dem_freeze) */
+        /* velocities predicted to the end of the step, for the wall and drag */
+        double v[3] = {d->vpx[p], d->vpy[p], d->vpz[p]};
+        double F[3] = {0, 0, 0}, T[3] = {0, 0, 0}, nc = 0.0;
+        for (int32_t s = d->nl.start[p]; s < d->nl.start[p + 1]; s++) {
+            int32_t q = d->nl.inc[s], k = q >> 1;
+            if (!d->pact[k]) continue;
+            nc += 1.0;
+            const double *f = d->pf + 3 * k;
+            if (q & 1) {
+                const double *t = d->ptj + 3 * k;
+                F[0] -= f[0], F[1] -= f[1], F[2] -= f[2];
+                T[0] += t[0], T[1] += t[1], T[2] += t[2];
+            } else {
+                const double *t = d->pti + 3 * k;
+                F[0] += f[0], F[1] += f[1], F[2] += f[2];
+                T[0] += t[0], T[1] += t[1], T[2] += t[2];
+            }
+        }
+        double wex = d->x[p] - wc[0], wey = d->y[p] - wc[1], wez = d->z[p] - wc[2];
+        double wd2 = wex * wex + wey * wey + wez * wez, wfar = wr + d->r[p] + wall_margin;
+        if (d->par.wall && wd2 >= wfar * wfar && !d->wstate[o][p]) {
+            /* far from the wall: a sentinel overlap (no crossing can reach
+             * delta = 0 within one step from beyond the skin) */
+            d->wd[c][p] = -wall_margin;
+            d->wstate[c][p] = 0;
+            d->wact[p] = 0;
+            d->wg[c][p] = 0.0;
+        } else if (d->par.wall) {
+            double ex = wex, ey = wey, ez = wez;
+            double dist = sqrt(wd2);
+            double delta = wr + d->r[p] - dist;
+            double rred = d->r[p] * wr / (d->r[p] + wr);
+            int s0 = d->wstate[o][p];
+            int s = stateful ? cm->law->state(cm, delta, rred, s0) : 0;
             int act = contact_active(delta, s);
-            int ro = (d->pd[o][k] > 0.0) | (s0 << 1), rn = (delta > 0.0) | (s << 1);
-            d->pd[c][k] = delta;
-            d->ps[c][k] = (uint8_t)s;
-            d->pact[k] = (uint8_t)act;
-            d->pcross[k] = (uint8_t)(ro != rn);
-            if (fz && (fz[i] == DEM_FROZEN || fz[j] == DEM_FROZEN) && (act || ro != rn)) {
-                /* wake the frozen one on a contact made or broken, or when
-                 * the active one touching it is fast */
-                int32_t a = fz[i] ? j : i;
-                double v2 = d->vpx[a] * d->vpx[a] + d->vpy[a] * d->vpy[a] + d->vpz[a] * d->vpz[a];
-                if (ro != rn || v2 > wake2) d->wlist[ch * DEM_CHUNK + nw++] = fz[i] ? i : j;
+            int ro = (d->wd[o][p] > 0.0) | (s0 << 1), rn = (delta > 0.0) | (s << 1);
+            d->wd[c][p] = delta;
+            d->wstate[c][p] = (uint8_t)s;
+            d->wact[p] = (uint8_t)(act | ((ro != rn) << 1));
+            d->wg[c][p] = 0.0;
+            if (act) {
+                double w[3] = {d->wpx[p], d->wpy[p], d->wpz[p]};
+                double nv[3] = {ex / dist, ey / dist, ez / dist}, f[3], ti[3], tj[3];
+                contact_out out;
+                double share = ecoord && d->ncoord[p] > 1.0 ? 1.0 / d->ncoord[p] : 1.0;
+                one_contact(cm, delta, rred, d->m[p], share, s, nv, v, w, d->r[p], zero3, zero3, wr,
+                            &out, f, ti, tj);
+                d->wg[c][p] = out.fcons;
+                for (int a = 0; a < 3; a++) F[a] += f[a], T[a] += ti[a];
+                P[DEM_DISS_NORMAL] += out.p_damp;
+                P[DEM_DISS_SLIDE] += out.p_slide;
+                P[DEM_DISS_ROLL] += out.p_roll;
+                P[DEM_DISS_TWIST] += out.p_twist;
             }
-            if (!act) {
-                d->pg[c][k] = 0.0;
-                continue;
-            }
-            double nv[3] = {ex / dist, ey / dist, ez / dist};
-            double vi[3] = {d->vpx[i], d->vpy[i], d->vpz[i]};
-            double vj[3] = {d->vpx[j], d->vpy[j], d->vpz[j]};
-            double wi[3] = {d->wpx[i], d->wpy[i], d->wpz[i]};
-            double wj[3] = {d->wpx[j], d->wpy[j], d->wpz[j]};
-            contact_out out;
-            one_contact(cm, delta, d->prred[k], d->pmred[k], s, nv, vi, wi, d->r[i], vj, wj,
-                        d->r[j], &out, d->pf + 3 * k, d->pti + 3 * k, d->ptj + 3 * k);
-            d->pg[c][k] = out.fcons;
-            P[DEM_DISS_NORMAL] += out.p_damp;
-            P[DEM_DISS_SLIDE] += out.p_slide;
-            P[DEM_DISS_ROLL] += out.p_roll;
-            P[DEM_DISS_TWIST] += out.p_twist;
-            if (d->origin[i] != d->origin[j] && (first < 0 || (int64_t)k < first))
-                first = (int64_t)k;
         }
-        memcpy(d->chunk_p + ch * DEM_NDISS, P, sizeof P);
-        d->chunk_first[ch] = first;
-        d->chunk_nw[ch] = nw;
+        if (tau > 0.0 && d->x[p] * d->x[p] + d->y[p] * d->y[p] > rdrag2) {
+            double k = d->m[p] / tau; /* F = -m v / tau (docs/physics.md, drag) */
+            for (int a = 0; a < 3; a++) F[a] -= k * v[a];
+            P[DEM_DISS_DRAG] += k * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        }
+        d->ncoord[p] = nc + (double)(d->wact[p] & 1); /* read by the next sweep */
+        d->fx[p] = F[0], d->fy[p] = F[1], d->fz[p] = F[2];
+        d->tx[p] = T[0], d->ty[p] = T[1], d->tz[p] = T[2];
+        if (!init) { /* closing half-kick of velocity Verlet */
+            d->vx[p] += h * F[0] * d->invm[p];
+            d->vy[p] += h * F[1] * d->invm[p];
+            d->vz[p] += h * F[2] * d->invm[p];
+            d->wx[p] += h * T[0] * d->invI[p];
+            d->wy[p] += h * T[1] * d->invI[p];
+            d->wz[p] += h * T[2] * d->invI[p];
+        }
     }
+    /* grain chunks follow the pair chunks in the chunk sums */
+    const size_t nchp = (d->np_list + DEM_CHUNK - 1) / DEM_CHUNK;
+    memcpy(d->chunk_p + (nchp + ch) * DEM_NDISS, P, sizeof P);
+}
+
+/* The force sweep over the active set: the pair loop, then the per-grain
+ * sums (with the closing half-kick fused in).  Chunks are fixed, so the
+ * sums do not depend on the thread count; small active sets skip the
+ * OpenMP start-up (and a caller's own parallel region is never joined). */
+static void force_sweep(dem_t *d, int init)
+{
+    const size_t nchp = (d->np_list + DEM_CHUNK - 1) / DEM_CHUNK;
+    const size_t nchg = (d->na_list + DEM_CHUNK - 1) / DEM_CHUNK;
+    if (d->na_list > DEM_OMP_MIN) {
+#pragma omp parallel
+        {
 #pragma omp for schedule(static)
-    for (size_t ch = 0; ch < nchg; ch++) {
-        double P[DEM_NDISS] = {0};
-        size_t p1 = (ch + 1) * DEM_CHUNK < n ? (ch + 1) * DEM_CHUNK : n;
-        for (size_t pp = ch * DEM_CHUNK; pp < p1; pp++) {
-            const size_t p = (size_t)alist[pp];
-            if (fz && fz[p]) continue; /* at rest: its wall contact stands (dem_freeze) */
-            /* velocities predicted to the end of the step, for the wall and drag */
-            double v[3] = {d->vpx[p], d->vpy[p], d->vpz[p]};
-            double F[3] = {0, 0, 0}, T[3] = {0, 0, 0};
-            for (int32_t s = d->nl.start[p]; s < d->nl.start[p + 1]; s++) {
-                int32_t q = d->nl.inc[s], k = q >> 1;
-                if (!d->pact[k]) continue;
-                const double *f = d->pf + 3 * k;
-                if (q & 1) {
-                    const double *t = d->ptj + 3 * k;
-                    F[0] -= f[0], F[1] -= f[1], F[2] -= f[2];
-                    T[0] += t[0], T[1] += t[1], T[2] += t[2];
-                } else {
-                    const double *t = d->pti + 3 * k;
-                    F[0] += f[0], F[1] += f[1], F[2] += f[2];
-                    T[0] += t[0], T[1] += t[1], T[2] += t[2];
-                }
-            }
-            double wex = d->x[p] - wc[0], wey = d->y[p] - wc[1], wez = d->z[p] - wc[2];
-            double wd2 = wex * wex + wey * wey + wez * wez, wfar = wr + d->r[p] + wall_margin;
-            if (d->par.wall && wd2 >= wfar * wfar && !d->wstate[o][p]) {
-                /* far from the wall: a sentinel overlap (no crossing can reach
-                 * delta = 0 within one step from beyond the skin) */
-                d->wd[c][p] = -wall_margin;
-                d->wstate[c][p] = 0;
-                d->wact[p] = 0;
-                d->wg[c][p] = 0.0;
-            } else if (d->par.wall) {
-                double ex = wex, ey = wey, ez = wez;
-                double dist = sqrt(wd2);
-                double delta = wr + d->r[p] - dist;
-                double rred = d->r[p] * wr / (d->r[p] + wr);
-                int s0 = d->wstate[o][p];
-                int s = stateful ? cm->law->state(cm, delta, rred, s0) : 0;
-                int act = contact_active(delta, s);
-                int ro = (d->wd[o][p] > 0.0) | (s0 << 1), rn = (delta > 0.0) | (s << 1);
-                d->wd[c][p] = delta;
-                d->wstate[c][p] = (uint8_t)s;
-                d->wact[p] = (uint8_t)(act | ((ro != rn) << 1));
-                d->wg[c][p] = 0.0;
-                if (act) {
-                    double w[3] = {d->wpx[p], d->wpy[p], d->wpz[p]};
-                    double nv[3] = {ex / dist, ey / dist, ez / dist}, f[3], ti[3], tj[3];
-                    contact_out out;
-                    one_contact(cm, delta, rred, d->m[p], s, nv, v, w, d->r[p], zero3, zero3, wr,
-                                &out, f, ti, tj);
-                    d->wg[c][p] = out.fcons;
-                    for (int a = 0; a < 3; a++) F[a] += f[a], T[a] += ti[a];
-                    P[DEM_DISS_NORMAL] += out.p_damp;
-                    P[DEM_DISS_SLIDE] += out.p_slide;
-                    P[DEM_DISS_ROLL] += out.p_roll;
-                    P[DEM_DISS_TWIST] += out.p_twist;
-                }
-            }
-            if (tau > 0.0 && d->x[p] * d->x[p] + d->y[p] * d->y[p] > rdrag2) {
-                double k = d->m[p] / tau; /* F = -m v / tau (docs/physics.md, drag) */
-                for (int a = 0; a < 3; a++) F[a] -= k * v[a];
-                P[DEM_DISS_DRAG] += k * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-            }
-            d->fx[p] = F[0], d->fy[p] = F[1], d->fz[p] = F[2];
-            d->tx[p] = T[0], d->ty[p] = T[1], d->tz[p] = T[2];
-            if (!init) { /* closing half-kick of velocity Verlet */
-                d->vx[p] += h * F[0] * d->invm[p];
-                d->vy[p] += h * F[1] * d->invm[p];
-                d->vz[p] += h * F[2] * d->invm[p];
-                d->wx[p] += h * T[0] * d->invI[p];
-                d->wy[p] += h * T[1] * d->invI[p];
-                d->wz[p] += h * T[2] * d->invI[p];
-            }
+            for (size_t ch = 0; ch < nchp; ch++) pair_chunk(d, ch);
+#pragma omp for schedule(static)
+            for (size_t ch = 0; ch < nchg; ch++) grain_chunk(d, ch, init);
         }
-        memcpy(d->chunk_p + (nchp + ch) * DEM_NDISS, P, sizeof P);
+    } else {
+        for (size_t ch = 0; ch < nchp; ch++) pair_chunk(d, ch);
+        for (size_t ch = 0; ch < nchg; ch++) grain_chunk(d, ch, init);
     }
 }
 
@@ -504,11 +545,7 @@ static void compute_forces(dem_t *d, int init)
     const size_t nchp = (d->np_list + DEM_CHUNK - 1) / DEM_CHUNK;
     const size_t nchg = (d->na_list + DEM_CHUNK - 1) / DEM_CHUNK;
     const uint8_t *fz = d->frozen;
-    if (d->na_list > DEM_OMP_MIN) {
-#pragma omp parallel
-        force_sweep(d, init);
-    } else
-        force_sweep(d, init);
+    force_sweep(d, init);
     d->cur = c;
     if (fz) { /* the woken start at rest with zero force (their first half-kick) */
         size_t ng = 0, npn = 0;

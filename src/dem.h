@@ -29,7 +29,7 @@ enum {
 };
 
 /* Failure codes (record status): 0 ok. */
-enum { DEM_OK = 0, DEM_FAIL_NAN = 3, DEM_FAIL_OVERLAP = 4, DEM_FAIL_DT = 5 };
+enum { DEM_OK = 0, DEM_FAIL_NAN = 3, DEM_FAIL_OVERLAP = 4, DEM_FAIL_DT = 5, DEM_FAIL_ENERGY = 6 };
 
 typedef struct {
     double dt;               /* s, timestep */
@@ -48,6 +48,8 @@ typedef struct {
     double sleep_speed;      /* m/s, an active grain whose speed and spin speed (|w| r) stay below
                                 this for sleep_time is put back to rest (0: never) */
     double sleep_time;       /* s, how long a grain must stay that slow before it sleeps */
+    int eta_coordination;    /* 1: each contact's friction regularisation is divided by the larger
+                                coordination number of its two grains (stable in packings) */
 } dem_params;
 
 /* Grain activity (dem_freeze): active grains are integrated; frozen grains
@@ -79,6 +81,7 @@ typedef struct {
     double *wpx, *wpy, *wpz; /* rad/s, spins predicted to the end of the step */
     double *x0, *y0, *z0;    /* m, positions at the last list build */
     double *calm;            /* s, how long the grain has been slower than sleep_speed */
+    double *ncoord;          /* 1, the grain's active contacts (grains and wall) at the last step */
     double *r, *m, *invm, *invI; /* m, kg, 1/kg, 1/(kg m^2) */
     int64_t *id;             /* 1, original index of each grain (spatial sorting permutes) */
     uint8_t *origin;         /* 1, caller's tag (0 pile, 1 projectile) */

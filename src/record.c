@@ -42,7 +42,7 @@ const record_column record_columns[] = {
     COL(t_stop, F, "s", "end of the run: run.t_end unless the quiet stop ended it earlier"),
     COL(cpu_s, F, "s", "CPU time of the collision"),
     COL(particle_steps, F, "1", "sum over steps of the particles integrated"),
-    COL(energy_error, F, "1", "energy budget residual relative to the impact energy"),
+    COL(energy_error, F, "1", "energy budget residual relative to the largest energy the scene held"),
     COL(status, I, "1", "0 ok, otherwise the engine's failure code"),
 };
 const size_t record_ncolumns = sizeof record_columns / sizeof record_columns[0];

@@ -328,8 +328,113 @@ static void test_nan(void)
     dem_free(&d);
 }
 
+/* An FCC cluster of 13 equal grains (the centre has 12 contacts) with small
+ * random velocities and spins: the paper's eta on every contact makes an
+ * explicit damper that is unstable at this coordination (the budget books
+ * far more dissipation than the cluster ever held); with eta divided by the
+ * coordination number the budget closes.  Then re-freezing puts every grain
+ * back to rest, books its kinetic energy, and empties the active set. */
+static double cluster_run(int ecoord, double sleep_speed, long steps, dem_diag_t *g0, dem_diag_t *g1,
+                          double *held, dem_t *keep)
+{
+    reset("paper");
+    double r = 1e-6, m = smass(r);
+    contact_model cm;
+    err_t e = {0};
+    contact_setup(&cm, &mat, "paper", P.eta_factor, 1.0, &e);
+    cm.dt = collide_timestep(&P, &cm, r, m, 0.1);
+    double deq = contact_delta_eq(&cm, r / 2), a = (2 * r - deq) / sqrt(2.0);
+    double pos[39] = {0}, vel[39], om[39], rad[13], mass[13];
+    int n = 1;
+    for (int i = -1; i <= 1; i++)
+        for (int j = -1; j <= 1; j++)
+            for (int k = -1; k <= 1; k++)
+                if (abs(i) + abs(j) + abs(k) == 2) { /* the 12 face-centred neighbours */
+                    pos[3 * n] = i * a, pos[3 * n + 1] = j * a, pos[3 * n + 2] = k * a;
+                    n++;
+                }
+    gsl_rng *g = rng_stream(3, "test-cluster", 0, &e);
+    for (int i = 0; i < 13; i++) {
+        rad[i] = r, mass[i] = m;
+        for (int c = 0; c < 3; c++) {
+            vel[3 * i + c] = 0.02 * (gsl_rng_uniform(g) - 0.5);
+            om[3 * i + c] = 0.02 / r * (gsl_rng_uniform(g) - 0.5);
+        }
+    }
+    gsl_rng_free(g);
+    dem_params par = plain_params(cm.dt, 0.3 * r);
+    par.eta_coordination = ecoord;
+    par.sleep_speed = sleep_speed;
+    par.sleep_time = 200 * cm.dt;
+    dem_t d;
+    if (dem_init(&d, 13, pos, vel, om, rad, mass, NULL, &cm, &par, &e)) return -1;
+    dem_diag(&d, g0);
+    *held = 0;
+    double dev = 0;
+    for (long s = 0; s < steps; s++) {
+        dem_step(&d, &e);
+        if (s % 50 == 0 || s == steps - 1) {
+            dem_diag(&d, g1);
+            double h = g1->ekin_trans + g1->ekin_rot + fabs(g1->e_elastic) + fabs(g1->e_adhesion);
+            if (h > *held) *held = h;
+            dev = fmax(dev, fabs(g1->total - g0->total));
+        }
+    }
+    if (keep) *keep = d;
+    else dem_free(&d);
+    return dev / *held;
+}
+
+static void test_packing(void)
+{
+    dem_diag_t g0, g1;
+    double held, err_paper, err_coord;
+    err_paper = cluster_run(0, 0, 4000, &g0, &g1, &held, NULL);
+    double booked_paper = g1.diss[DEM_DISS_SLIDE] + g1.diss[DEM_DISS_ROLL] + g1.diss[DEM_DISS_TWIST];
+    CHECK(err_paper > 1.0 && booked_paper > 2 * held,
+          "the paper's eta on all 12 contacts of a packed grain is unstable: friction books "
+          "%.3g x the largest energy held, budget off by %.3g of it", booked_paper / held, err_paper);
+    err_coord = cluster_run(1, 0, 4000, &g0, &g1, &held, NULL);
+    double booked = g1.diss[DEM_DISS_SLIDE] + g1.diss[DEM_DISS_ROLL] + g1.diss[DEM_DISS_TWIST];
+    CHECK(err_coord < 1e-3 && booked < held,
+          "eta / coordination: budget closes to %.2g, friction books %.3g of the energy held",
+          err_coord, booked / held);
+    dem_t d;
+    double err_sleep = cluster_run(1, 1.5e-2, 5000, &g0, &g1, &held, &d);
+
+    CHECK(d.nactive == 0 && d.n_slept >= 13 && d.np_list == 0 && d.na_list == 0,
+          "re-freezing: every grain back at rest (%ld put to rest), the active set empty "
+          "(%zu grains, %zu pairs listed)", d.n_slept, d.na_list, d.np_list);
+    CHECK(g1.diss[DEM_DISS_SLEEP] > 0 && err_sleep < 1e-3 && g1.ekin_trans + g1.ekin_rot == 0.0,
+          "their kinetic energy is booked (%.3g J, budget error %.2g)", g1.diss[DEM_DISS_SLEEP],
+          err_sleep);
+    dem_free(&d);
+}
+
+static void test_energy_stop(void)
+{
+    reset("paper");
+    piles_t pl;
+    projectiles_t pr;
+    scene(&pl, &pr, 300);
+    collide_input in = {&pl, 0, &pr, 1, 1.0, 0.0, 0, 0, 3, 0};
+    P.t_end = 1e-7;
+    P.energy_max = 1e-12;
+    collide_result r;
+    err_t e = {0};
+    int st = collide_run(&P, &mat, &in, &r, &e);
+    CHECK(st == 0 && r.status == DEM_FAIL_ENERGY && strstr(r.message, "energy budget") &&
+              strstr(r.message, "model.energy_max"),
+          "a budget error above model.energy_max stops the run with status 6: '%s'", r.message);
+    collide_result_free(&r);
+    piles_free(&pl);
+    projectiles_free(&pr);
+}
+
 int main(void)
 {
+    test_packing();
+    test_energy_stop();
     test_neigh();
     test_resting_pair();
     test_oblique();

@@ -122,6 +122,45 @@ static void test_freeze(void)
     collide_result_free(&fr);
 }
 
+/* Re-freezing: grains that the impact set moving and that came back to rest
+ * are frozen again; the run costs fewer particle-steps, the budget still
+ * closes (their kinetic energy booked), and the grains that moved are the
+ * same within a fraction of the smallest radius. */
+static void test_sleep(void)
+{
+    reset();
+    P.t_end = 1.2e-6;
+    P.freeze = 1;
+    P.wake_fraction = 1e-2;
+    collide_input in = {&pl, 0, &pr, 0, 10.0, 0.2, 0, 0, 5, 0};
+    collide_result a, b;
+    err_t e = {0};
+    int st = collide_run(&P, &mat, &in, &a, &e);
+    P.sleep_fraction = 5e-3;
+    st |= collide_run(&P, &mat, &in, &b, &e);
+    double frac = b.particle_steps / a.particle_steps, sh = max_shift(&a, &b);
+    size_t ma = 0, mb = 0;
+    for (size_t i = 0; i < a.n; i++) {
+        double da = 0, db = 0;
+        for (int c = 0; c < 3; c++) {
+            da += pow(a.pos1[3 * i + c] - a.pos0[3 * i + c], 2);
+            db += pow(b.pos1[3 * i + c] - b.pos0[3 * i + c], 2);
+        }
+        ma += da > 0.25e-12, mb += db > 0.25e-12;
+    }
+    printf("# sleep: 10 m/s aggregate, %zu grains: %zu woken, %zu re-frozen, %.3f of the "
+           "particle-steps, moved > 0.5 um %zu vs %zu, max position difference %.3g m\n", a.n,
+           b.n_woken, b.n_slept, frac, mb, ma, sh);
+    CHECK(st == 0 && a.status == 0 && b.status == 0 && b.n_slept > 0 && frac < 1.0,
+          "re-freezing: %zu grains put back to rest, %.2f of the particle-steps", b.n_slept, frac);
+    CHECK(b.energy_error < 1e-3, "the budget closes with their kinetic energy booked (%.2g)",
+          b.energy_error);
+    CHECK(mb == ma && sh < 0.1e-6, "the same %zu grains moved more than 0.5 um; positions within "
+          "%.3g m (< 0.1 um)", ma, sh);
+    collide_result_free(&a);
+    collide_result_free(&b);
+}
+
 static void test_quiet(void)
 {
     reset();
@@ -135,7 +174,9 @@ static void test_quiet(void)
     const dem_diag_t *gl = &r.diag[r.ndiag - 1];
     printf("# quiet: KE at the end %.3g of the impact KE, %ld contacts\n",
            (gl->ekin_trans + gl->ekin_rot) / r.ke, gl->contacts);
-    CHECK(st == 0 && r.status == 0 && r.quiet_stop && r.t_stop < 0.5 * P.t_end,
+    /* 0.75: with model.eta_coordination the monomer's contacts damp its
+     * rocking less than the paper's eta did (1.1 us now, below 1 us before) */
+    CHECK(st == 0 && r.status == 0 && r.quiet_stop && r.t_stop < 0.75 * P.t_end,
           "a sticking 0.3 m/s monomer: the quiet run ends early at t = %.3g s", r.t_stop);
     collide_result_free(&r);
     /* a monomer that misses everything: never quiet */
@@ -271,6 +312,7 @@ int main(void)
     test_neutral();
     test_freeze();
     test_quiet();
+    test_sleep();
     test_drop();
     test_stiffness();
     test_settle();

@@ -287,6 +287,7 @@ static int collision(const opts *o, err_t *e)
     ERR_TRY_GOTO(st, h5io_attr_i64(&f, "/", "n_dropped", (int64_t)r.n_dropped, e), fail);
     ERR_TRY_GOTO(st, h5io_attr_i64(&f, "/", "n_pinned", (int64_t)r.n_pinned, e), fail);
     ERR_TRY_GOTO(st, h5io_attr_i64(&f, "/", "n_woken", (int64_t)r.n_woken, e), fail);
+    ERR_TRY_GOTO(st, h5io_attr_i64(&f, "/", "n_slept", (int64_t)r.n_slept, e), fail);
     ERR_TRY_GOTO(st, h5io_commit(&f, e), fail);
     goto out;
 fail:
