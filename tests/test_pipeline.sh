@@ -7,8 +7,8 @@
 # pipeline/config/ are never written.  Files of the tree that are touched
 # (figures/*.gp, build/bin/*) change only in mtime.
 #
-# The copied smoke configs are shrunk further to keep the test short (30
-# collisions of 1e-7 s from 0.3 m/s up, so that about a third lose rim mass
+# The copied smoke configs are shrunk further to keep the test short (36
+# collisions of 1e-7 s from 1 m/s up, so that about a third lose rim mass
 # and forest still has data.min_rows = 5 training rows of each class; one
 # growth realisation of 100 collisions); every stage still runs.
 #
@@ -85,7 +85,7 @@ mat_src=$(sed -n 's/^[[:space:]]*material[[:space:]]*=[[:space:]]*\([^[:space:]#
 MAT=$T/mat/$(basename "$mat_src")
 mkdir -p "$T/mat"; cp -p "$mat_src" "$MAT" || { echo "not ok 1 - the smoke material file $mat_src is readable"; exit 1; }
 sed -i -E "s|^([[:space:]]*material[[:space:]]*=[[:space:]]*)[^[:space:]#]*|\1$MAT|; s|^t_end = .*|t_end = 1e-7|" "$T/conf/collide.conf"
-sed -i -E 's/^collisions = .*/collisions = 30/; s/^speed_min = .*/speed_min = 0.3/' "$T/conf/campaign.conf"
+sed -i -E 's/^collisions = .*/collisions = 36/; s/^speed_min = .*/speed_min = 1/' "$T/conf/campaign.conf"
 sed -i -E 's/^realisations = .*/realisations = 1/; s/^collisions = .*/collisions = 100/' "$T/conf/grow.conf"
 conf_path() { if [ "$1" = material ]; then echo "$MAT"; else echo "$T/conf/$1"; fi; }
 RUNDIR=$T/run
