@@ -413,6 +413,7 @@ static int settle_pile(const collide_params *P, const contact_model *cm0, const 
     cm.dt = dt;
     dem_params par = *par0;
     par.dt = dt;
+    par.sleep_speed = 0.0; /* the pile relaxes as a whole: no grain is put to rest early */
     par.drag_radius = 0.0;
     par.drag_tau = P->settle_tau > 0 ? P->settle_tau
                    : SETTLE_TAU_TC * contact_hertz_time(&cm, 0.5 * rmin, 0.5 * mmin,
@@ -556,6 +557,12 @@ int collide_run(const collide_params *P, const material_t *mat, const collide_in
     par.sleep_speed = P->sleep_fraction * in->speed;
     par.eta_coordination = P->eta_coordination;
     par.sleep_time = P->sleep_window;
+    if (par.sleep_speed > 0.0 && P->sleep_window < 10.0 * cm.dt) {
+        /* a window of a few steps would put a grain woken at rest straight back */
+        st = err_set(e, ERR_INPUT, "speed.sleep_window: %g s is shorter than 10 timesteps "
+                     "(dt = %g s)", P->sleep_window, cm.dt);
+        goto fail;
+    }
     if (P->settle && np > 1)
         ERR_TRY_GOTO(st, settle_pile(P, &cm, &par, np, r->pos0, r->radius, r->mass, rmin_pile,
                                      sphere_mass(rmin_pile, mat->rho), r, e), fail);
@@ -702,17 +709,17 @@ int collide_run(const collide_params *P, const material_t *mat, const collide_in
             double dev = fabs(gd.total - g0.total);
             if (dev > dev_max) dev_max = dev;
             r->energy_error = dev_max / r->energy_scale;
+            if (dem_check(&d, &gd, &se) != ERR_OK) { /* NaN, overlap, timestep first */
+                r->status = d.fail;
+                snprintf(r->message, sizeof r->message, "%s", se.msg);
+                break;
+            }
             if (r->energy_error > P->energy_max) {
                 r->status = DEM_FAIL_ENERGY;
                 snprintf(r->message, sizeof r->message,
                          "step %ld (t = %.6g s): the energy budget is off by %.3g of the largest "
                          "energy held (%.3g J; limit model.energy_max = %g)", d.step, d.t,
                          r->energy_error, r->energy_scale, P->energy_max);
-                break;
-            }
-            if (dem_check(&d, &gd, &se) != ERR_OK) {
-                r->status = d.fail;
-                snprintf(r->message, sizeof r->message, "%s", se.msg);
                 break;
             }
             if (P->quiet_ke > 0.0) { /* early stop when the scene is quiet */

@@ -61,6 +61,7 @@ expect2 "missing --radius" "--radius" $P --two-body --speed 1
 expect2 "sleep speed not below the wake speed" "speed.sleep_fraction = 0.01 must be below speed.wake_fraction" $P --two-body --radius 1e-6 --speed 1 --set speed.sleep_fraction=0.01
 expect2 "missing pile file" "$T/none.h5" $P --piles "$T/none.h5" --pile 0 --projectiles "$T/proj.h5" --projectile 0 --speed 1 --angle 0 --seed 1 -o "$T/x.h5"
 expect2 "missing material file" "nomat.conf" $P --two-body --radius 1e-6 --speed 1 --set material=$T/nomat.conf
+expect2 "sleep window shorter than 10 steps" "speed.sleep_window" $P --piles "$T/piles.h5" --pile 0 --projectiles "$T/proj.h5" --projectile 0 --speed 1 --angle 0 --seed 1 -o "$T/x.h5" --set speed.wake_fraction=1e-2 --set speed.sleep_fraction=5e-3 --set speed.sleep_window=1e-12
 expect2 "out-of-range pile index" "out of range" $P --piles "$T/piles.h5" --pile 5 --projectiles "$T/proj.h5" --projectile 0 --speed 1 --angle 0 --seed 1 -o "$T/x.h5"
 expect2 "out-of-range projectile index" "out of range" $P --piles "$T/piles.h5" --pile 0 --projectiles "$T/proj.h5" --projectile 9 --speed 1 --angle 0 --seed 1 -o "$T/x.h5"
 expect2 "angle >= 90 degrees" "--angle" $P --piles "$T/piles.h5" --pile 0 --projectiles "$T/proj.h5" --projectile 0 --speed 1 --angle 95 --seed 1 -o "$T/x.h5"

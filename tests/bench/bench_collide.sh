@@ -89,3 +89,16 @@ OMP_WAIT_POLICY=active OMP_NUM_THREADS=2 $BIN/dustrim-collide "${args[@]}" -o "$
   --set dt="$DT" --set t_end="$TEND"
 W3=$(attr "$B/two-active.h5" wall_s)
 echo "dustrim 2 threads (OMP_WAIT_POLICY=active): $W3 s: speed-up $(awk -v a="$W1" -v b="$W3" 'BEGIN {printf "%.2f", a / b}')x"
+# Time to solution: the whole 5 us collision of the same scene at the default
+# run's settings (active set, re-freezing, quiet stop: docs/engine.md) against
+# LAMMPS, which integrates every grain at every step (its 5 us cost is its
+# measured rate times the scene's grains times the steps of 5 us).
+OMP_NUM_THREADS=1 $BIN/dustrim-collide "${args[@]}" --config pipeline/config/default/collide.conf \
+  -o "$B/full.h5"
+WF=$(attr "$B/full.h5" wall_s); PF=$(attr "$B/full.h5" particle_steps); NF=$(attr "$B/full.h5" steps)
+echo "dustrim, default run settings, the whole 5 us on one core: $WF s ($NF steps, $PF particle-steps)"
+if [ -n "${best:-}" ]; then
+  LF=$(awk -v n="$NG" -v r="$best" -v d="$DT" 'BEGIN {printf "%.4g", n * 5e-6 / d / r}')
+  echo "LAMMPS, the whole 5 us at its measured rate: $LF s; time to solution dustrim / LAMMPS:" \
+       "$(awk -v a="$LF" -v b="$WF" 'BEGIN {printf "%.1f", a / b}')x faster"
+fi
