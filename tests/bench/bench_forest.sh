@@ -4,7 +4,7 @@
 #
 #  1. a synthetic campaign of realistic size (BENCH_ROWS, default 6000 rows,
 #     dustrim-synth-outcomes: gain below a KE threshold, loss growing with
-#     log KE, compaction with KE);
+#     log KE, compaction with KE), or a real one (BENCH_OUTCOMES=FILE);
 #  2. dustrim-forest on it with the bench grid, exporting the data set, the
 #     split, the folds and the balanced rows as CSV; hyperfine times the
 #     whole program (BENCH_RUNS runs);
@@ -30,11 +30,17 @@ if ! $PY -c 'import sklearn' 2>/dev/null; then
   exit 0
 fi
 
-$B/dustrim-synth-outcomes --set rows="$ROWS" -o "$W/outcomes.h5"
+# BENCH_OUTCOMES=data/default/outcomes.h5 compares on a real campaign instead
+if [ -n "${BENCH_OUTCOMES:-}" ]; then
+  cp "$BENCH_OUTCOMES" "$W/outcomes.h5"
+  ROWS="$(h5dump -d /collisions/index -H "$W/outcomes.h5" | grep -o '( [0-9]* )' | head -1 | tr -d '() ') real"
+else
+  $B/dustrim-synth-outcomes --set rows="$ROWS" -o "$W/outcomes.h5"
+fi
 CMD="OMP_NUM_THREADS=$THREADS $B/dustrim-forest --config pipeline/config/default/forest.conf \
  ${GRID[*]} --outcomes $W/outcomes.h5 -o $W/forest.h5 --metrics $W/metrics.dat \
  --macros $W/macros.tex --export $W/data.csv"
-echo "== dustrim-forest ($ROWS synthetic rows, $THREADS threads)"
+echo "== dustrim-forest ($ROWS rows${BENCH_OUTCOMES:+ from $BENCH_OUTCOMES}, $THREADS threads)"
 eval "$CMD"
 if command -v hyperfine > /dev/null; then
   hyperfine --runs "$RUNS" --export-json "$W/hyperfine.json" "$CMD > /dev/null" | grep -E "Time|Range"
