@@ -21,10 +21,12 @@ err(e) = (e > efloor ? e : efloor)
 set yrange [efloor * 0.5:*]
 set xrange [*:1.5]
 # Settings with a run stopped by a safety check (failures > 0) have no error
-# and are left out.
+# and are left out.  Only the Pareto front, the default and the reference are
+# named (the settings that share the default's freezing sit on top of it).
 ok(e, f) = (f == 0 ? err(e) : NaN)
 plot table using (1/$6):(ok($7, $14)) with points lt 4 pt 7 ps 1.0 title "setting", \
      "< awk '$1 !~ /^#/ && $13 == 1' ".table." | sort -g -k6" \
          using (1/$6):(err($7)) with linespoints lt 2 pt 6 ps 2.0 title "Pareto front", \
-     table using (1/$6):(ok($7, $14)):2 with labels offset char 0.8,0.6 left font ",8" notitle, \
+     "< awk '$1 !~ /^#/ && ($13 == 1 || $2 == \"default\" || $2 == \"reference\")' ".table \
+         using (1/$6):(ok($7, $14)):2 with labels offset char 0.8,0.6 left font ",8" notitle, \
      goal with lines lt 3 dt 2 title sprintf("%g %% goal", 100 * goal)
