@@ -76,6 +76,14 @@ static const conf_key collide_keys[] = {
      offsetof(collide_params, stiffness_overlap),
      "the stiffness factor is raised (never above 1) so that the Hertz head-on overlap of the "
      "smallest pair at the impact speed stays below this x R_red"},
+    {"pile", "seat", CONF_BOOL, "", "false", 0, 1, NULL, offsetof(collide_params, seat),
+     "before the impact, move every pile grain (library order: supports first) so that each of "
+     "its contacts with earlier grains and the chondrule sits at the law's equilibrium overlap "
+     "delta_eq, where the normal force vanishes: the library deposits contacts at delta = 0, "
+     "out of adhesive equilibrium (docs/piles.md)"},
+    {"pile", "seat_tol", CONF_REAL, "1", "1e-9", 0, 1e-3, NULL, offsetof(collide_params, seat_tol),
+     "pile.seat: two grains (or a grain and the chondrule) are in contact in the library when "
+     "their gap is below this x the sum of their radii"},
     {"speed", "settle", CONF_BOOL, "", "false", 0, 1, NULL, offsetof(collide_params, settle),
      "relax the pile alone with extra drag before the projectile arrives; the relaxed pile is "
      "the t = 0 state (its cost is reported apart)"},
@@ -400,6 +408,138 @@ static const double SETTLE_TAU_TC = 3.0;
 static const double DROP_SHELL_RADII = 4.0;
 static const double DROP_SHELL_MAX = 0.5;
 
+/* Seat the pile's contacts (pile.seat): grains in library order, each moved
+ * by Gauss-Newton so that its contacts with earlier grains and with the
+ * chondrule (found on the library positions, gap < tol (R_i + R_j)) sit at
+ * delta_eq(R_red) from the partners' seated positions; least-norm steps for
+ * up to three contacts, least squares beyond.  *shift_max: the largest move
+ * (m). */
+static int seat_pile(const contact_model *cm, const dem_params *par, double tol, size_t np,
+                     double *pos, const double *radius, double *shift_max, long *kept, err_t *e)
+{
+    *kept = 0;
+    enum { SEAT_MAXC = 16, SEAT_ITER = 8 };
+    /* numerical guards, not physics: a pivot below this after elimination
+     * means nearly collinear contacts (seat the first alone); a step is at
+     * most twice the largest residual; a grain that would move more than
+     * SEAT_MAXMOVE x its largest delta_eq keeps its library position */
+    static const double SEAT_PIVOT = 1e-3, SEAT_MAXMOVE = 10.0;
+    *shift_max = 0.0;
+    double *xyz = malloc(3 * np * sizeof *xyz);
+    if (!xyz) return err_set(e, ERR_RUNTIME, "out of memory for %zu grains", np);
+    double *x = xyz, *y = xyz + np, *z = xyz + 2 * np, rmean = 0.0, rmax = 0.0;
+    for (size_t i = 0; i < np; i++) {
+        x[i] = pos[3 * i], y[i] = pos[3 * i + 1], z[i] = pos[3 * i + 2];
+        rmean += radius[i] / (double)np;
+        if (radius[i] > rmax) rmax = radius[i];
+    }
+    neigh_t nl;
+    neigh_init(&nl);
+    double cut = 2.0 * tol * rmax;
+    int st = neigh_build(&nl, np, x, y, z, radius, 2.0 * rmean + cut, cut, e);
+    const double rw = par->wall_radius, *wc = par->wall_center;
+    for (size_t j = 0; !st && j < np; j++) {
+        double q[SEAT_MAXC][3], target[SEAT_MAXC], deq_max = 0.0;
+        int m = 0;
+        for (int32_t s = nl.start[j]; s < nl.start[j + 1] && m < SEAT_MAXC; s++) {
+            int32_t inc = nl.inc[s], k = inc >> 1, o = inc & 1 ? nl.pi[k] : nl.pj[k];
+            if ((size_t)o >= j) continue; /* seated when the later grain comes */
+            double sr = radius[j] + radius[o];
+            double dx = x[j] - x[o], dy = y[j] - y[o], dz = z[j] - z[o];
+            if (sqrt(dx * dx + dy * dy + dz * dz) - sr > tol * sr) continue;
+            for (int c = 0; c < 3; c++) q[m][c] = pos[3 * o + c];
+            double dq = contact_delta_eq(cm, radius[j] * radius[o] / sr);
+            if (dq > deq_max) deq_max = dq;
+            target[m++] = sr - dq;
+        }
+        if (par->wall && m < SEAT_MAXC) {
+            double dx = x[j] - wc[0], dy = y[j] - wc[1], dz = z[j] - wc[2], sr = rw + radius[j];
+            if (sqrt(dx * dx + dy * dy + dz * dz) - sr <= tol * sr) {
+                for (int c = 0; c < 3; c++) q[m][c] = wc[c];
+                double dq = contact_delta_eq(cm, radius[j] * rw / sr);
+                if (dq > deq_max) deq_max = dq;
+                target[m++] = sr - dq;
+            }
+        }
+        if (m == 0) continue;
+        double p0[3] = {pos[3 * j], pos[3 * j + 1], pos[3 * j + 2]}, *p = pos + 3 * j;
+        for (int it = 0; it < SEAT_ITER; it++) {
+            double J[SEAT_MAXC][3], f[SEAT_MAXC], dp[3] = {0, 0, 0};
+            for (int a = 0; a < m; a++) {
+                double d[3] = {p[0] - q[a][0], p[1] - q[a][1], p[2] - q[a][2]};
+                double L = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+                for (int c = 0; c < 3; c++) J[a][c] = d[c] / L;
+                f[a] = L - target[a];
+            }
+            if (m <= 3) { /* least-norm: dp = -J^T (J J^T)^-1 f */
+                double A[3][3] = {{0}}, lam[3] = {0};
+                for (int a = 0; a < m; a++)
+                    for (int b = 0; b < m; b++)
+                        A[a][b] = J[a][0] * J[b][0] + J[a][1] * J[b][1] + J[a][2] * J[b][2];
+                /* Gaussian elimination on the m x m system (A is SPD unless two
+                 * contacts are collinear: then fall back to the first alone) */
+                double M[3][4];
+                for (int a = 0; a < m; a++) {
+                    for (int b = 0; b < m; b++) M[a][b] = A[a][b];
+                    M[a][3] = f[a];
+                }
+                int ok = 1;
+                for (int c = 0; c < m && ok; c++) {
+                    if (fabs(M[c][c]) < SEAT_PIVOT) { ok = 0; break; }
+                    for (int r2 = c + 1; r2 < m; r2++) {
+                        double g = M[r2][c] / M[c][c];
+                        for (int b = c; b < m; b++) M[r2][b] -= g * M[c][b];
+                        M[r2][3] -= g * M[c][3];
+                    }
+                }
+                int mm = ok ? m : 1;
+                if (!ok) lam[0] = f[0];
+                else
+                    for (int c = m - 1; c >= 0; c--) {
+                        double v = M[c][3];
+                        for (int b = c + 1; b < m; b++) v -= M[c][b] * lam[b];
+                        lam[c] = v / M[c][c];
+                    }
+                for (int a = 0; a < mm; a++)
+                    for (int c = 0; c < 3; c++) dp[c] -= J[a][c] * lam[a];
+            } else { /* least squares: (J^T J) dp = -J^T f, by Cramer's rule */
+                double A[3][3] = {{0}}, bb[3] = {0};
+                for (int a = 0; a < m; a++)
+                    for (int c = 0; c < 3; c++) {
+                        bb[c] -= J[a][c] * f[a];
+                        for (int c2 = 0; c2 < 3; c2++) A[c][c2] += J[a][c] * J[a][c2];
+                    }
+                double det = A[0][0] * (A[1][1] * A[2][2] - A[1][2] * A[2][1]) -
+                             A[0][1] * (A[1][0] * A[2][2] - A[1][2] * A[2][0]) +
+                             A[0][2] * (A[1][0] * A[2][1] - A[1][1] * A[2][0]);
+                if (fabs(det) < 1e-12) break;
+                for (int c = 0; c < 3; c++) {
+                    double B[3][3];
+                    memcpy(B, A, sizeof B);
+                    for (int r2 = 0; r2 < 3; r2++) B[r2][c] = bb[r2];
+                    dp[c] = (B[0][0] * (B[1][1] * B[2][2] - B[1][2] * B[2][1]) -
+                             B[0][1] * (B[1][0] * B[2][2] - B[1][2] * B[2][0]) +
+                             B[0][2] * (B[1][0] * B[2][1] - B[1][1] * B[2][0])) / det;
+                }
+            }
+            double fmax = 0.0, len = sqrt(dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2]);
+            for (int a = 0; a < m; a++) fmax = fmax > fabs(f[a]) ? fmax : fabs(f[a]);
+            double k = len > 2.0 * fmax && len > 0.0 ? 2.0 * fmax / len : 1.0;
+            for (int c = 0; c < 3; c++) p[c] += k * dp[c];
+        }
+        double sh = sqrt(pow(p[0] - p0[0], 2) + pow(p[1] - p0[1], 2) + pow(p[2] - p0[2], 2));
+        if (sh > SEAT_MAXMOVE * deq_max) { /* no nearby seat: keep the library position */
+            for (int c = 0; c < 3; c++) p[c] = p0[c];
+            sh = 0.0;
+            (*kept)++;
+        }
+        if (sh > *shift_max) *shift_max = sh;
+    }
+    neigh_free(&nl);
+    free(xyz);
+    return st;
+}
+
 /* Relax the pile alone (docs/engine.md, "Settling"): the same model and wall,
  * drag on every grain, until KE < settle_ke x |potential|; pos (np x 3) is
  * replaced by the settled positions. */
@@ -562,6 +702,13 @@ int collide_run(const collide_params *P, const material_t *mat, const collide_in
         st = err_set(e, ERR_INPUT, "speed.sleep_window: %g s is shorter than 10 timesteps "
                      "(dt = %g s)", P->sleep_window, cm.dt);
         goto fail;
+    }
+    if (P->seat && np > 1) {
+        if (strcmp(cm.law->name, "paper"))
+            ERR_TRY_GOTO(st, err_set(e, ERR_INPUT, "pile.seat: needs law paper (the equilibrium "
+                                     "overlap of law %s is not coded)", cm.law->name), fail);
+        ERR_TRY_GOTO(st, seat_pile(&cm, &par, P->seat_tol, np, r->pos0, r->radius, &r->seat_shift,
+                                   &r->seat_kept, e), fail);
     }
     if (P->settle && np > 1)
         ERR_TRY_GOTO(st, settle_pile(P, &cm, &par, np, r->pos0, r->radius, r->mass, rmin_pile,

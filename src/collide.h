@@ -48,6 +48,8 @@ typedef struct {
     double stiffness_overlap;/* 1, the factor is raised so that the predicted head-on overlap of the
                                 smallest pair at the impact speed stays below this x R_red */
     int settle;              /* 1, relax the pile alone (damped) before the projectile arrives */
+    int seat;                /* 1, put every touching contact of the pile at its equilibrium overlap */
+    double seat_tol;         /* 1, contacts: pairs whose gap is below this x (R_i + R_j) */
     double settle_tau;       /* s, drag time of the settling (0: settle_tau_tc x t_c) */
     double settle_ke;        /* 1, settling ends when KE < this x |pile potential energy| */
     double settle_tmax;      /* s, settling gives up after this long */
@@ -146,6 +148,8 @@ typedef struct {
     double t_stop;           /* s, simulated time at the end of the run (t_end unless stopped early) */
     int quiet_stop;          /* 1, the run ended early because the scene was quiet */
     double stiffness;        /* 1, Young's modulus factor used (>= speed.stiffness, see there) */
+    double seat_shift;       /* m, largest move of a pile grain by pile.seat (0: off) */
+    long seat_kept;          /* 1, pile grains pile.seat left at their library position */
     uint8_t *dropped;        /* 1, per grain: 1 dropped from the scene (final = initial position) */
     size_t n_dropped, n_pinned; /* 1, dropped grains, pinned boundary grains */
     double reach;            /* m, reach of the impact (drop_radius > 0), else 0 */

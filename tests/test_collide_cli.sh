@@ -39,6 +39,26 @@ check "first-contact point recorded ($fcz m)" '[[ "$fcz" != "nan" && -n "$fcz" ]
 tst=$(h5dump -a /t_stop "$T/c.h5" | awk '/\(0\)/ {print $2}')
 check "run end time t_stop recorded ($tst s, t_end 2e-8 s)" 'awk -v t="$tst" "BEGIN {exit !(t >= 2e-8 && t < 2.01e-8)}"'
 
+# pile.seat: a library pile (contacts deposited at delta = 0) seated at
+# delta_eq is in equilibrium: left alone (the projectile lands far off on the
+# chondrule) it stays at rest with every deposit contact active, while the
+# unseated pile starts to move (its delta > 0 contacts snap into their wells).
+build/bin/dustrim-pile --config pipeline/config/smoke/pile.conf --set library.count=1 \
+  -o "$T/lib.h5" 2> /dev/null
+build/bin/dustrim-agg --config pipeline/config/smoke/agg.conf -o "$T/agg.h5" 2> /dev/null
+far=(--piles "$T/lib.h5" --pile 0 --projectiles "$T/agg.h5" --projectile 0 --speed 1 --angle 0
+     --seed 1 --impact-x 200e-6 --impact-y 0 --set run.t_end=1e-7)
+$P "${far[@]}" --set pile.seat=true -o "$T/seat1.h5" && $P "${far[@]}" -o "$T/seat0.h5"
+last() { h5dump -w 0 -d "/diagnostics/$2" "$1" | awk -F'[:,]' '/\(0\)/ {print $(NF - 1); exit}'; }
+first() { h5dump -w 0 -d "/diagnostics/$2" "$1" | awk -F'[:,]' '/\(0\)/ {print $2; exit}'; }
+ke1=$(last "$T/seat1.h5" ekin_trans); ke0=$(last "$T/seat0.h5" ekin_trans)
+c1=$(first "$T/seat1.h5" contacts); c0=$(first "$T/seat0.h5" contacts)
+ng=$(h5dump -d /piles/count "$T/lib.h5" | awk -F'[:,]' '/\(0\)/ {print $2; exit}')
+check "pile.seat: the seated pile stays at rest (KE $ke1 J after 0.1 us; unseated $ke0 J)" \
+  'awk -v a="$ke1" -v b="$ke0" "BEGIN {exit !(a < 1e-25 && b > 1e-16)}"'
+check "pile.seat: every deposit contact is active ($c1 contacts for $ng grains; unseated $c0)" \
+  'awk -v a="$c1" -v b="$c0" -v n="$ng" "BEGIN {exit !(a >= n && b < a)}"'
+
 expect2() { # $1 what, $2 message fragment, rest: command
   local what=$1 frag=$2
   shift 2
@@ -67,6 +87,8 @@ expect2 "out-of-range projectile index" "out of range" $P --piles "$T/piles.h5" 
 expect2 "angle >= 90 degrees" "--angle" $P --piles "$T/piles.h5" --pile 0 --projectiles "$T/proj.h5" --projectile 0 --speed 1 --angle 95 --seed 1 -o "$T/x.h5"
 expect2 "missing -o" "-o" $P --piles "$T/piles.h5" --pile 0 --projectiles "$T/proj.h5" --projectile 0 --speed 1 --angle 0 --seed 1
 expect2 "unknown option" "unknown option" $P --frobnicate 1
+expect2 "pile.seat with a law that has no equilibrium overlap" "pile.seat" $P "${far[@]}" \
+  --set pile.seat=true --set law=jkr -o "$T/x.h5"
 expect2 "bad config file key" "unknown key" $P --two-body --radius 1e-6 --speed 1 --config <(printf '[run]\nbogus = 1\n')
 check "no output left behind by failures" '[ ! -e "$T/x.h5" ] && [ ! -e "$T/x.h5.tmp" ]'
 # a safety stop: exit 1, one line, nothing written

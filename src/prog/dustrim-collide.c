@@ -288,6 +288,8 @@ static int collision(const opts *o, err_t *e)
     ERR_TRY_GOTO(st, h5io_attr_i64(&f, "/", "n_pinned", (int64_t)r.n_pinned, e), fail);
     ERR_TRY_GOTO(st, h5io_attr_i64(&f, "/", "n_woken", (int64_t)r.n_woken, e), fail);
     ERR_TRY_GOTO(st, h5io_attr_i64(&f, "/", "n_slept", (int64_t)r.n_slept, e), fail);
+    ERR_TRY_GOTO(st, h5io_attr_f64(&f, "/", "seat_shift", r.seat_shift, e), fail); /* m */
+    ERR_TRY_GOTO(st, h5io_attr_i64(&f, "/", "seat_kept", (int64_t)r.seat_kept, e), fail);
     ERR_TRY_GOTO(st, h5io_commit(&f, e), fail);
     goto out;
 fail:
