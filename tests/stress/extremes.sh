@@ -36,6 +36,22 @@
 # (Measured: at 0.01 m/s the residual is the same, 2.4e-16 J at dt_factor
 # 0.02 and 6.1e-17 J at 0.01, for monomers of 0.5, 2.2 and 10 um on a
 # 352-grain pile: the pile's, shrinking as dt^2.)
+# stress_begin NAME: what every tests/stress script starts with: a scratch
+# folder $T (removed on exit), the TAP counters n/fail with ok, bad and
+# check, and the default run's libraries ($LIB, built if missing) and
+# collide.conf ($C).
+stress_begin() {
+  T=$(mktemp -d "/tmp/dustrim-stress-$1.XXXXXX")
+  trap 'rm -rf "$T"' EXIT
+  n=0 fail=0
+  ok() { n=$((n + 1)); echo "ok $n - $1"; }
+  bad() { n=$((n + 1)); fail=1; echo "not ok $n - $1"; }
+  check() { if eval "$2"; then ok "$1"; else bad "$1"; fi; }
+  LIB=data/default
+  [ -f $LIB/piles.h5 ] && [ -f $LIB/projectiles.h5 ] || make RUN=default $LIB/piles.h5 $LIB/projectiles.h5 >&2
+  C=pipeline/config/default/collide.conf
+}
+
 extreme_run() {
   local dir=$1 name=$2 piles=$3 proj=$4 speed=$5 collide=$6 select=$7
   shift 7

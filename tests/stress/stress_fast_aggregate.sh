@@ -7,16 +7,8 @@
 # fastest grains; what follows is slower.  The dense pile has 28 944 grains:
 # minutes.
 set -u
-T=$(mktemp -d /tmp/dustrim-stress-fast_aggregate.XXXXXX)
-trap 'rm -rf "$T"' EXIT
-n=0 fail=0
-ok() { n=$((n + 1)); echo "ok $n - $1"; }
-bad() { n=$((n + 1)); fail=1; echo "not ok $n - $1"; }
-check() { if eval "$2"; then ok "$1"; else bad "$1"; fi; }
 . tests/stress/extremes.sh
-LIB=data/default
-[ -f $LIB/piles.h5 ] && [ -f $LIB/projectiles.h5 ] || make RUN=default $LIB/piles.h5 $LIB/projectiles.h5 >&2
-C=pipeline/config/default/collide.conf
+stress_begin fast_aggregate
 
 for p in "porous_thin 1 0" "dense_thick 0 1"; do
   set -- $p

@@ -4,16 +4,8 @@
 # compact pile of at most 5000 grains, dt_factor 0.02 and 0.01
 # (tests/stress/extremes.sh).  run.t_end = 1 us.
 set -u
-T=$(mktemp -d /tmp/dustrim-stress-glancing.XXXXXX)
-trap 'rm -rf "$T"' EXIT
-n=0 fail=0
-ok() { n=$((n + 1)); echo "ok $n - $1"; }
-bad() { n=$((n + 1)); fail=1; echo "not ok $n - $1"; }
-check() { if eval "$2"; then ok "$1"; else bad "$1"; fi; }
 . tests/stress/extremes.sh
-LIB=data/default
-[ -f $LIB/piles.h5 ] && [ -f $LIB/projectiles.h5 ] || make RUN=default $LIB/piles.h5 $LIB/projectiles.h5 >&2
-C=pipeline/config/default/collide.conf
+stress_begin glancing
 
 extreme_run "$T" glancing30 $LIB/piles.h5 $LIB/projectiles.h5 30 $C \
   "$(printf "porosity_q = 0 1\nthickness_q = 0\nmax_pile_grains = 5000\nmonomer_q = 0.5\naggregate_q = 0.5\nangle = 30\ncommon = run.t_end=1e-6")"

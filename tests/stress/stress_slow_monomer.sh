@@ -6,16 +6,8 @@
 # run.t_end = 1 us: many contact times of even the largest monomer, enough
 # to stick or rebound.
 set -u
-T=$(mktemp -d /tmp/dustrim-stress-slow_monomer.XXXXXX)
-trap 'rm -rf "$T"' EXIT
-n=0 fail=0
-ok() { n=$((n + 1)); echo "ok $n - $1"; }
-bad() { n=$((n + 1)); fail=1; echo "not ok $n - $1"; }
-check() { if eval "$2"; then ok "$1"; else bad "$1"; fi; }
 . tests/stress/extremes.sh
-LIB=data/default
-[ -f $LIB/piles.h5 ] && [ -f $LIB/projectiles.h5 ] || make RUN=default $LIB/piles.h5 $LIB/projectiles.h5 >&2
-C=pipeline/config/default/collide.conf
+stress_begin slow_monomer
 
 extreme_run "$T" slow001 $LIB/piles.h5 $LIB/projectiles.h5 0.01 $C \
   "$(printf "porosity_q = 1\nthickness_q = 0\nmonomer_q = 0 0.5 1\naggregate_q = none\nangle = 0\ncommon = run.t_end=1e-6 projectile.gap=1e-9")"

@@ -6,16 +6,8 @@
 # 0.01 (tests/stress/extremes.sh).  run.t_end = 1 us: the projectile goes 10
 # um into the pile.
 set -u
-T=$(mktemp -d /tmp/dustrim-stress-small_grains.XXXXXX)
-trap 'rm -rf "$T"' EXIT
-n=0 fail=0
-ok() { n=$((n + 1)); echo "ok $n - $1"; }
-bad() { n=$((n + 1)); fail=1; echo "not ok $n - $1"; }
-check() { if eval "$2"; then ok "$1"; else bad "$1"; fi; }
 . tests/stress/extremes.sh
-LIB=data/default
-[ -f $LIB/piles.h5 ] && [ -f $LIB/projectiles.h5 ] || make RUN=default $LIB/piles.h5 $LIB/projectiles.h5 >&2
-C=pipeline/config/default/collide.conf
+stress_begin small_grains
 
 extreme_run "$T" small_grains $LIB/piles.h5 $LIB/projectiles.h5 10 $C \
   "$(printf "porosity_q = 1\nthickness_q = 0\nmonomer_q = 1\naggregate_q = 1\nangle = 0\ncommon = run.t_end=1e-6")"
