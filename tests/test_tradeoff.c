@@ -8,13 +8,11 @@
 #include <string.h>
 
 #include "check.h"
-#include "rim.h"
+#include "scenes.h"
 #include "tradeoff.h"
 
 /* A cleared error for a call expected to fail (the first failure wins). */
 #define FRESH (e = (err_t){0}, &e)
-#define R_CH 500e-6
-#define RHO 1000.0
 
 /* A pile library: pile k has k+1 grains on the surface and the given
  * porosity and thickness (the measured numbers are set, not measured). */
@@ -44,45 +42,13 @@ static void make_piles(piles_t *pl, const double *por, const double *thick, size
 static void make_projectiles(projectiles_t *p)
 {
     err_t e = {0};
-    projectiles_init(p);
-    p->density = RHO;
+    scene_projectiles(p); /* 0, 1 */
     double r = 0.5e-6, m = RHO * 4.0 / 3.0 * M_PI * r * r * r;
-    double one[3] = {0, 0, 0}, two[6] = {-r, 0, 0, r, 0, 0}, rr[2] = {r, r};
     double r2 = 2 * r, big[3] = {0, 0, 0};
-    projectiles_append(p, one, rr, 1, PROJ_MONOMER, 1, m, r, r * sqrt(0.6), &e);      /* 0 */
-    projectiles_append(p, two, rr, 2, PROJ_BPCA, 2, 2 * m, 1.3 * r, r * 1.1, &e);    /* 1 */
     projectiles_append(p, big, &r2, 1, PROJ_MONOMER, 3, 8 * m, r2, r2 * sqrt(0.6), &e); /* 2 */
 }
 
 /* One layer of touching grains on the chondrule cap (as tests/test_campaign.c). */
-static void make_layer(piles_t *pl)
-{
-    double pos[19 * 3], rad[19], mass[19];
-    size_t n = 0;
-    double r = 1e-6;
-    for (int i = -2; i <= 2; i++)
-        for (int j = -2; j <= 2; j++) {
-            if (abs(i + j) > 2 || n >= 19) continue;
-            double x = 2 * r * (i + 0.5 * j), y = 2 * r * (sqrt(3.0) / 2 * j);
-            double rr = R_CH + r;
-            pos[3 * n] = x;
-            pos[3 * n + 1] = y;
-            pos[3 * n + 2] = sqrt(rr * rr - x * x - y * y) - R_CH;
-            rad[n] = r;
-            mass[n] = RHO * 4.0 / 3.0 * M_PI * r * r * r;
-            n++;
-        }
-    rim_geom g = {R_CH, 50e-6, 0.95, 0.5, 1L << 12};
-    rim_state s;
-    err_t e = {0};
-    rim_measure(&g, pos, rad, mass, NULL, n, &s, &e);
-    piles_init(pl);
-    pl->chondrule_radius = R_CH;
-    pl->pile_radius = 50e-6;
-    pl->density = RHO;
-    strcpy(pl->method_codes, "0 test");
-    piles_append(pl, pos, rad, mass, n, 0, 1, s.porosity, s.thickness, s.mass, &e);
-}
 
 static record_t rec_with(long count, long disp, long lost, double t0, double t1, double p0,
                          double p1, double m0, double dm, double cpu, double ps)
@@ -256,7 +222,7 @@ int main(void)
 
     /* One real run equals the campaign's analysis of the same collision. */
     piles_t layer;
-    make_layer(&layer);
+    scene_layer_pile(&layer);
     cli_sets cs2 = {{"collisions=4", "shards=1", "speed_min=0.5", "speed_max=2"}, 4};
     campaign_params C2;
     campaign_load(NULL, &cs2, &C2, &e);
