@@ -54,7 +54,7 @@ WARN := -Wall -Wextra -Wshadow -Wstrict-prototypes -Wno-format-truncation
 ifneq ($(CI),)
 WARN += -Werror
 endif
-CFLAGS ?= -O2 -g
+CFLAGS ?= -O3 -g -fno-math-errno
 ALL_CFLAGS = -std=c11 -D_XOPEN_SOURCE=700 $(CFLAGS) $(WARN) -fopenmp -MMD -MP \
              -Isrc $(shell pkg-config --cflags $(PKGS))
 LDLIBS = $(shell pkg-config --libs $(PKGS)) -lhdf5_hl -fopenmp -lm

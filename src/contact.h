@@ -148,7 +148,7 @@ static inline void contact_reg_friction(double eta, const double *v, double cap,
     *p = cap * s;
 }
 
-static inline void contact_friction(const contact_model *cm, const contact_in *in, double a, double froll,
+static inline __attribute__((always_inline)) void contact_friction(const contact_model *cm, const contact_in *in, double a, double froll,
                      contact_out *o)
 {
     /* The paper's eta = eta_factor m_red / dt, times the contact's share: a
@@ -176,7 +176,7 @@ static inline void contact_no_friction(contact_out *o)
 }
 
 /* ---- Hertz + viscoelastic damping + constant DMT adhesion (paper) ---- */
-static inline void contact_hertz_normal(const contact_model *cm, const contact_in *in, contact_out *o, double *a)
+static inline __attribute__((always_inline)) void contact_hertz_normal(const contact_model *cm, const contact_in *in, contact_out *o, double *a)
 {
     double sd = sqrt(in->rred * in->delta);
     double fel = 4.0 / 3.0 * cm->M * sd * in->delta;          /* eq. rep, elastic part */
@@ -191,7 +191,7 @@ static inline void contact_hertz_normal(const contact_model *cm, const contact_i
     *a = sd;
 }
 
-static inline void contact_paper_force(const contact_model *cm, const contact_in *in, contact_out *o)
+static inline __attribute__((always_inline)) void contact_paper_force(const contact_model *cm, const contact_in *in, contact_out *o)
 {
     double a;
     contact_hertz_normal(cm, in, o, &a);

@@ -361,55 +361,67 @@ static void pair_chunk(dem_t *d, size_t ch)
     const uint8_t *fz = d->frozen;
     const double wake2 = d->par.wake_speed * d->par.wake_speed;
     const int ecoord = d->par.eta_coordination;
+    /* the arrays, read once (the byte-sized stores below could alias d) */
+    const double *const x = d->x, *const y = d->y, *const z = d->z, *const r = d->r;
+    const double *const vpx = d->vpx, *const vpy = d->vpy, *const vpz = d->vpz;
+    const double *const wpx = d->wpx, *const wpy = d->wpy, *const wpz = d->wpz;
+    const double *const ncoord = d->ncoord, *const prred = d->prred, *const pmred = d->pmred;
+    const int32_t *const pi = d->nl.pi, *const pj = d->nl.pj;
+    const double *const pdo = d->pd[o];
+    double *const pdc = d->pd[c], *const pgc = d->pg[c];
+    double *const pf = d->pf, *const pti = d->pti, *const ptj = d->ptj;
+    const uint8_t *const pso = d->ps[o], *const origin = d->origin;
+    uint8_t *const psc = d->ps[c], *const pact = d->pact, *const pcross = d->pcross;
+    int32_t *const wl = d->wlist + ch * DEM_CHUNK;
     double P[DEM_NDISS] = {0};
     int64_t first = -1;
     int32_t nw = 0;
     size_t k1 = (ch + 1) * DEM_CHUNK < np ? (ch + 1) * DEM_CHUNK : np;
     for (size_t kk = ch * DEM_CHUNK; kk < k1; kk++) {
         const size_t k = (size_t)plist[kk];
-        int32_t i = d->nl.pi[k], j = d->nl.pj[k];
+        int32_t i = pi[k], j = pj[k];
         /* both at rest: the contact stands (both buffers hold it, see
          * dem_freeze and build_list), no force is evaluated */
         if (fz && fz[i] && fz[j]) continue;
-        double ex = d->x[i] - d->x[j], ey = d->y[i] - d->y[j], ez = d->z[i] - d->z[j];
+        double ex = x[i] - x[j], ey = y[i] - y[j], ez = z[i] - z[j];
         double dist = sqrt(ex * ex + ey * ey + ez * ez);
-        double delta = d->r[i] + d->r[j] - dist;
-        int s0 = d->ps[o][k];
-        int s = stateful ? cm->law->state(cm, delta, d->prred[k], s0) : 0;
+        double delta = r[i] + r[j] - dist;
+        const double rred = prred[k];
+        int s0 = pso[k];
+        int s = stateful ? cm->law->state(cm, delta, rred, s0) : 0;
         int act = contact_active(delta, s);
-        int ro = (d->pd[o][k] > 0.0) | (s0 << 1), rn = (delta > 0.0) | (s << 1);
-        d->pd[c][k] = delta;
-        d->ps[c][k] = (uint8_t)s;
-        d->pact[k] = (uint8_t)act;
-        d->pcross[k] = (uint8_t)(ro != rn);
+        int ro = (pdo[k] > 0.0) | (s0 << 1), rn = (delta > 0.0) | (s << 1);
+        pdc[k] = delta;
+        psc[k] = (uint8_t)s;
+        pact[k] = (uint8_t)act;
+        pcross[k] = (uint8_t)(ro != rn);
         if (fz && (fz[i] == DEM_FROZEN || fz[j] == DEM_FROZEN) && (act || ro != rn)) {
             /* wake the frozen one on a contact made or broken, or when
              * the active one touching it is fast */
             int32_t a = fz[i] ? j : i;
-            double v2 = d->vpx[a] * d->vpx[a] + d->vpy[a] * d->vpy[a] + d->vpz[a] * d->vpz[a];
-            if (ro != rn || v2 > wake2) d->wlist[ch * DEM_CHUNK + nw++] = fz[i] ? i : j;
+            double v2 = vpx[a] * vpx[a] + vpy[a] * vpy[a] + vpz[a] * vpz[a];
+            if (ro != rn || v2 > wake2) wl[nw++] = fz[i] ? i : j;
         }
         if (!act) {
-            d->pg[c][k] = 0.0;
+            pgc[k] = 0.0;
             continue;
         }
         double nv[3] = {ex / dist, ey / dist, ez / dist};
-        double vi[3] = {d->vpx[i], d->vpy[i], d->vpz[i]};
-        double vj[3] = {d->vpx[j], d->vpy[j], d->vpz[j]};
-        double wi[3] = {d->wpx[i], d->wpy[i], d->wpz[i]};
-        double wj[3] = {d->wpx[j], d->wpy[j], d->wpz[j]};
+        double vi[3] = {vpx[i], vpy[i], vpz[i]};
+        double vj[3] = {vpx[j], vpy[j], vpz[j]};
+        double wi[3] = {wpx[i], wpy[i], wpz[i]};
+        double wj[3] = {wpx[j], wpy[j], wpz[j]};
         contact_out out;
-        double nc = d->ncoord[i] > d->ncoord[j] ? d->ncoord[i] : d->ncoord[j];
+        double nc = ncoord[i] > ncoord[j] ? ncoord[i] : ncoord[j];
         double share = ecoord && nc > 1.0 ? 1.0 / nc : 1.0;
-        one_contact(cm, delta, d->prred[k], d->pmred[k], share, s, nv, vi, wi, d->r[i], vj, wj,
-                    d->r[j], &out, d->pf + 3 * k, d->pti + 3 * k, d->ptj + 3 * k);
-        d->pg[c][k] = out.fcons;
+        one_contact(cm, delta, rred, pmred[k], share, s, nv, vi, wi, r[i], vj, wj, r[j], &out,
+                    pf + 3 * k, pti + 3 * k, ptj + 3 * k);
+        pgc[k] = out.fcons;
         P[DEM_DISS_NORMAL] += out.p_damp;
         P[DEM_DISS_SLIDE] += out.p_slide;
         P[DEM_DISS_ROLL] += out.p_roll;
         P[DEM_DISS_TWIST] += out.p_twist;
-        if (d->origin[i] != d->origin[j] && (first < 0 || (int64_t)k < first))
-            first = (int64_t)k;
+        if (origin[i] != origin[j] && (first < 0 || (int64_t)k < first)) first = (int64_t)k;
     }
     memcpy(d->chunk_p + ch * DEM_NDISS, P, sizeof P);
     d->chunk_first[ch] = first;
@@ -427,11 +439,18 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
     const size_t n = d->na_list; /* active grains */
     const int32_t *alist = d->alist;
     const int stateful = d->reach_max > 0.0;
-    const double wr = d->par.wall_radius, *wc = d->par.wall_center;
+    const double wr = d->par.wall_radius;
+    const double wc[3] = {d->par.wall_center[0], d->par.wall_center[1], d->par.wall_center[2]};
+    const int wall = d->par.wall;
     const double tau = d->par.drag_tau, rdrag2 = d->par.drag_radius * d->par.drag_radius;
     const double wall_margin = d->par.skin + d->reach_max;
     const uint8_t *fz = d->frozen;
     const int ecoord = d->par.eta_coordination;
+    /* the arrays, read once (the byte-sized stores below could alias d) */
+    const double *const x = d->x, *const y = d->y, *const z = d->z, *const r = d->r;
+    const double *const pf = d->pf, *const pti = d->pti, *const ptj = d->ptj;
+    const int32_t *const start = d->nl.start, *const inc = d->nl.inc;
+    const uint8_t *const pact = d->pact;
     double P[DEM_NDISS] = {0};
     size_t p1 = (ch + 1) * DEM_CHUNK < n ? (ch + 1) * DEM_CHUNK : n;
     for (size_t pp = ch * DEM_CHUNK; pp < p1; pp++) {
@@ -440,35 +459,36 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
         /* velocities predicted to the end of the step, for the wall and drag */
         double v[3] = {d->vpx[p], d->vpy[p], d->vpz[p]};
         double F[3] = {0, 0, 0}, T[3] = {0, 0, 0}, nc = 0.0;
-        for (int32_t s = d->nl.start[p]; s < d->nl.start[p + 1]; s++) {
-            int32_t q = d->nl.inc[s], k = q >> 1;
-            if (!d->pact[k]) continue;
+        for (int32_t s = start[p]; s < start[p + 1]; s++) {
+            int32_t q = inc[s], k = q >> 1;
+            if (!pact[k]) continue;
             nc += 1.0;
-            const double *f = d->pf + 3 * k;
+            const double *f = pf + 3 * k;
             if (q & 1) {
-                const double *t = d->ptj + 3 * k;
+                const double *t = ptj + 3 * k;
                 F[0] -= f[0], F[1] -= f[1], F[2] -= f[2];
                 T[0] += t[0], T[1] += t[1], T[2] += t[2];
             } else {
-                const double *t = d->pti + 3 * k;
+                const double *t = pti + 3 * k;
                 F[0] += f[0], F[1] += f[1], F[2] += f[2];
                 T[0] += t[0], T[1] += t[1], T[2] += t[2];
             }
         }
-        double wex = d->x[p] - wc[0], wey = d->y[p] - wc[1], wez = d->z[p] - wc[2];
-        double wd2 = wex * wex + wey * wey + wez * wez, wfar = wr + d->r[p] + wall_margin;
-        if (d->par.wall && wd2 >= wfar * wfar && !d->wstate[o][p]) {
+        const double rp = r[p];
+        double wex = x[p] - wc[0], wey = y[p] - wc[1], wez = z[p] - wc[2];
+        double wd2 = wex * wex + wey * wey + wez * wez, wfar = wr + rp + wall_margin;
+        if (wall && wd2 >= wfar * wfar && !d->wstate[o][p]) {
             /* far from the wall: a sentinel overlap (no crossing can reach
              * delta = 0 within one step from beyond the skin) */
             d->wd[c][p] = -wall_margin;
             d->wstate[c][p] = 0;
             d->wact[p] = 0;
             d->wg[c][p] = 0.0;
-        } else if (d->par.wall) {
+        } else if (wall) {
             double ex = wex, ey = wey, ez = wez;
             double dist = sqrt(wd2);
-            double delta = wr + d->r[p] - dist;
-            double rred = d->r[p] * wr / (d->r[p] + wr);
+            double delta = wr + rp - dist;
+            double rred = rp * wr / (rp + wr);
             int s0 = d->wstate[o][p];
             int s = stateful ? cm->law->state(cm, delta, rred, s0) : 0;
             int act = contact_active(delta, s);
@@ -482,7 +502,7 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
                 double nv[3] = {ex / dist, ey / dist, ez / dist}, f[3], ti[3], tj[3];
                 contact_out out;
                 double share = ecoord && d->ncoord[p] > 1.0 ? 1.0 / d->ncoord[p] : 1.0;
-                one_contact(cm, delta, rred, d->m[p], share, s, nv, v, w, d->r[p], zero3, zero3, wr,
+                one_contact(cm, delta, rred, d->m[p], share, s, nv, v, w, rp, zero3, zero3, wr,
                             &out, f, ti, tj);
                 d->wg[c][p] = out.fcons;
                 for (int a = 0; a < 3; a++) F[a] += f[a], T[a] += ti[a];
@@ -492,7 +512,7 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
                 P[DEM_DISS_TWIST] += out.p_twist;
             }
         }
-        if (tau > 0.0 && d->x[p] * d->x[p] + d->y[p] * d->y[p] > rdrag2) {
+        if (tau > 0.0 && x[p] * x[p] + y[p] * y[p] > rdrag2) {
             double k = d->m[p] / tau; /* F = -m v / tau (docs/physics.md, drag) */
             for (int a = 0; a < 3; a++) F[a] -= k * v[a];
             P[DEM_DISS_DRAG] += k * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
@@ -501,12 +521,13 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
         d->fx[p] = F[0], d->fy[p] = F[1], d->fz[p] = F[2];
         d->tx[p] = T[0], d->ty[p] = T[1], d->tz[p] = T[2];
         if (!init) { /* closing half-kick of velocity Verlet */
-            d->vx[p] += h * F[0] * d->invm[p];
-            d->vy[p] += h * F[1] * d->invm[p];
-            d->vz[p] += h * F[2] * d->invm[p];
-            d->wx[p] += h * T[0] * d->invI[p];
-            d->wy[p] += h * T[1] * d->invI[p];
-            d->wz[p] += h * T[2] * d->invI[p];
+            const double im = d->invm[p], iI = d->invI[p];
+            d->vx[p] += h * F[0] * im;
+            d->vy[p] += h * F[1] * im;
+            d->vz[p] += h * F[2] * im;
+            d->wx[p] += h * T[0] * iI;
+            d->wy[p] += h * T[1] * iI;
+            d->wz[p] += h * T[2] * iI;
         }
     }
     /* grain chunks follow the pair chunks in the chunk sums */
@@ -863,26 +884,23 @@ static void sleep_pass(dem_t *d)
  * displacement since the last list build (m^2). */
 static inline double drift_one(dem_t *d, size_t p, double dt)
 {
-    const double h = 0.5 * dt;
-    d->vx[p] += h * d->fx[p] * d->invm[p];
-    d->vy[p] += h * d->fy[p] * d->invm[p];
-    d->vz[p] += h * d->fz[p] * d->invm[p];
-    d->wx[p] += h * d->tx[p] * d->invI[p];
-    d->wy[p] += h * d->ty[p] * d->invI[p];
-    d->wz[p] += h * d->tz[p] * d->invI[p];
+    const double h = 0.5 * dt, im = d->invm[p], iI = d->invI[p];
+    /* the half-kick's increments, each used twice (the same rounding both times) */
+    const double ax = h * d->fx[p] * im, ay = h * d->fy[p] * im, az = h * d->fz[p] * im;
+    const double bx = h * d->tx[p] * iI, by = h * d->ty[p] * iI, bz = h * d->tz[p] * iI;
+    const double vx = d->vx[p] + ax, vy = d->vy[p] + ay, vz = d->vz[p] + az;
+    const double wx = d->wx[p] + bx, wy = d->wy[p] + by, wz = d->wz[p] + bz;
+    const double x = d->x[p], y = d->y[p], z = d->z[p];
+    d->vx[p] = vx, d->vy[p] = vy, d->vz[p] = vz;
+    d->wx[p] = wx, d->wy[p] = wy, d->wz[p] = wz;
     /* velocities predicted to the end of the step, for the velocity-
      * dependent forces: v + dt/2 F_old / m on top of the half-kick */
-    d->vpx[p] = d->vx[p] + h * d->fx[p] * d->invm[p];
-    d->vpy[p] = d->vy[p] + h * d->fy[p] * d->invm[p];
-    d->vpz[p] = d->vz[p] + h * d->fz[p] * d->invm[p];
-    d->wpx[p] = d->wx[p] + h * d->tx[p] * d->invI[p];
-    d->wpy[p] = d->wy[p] + h * d->ty[p] * d->invI[p];
-    d->wpz[p] = d->wz[p] + h * d->tz[p] * d->invI[p];
-    d->xp[p] = d->x[p], d->yp[p] = d->y[p], d->zp[p] = d->z[p];
-    d->x[p] += dt * d->vx[p];
-    d->y[p] += dt * d->vy[p];
-    d->z[p] += dt * d->vz[p];
-    double ex = d->x[p] - d->x0[p], ey = d->y[p] - d->y0[p], ez = d->z[p] - d->z0[p];
+    d->vpx[p] = vx + ax, d->vpy[p] = vy + ay, d->vpz[p] = vz + az;
+    d->wpx[p] = wx + bx, d->wpy[p] = wy + by, d->wpz[p] = wz + bz;
+    d->xp[p] = x, d->yp[p] = y, d->zp[p] = z;
+    const double x1 = x + dt * vx, y1 = y + dt * vy, z1 = z + dt * vz;
+    d->x[p] = x1, d->y[p] = y1, d->z[p] = z1;
+    double ex = x1 - d->x0[p], ey = y1 - d->y0[p], ez = z1 - d->z0[p];
     return ex * ex + ey * ey + ez * ez;
 }
 

@@ -517,18 +517,26 @@ if case " $active " in *" collide "*) true;; *) false;; esac; then
   for k in 0 1; do setsid "${MK[@]}" "$cdir/shard-$k.h5" > "$T/kill$k.log" 2>&1 & kpid[$k]=$!; done
   # a finished collision: the checkpoint has grown past its first size (the header)
   size() { stat -c %s "$1" 2>/dev/null || echo 0; }
+  # Each shard is frozen (SIGSTOP to its process group) the moment its
+  # checkpoint has grown: a smoke shard takes well under a second, so one
+  # left running while the other catches up could finish before the kill.
   declare -A first grown
-  for _ in $(seq 600); do
+  for _ in $(seq 3000); do
     for k in 0 1; do
+      [ -n "${grown[$k]:-}" ] && continue
       s=$(size "$cdir/shard-$k.h5.part")
       [ "$s" -gt 0 ] && [ -z "${first[$k]:-}" ] && first[$k]=$s
-      [ -n "${first[$k]:-}" ] && [ "$s" -gt "${first[$k]}" ] && grown[$k]=1
+      if [ -n "${first[$k]:-}" ] && [ "$s" -gt "${first[$k]}" ]; then
+        kill -STOP -- "-${kpid[$k]}" 2>/dev/null
+        grown[$k]=1
+      fi
     done
     [ -n "${grown[0]:-}" ] && [ -n "${grown[1]:-}" ] && break
-    sleep 0.05
+    sleep 0.01
   done
   running=$(pgrep -f -- "^build/bin/dustrim-campaign --config $T/conf/collide.conf" | wc -l)
-  kill -TERM -- "-${kpid[0]}" 2>/dev/null; kill -KILL -- "-${kpid[1]}" 2>/dev/null
+  kill -TERM -- "-${kpid[0]}" 2>/dev/null; kill -CONT -- "-${kpid[0]}" 2>/dev/null
+  kill -KILL -- "-${kpid[1]}" 2>/dev/null
   { wait "${kpid[0]}"; k0=$?; wait "${kpid[1]}"; k1=$?; } 2> /dev/null
   for _ in $(seq 100); do pgrep -f -- "^build/bin/dustrim-campaign --config $T/conf/collide.conf" > /dev/null || break; sleep 0.05; done
   errs=()
