@@ -7,12 +7,13 @@
 # granular on one core, and the ratio; two single-threaded runs side by side
 # (the second core's ceiling) and the 2-thread speed-up against it.
 set -eu
+ROOT=$PWD
 # Threads wait passively at barriers: on a machine shared with other jobs,
 # spinning threads lose whole scheduler slices (measured: 30x slower).
 export OMP_WAIT_POLICY=passive
-B=build/bench
-mkdir -p "$B"
 N=${BENCH_GRAINS:-5000}
+B=build/bench/n$N
+mkdir -p "$B"
 STEPS=${BENCH_STEPS:-3000}
 BIN=build/bin
 $BIN/dustrim-benchscene --set n=$N -o "$B/piles.h5" --projectiles-out "$B/proj.h5" | sed 's/^/# /'
@@ -57,7 +58,7 @@ if [ -n "$LMP" ]; then
   for style in bin multi; do
     LT=""
     for rep in $(seq "$REPS"); do
-      (cd "$B" && OMP_NUM_THREADS=1 "$LMP" -in ../../tests/bench/lammps_collide.in -var scene scene \
+      (cd "$B" && OMP_NUM_THREADS=1 "$LMP" -in "$ROOT/tests/bench/lammps_collide.in" -var scene scene \
          -var dt "$DT" -var steps "$STEPS" -var skin "$SKIN" -var nstyle $style -log none \
          -screen lammps-$style.out > /dev/null 2>&1) || { echo "# lammps ($style) failed"; break; }
       t=$(awk '/^Loop time/ {print $4}' "$B/lammps-$style.out")
