@@ -157,6 +157,7 @@ int campaign_record_result(const outcome_params *op, const collide_params *P,
     rec->particle_steps = res->particle_steps;
     rec->energy_error = res->energy_error;
     rec->status = res->status;
+    rec->retries = res->retries;
     if (res->status != 0) {
         campaign_outcome_nan(rec);  /* the state is not trusted; the row says why */
         return ERR_OK;

@@ -50,6 +50,10 @@ static const conf_key collide_keys[] = {
      "safety: stop when dt exceeds this fraction of the shortest contact time in the scene"},
     {"model", "overlap_max", CONF_REAL, "1", "0.3", 1e-4, 1, NULL,
      offsetof(collide_params, overlap_max), "safety: stop when an overlap exceeds this x R_red"},
+    {"model", "dt_retries", CONF_INT, "1", "2", 0, 10, NULL, offsetof(collide_params, dt_retries),
+     "a run stopped by a safety check for NaN, the timestep or the energy budget is rerun from "
+     "the start with dt and eta_factor halved (the same friction eta), at most this many "
+     "times; an overlap stop is not (docs/engine.md, \"Adapting the timestep\"); 0: never"},
     {"neigh", "skin_factor", CONF_REAL, "1", "0.3", 0.01, 10, NULL,
      offsetof(collide_params, skin_factor), "Verlet skin in units of the smallest radius"},
     {"neigh", "sort_every", CONF_INT, "1", "20", 0, 1e9, NULL, offsetof(collide_params, sort_every),
@@ -607,8 +611,9 @@ done:
     return st;
 }
 
-int collide_run(const collide_params *P, const material_t *mat, const collide_input *in,
-                collide_result *r, err_t *e)
+/* One attempt of collide_run at the timestep P gives. */
+static int collide_attempt(const collide_params *P, const material_t *mat,
+                           const collide_input *in, collide_result *r, err_t *e)
 {
     memset(r, 0, sizeof *r);
     const piles_t *pl = in->piles;
@@ -900,6 +905,36 @@ fail:
     free(sel), free(flag), free(tmp);
     if (st) collide_result_free(r);
     return st;
+}
+
+/* A run that a safety check stopped for NaN, the timestep or the energy
+ * budget is unstable at its timestep: rerun it from the start with dt
+ * halved, up to model.dt_retries times.  eta_factor is halved with it, so that the friction regularisation
+ * eta = eta_factor m_red / dt, i.e. the model, stays the same (tradeoff.md,
+ * "The reference keeps the model").  The cost fields add up every attempt. */
+int collide_run(const collide_params *P, const material_t *mat, const collide_input *in,
+                collide_result *r, err_t *e)
+{
+    collide_params Q = *P;
+    double wall = 0.0, cpu = 0.0, ps = 0.0, dt0 = NAN;
+    for (long attempt = 0;; attempt++) {
+        ERR_TRY(collide_attempt(&Q, mat, in, r, e));
+        wall += r->wall_s, cpu += r->cpu_s, ps += r->particle_steps;
+        if (attempt == 0) dt0 = r->dt;
+        r->wall_s = wall, r->cpu_s = cpu, r->particle_steps = ps;
+        r->retries = attempt;
+        r->dt_first = dt0;
+        /* an overlap stop is the contact law's range, not the step's: Hertz
+         * beyond overlap_max x R_red at any dt (stress_fast_aggregate.sh) */
+        if (r->status == DEM_OK || r->status == DEM_FAIL_OVERLAP || attempt >= P->dt_retries)
+            return ERR_OK;
+        fprintf(stderr, "dustrim: safety stop at dt = %.4g s (%s); rerunning at dt / 2\n", r->dt,
+                r->message);
+        collide_result_free(r);
+        if (Q.dt > 0.0) Q.dt *= 0.5;
+        else Q.dt_factor *= 0.5;
+        Q.eta_factor *= 0.5;
+    }
 }
 
 int collide_bpd_pile(piles_t *pl, size_t n, double rmin, double rmax, double pile_radius,

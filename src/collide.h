@@ -31,6 +31,7 @@ typedef struct {
     double dt_factor;        /* 1, dt = dt_factor x shortest contact time */
     double dt_max_fraction;  /* 1, safety: stop if dt > this x shortest contact time */
     double overlap_max;      /* 1, safety: stop if delta / R_red exceeds this */
+    long dt_retries;         /* 1, reruns at half the timestep after a safety stop */
     /* [neigh] */
     double skin_factor;      /* 1, Verlet skin = skin_factor x smallest radius */
     long sort_every;         /* 1, spatial sort every this many list rebuilds */
@@ -159,13 +160,17 @@ typedef struct {
     double settle_shift_max; /* m, largest displacement of a grain by the settling */
     size_t n_woken;          /* 1, times a frozen or re-frozen grain was woken during the run */
     size_t n_slept;          /* 1, times an active grain was re-frozen (speed.sleep_fraction) */
+    long retries;            /* 1, reruns at half the timestep before this result (model.dt_retries) */
+    double dt_first;         /* s, the timestep of the first attempt (dt: the one that ran) */
     int status;              /* 1, DEM_OK or DEM_FAIL_* */
     char message[ERR_MSG_MAX]; /* the failure message, "" when ok */
 } collide_result;
 
 /* Run one collision.  Returns ERR_INPUT for bad inputs (index out of range,
  * ...), ERR_RUNTIME for allocation failures; a run stopped by a safety check
- * returns ERR_OK with res->status != 0 and res->message set. */
+ * is rerun at half the timestep up to P->dt_retries times, and if the last
+ * attempt stops too, returns ERR_OK with res->status != 0 and res->message
+ * set.  res->wall_s, cpu_s and particle_steps add up every attempt. */
 int collide_run(const collide_params *P, const material_t *mat, const collide_input *in,
                 collide_result *res, err_t *e);
 void collide_result_free(collide_result *res);

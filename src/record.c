@@ -44,6 +44,8 @@ const record_column record_columns[] = {
     COL(particle_steps, F, "1", "sum over steps of the particles integrated"),
     COL(energy_error, F, "1", "energy budget residual relative to the largest energy the scene held"),
     COL(status, I, "1", "0 ok, otherwise the engine's failure code"),
+    COL(retries, I, "1", "reruns from the start at half the timestep after a safety stop "
+                         "(model.dt_retries); the cost columns add up every attempt"),
 };
 const size_t record_ncolumns = sizeof record_columns / sizeof record_columns[0];
 

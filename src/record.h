@@ -52,6 +52,7 @@ typedef struct {
     double particle_steps;    /* 1, sum over steps of active particles */
     double energy_error;      /* 1, |energy budget residual| / impact KE */
     int64_t status;           /* 1, 0 ok, otherwise the engine's failure code */
+    int64_t retries;          /* 1, reruns at half the timestep after safety stops (model.dt_retries) */
 } record_t;
 
 typedef enum { RECORD_I64, RECORD_F64 } record_kind;

@@ -91,8 +91,27 @@ expect2 "pile.seat with a law that has no equilibrium overlap" "pile.seat" $P "$
   --set pile.seat=true --set law=jkr -o "$T/x.h5"
 expect2 "bad config file key" "unknown key" $P --two-body --radius 1e-6 --speed 1 --config <(printf '[run]\nbogus = 1\n')
 check "no output left behind by failures" '[ ! -e "$T/x.h5" ] && [ ! -e "$T/x.h5.tmp" ]'
-# a safety stop: exit 1, one line, nothing written
+# a safety stop with the retries off: exit 1, one line, nothing written
+out=$($P "${args[@]}" --set t_end=2e-8 --set dt=5e-10 --set dt_retries=0 -o "$T/y.h5" 2>&1)
+rc=$?
+check "timestep safety stop (dt_retries 0) -> exit 1, one line, nothing written ($out)" \
+  '[ $rc -eq 1 ] && [ ! -e "$T/y.h5" ] && [[ "$out" == *timestep* ]] && [ "$(printf "%s\n" "$out" | wc -l)" = 1 ]'
+# the same run adapts by default: 5e-10 s stops, 2.5e-10 s stops, 1.25e-10 s
+# (below 0.1 of the 1.29e-9 s contact time) runs; two notes, the cost of all
+# three attempts in the record
 out=$($P "${args[@]}" --set t_end=2e-8 --set dt=5e-10 -o "$T/y.h5" 2>&1)
 rc=$?
-check "timestep safety stop -> exit 1, nothing written ($out)" '[ $rc -eq 1 ] && [ ! -e "$T/y.h5" ] && [[ "$out" == *timestep* ]]'
+a1() { h5dump -a "/$1" "$T/y.h5" 2>/dev/null | awk '/\(0\)/ {print $2; exit}'; }
+check "the timestep adapts (model.dt_retries 2): exit 0, retries 2, dt 1.25e-10 s from 5e-10 s, two notes" \
+  '[ $rc -eq 0 ] && [ "$(a1 retries)" = 2 ] && [ "$(a1 dt)" = 1.25e-10 ] && [ "$(a1 dt_first)" = 5e-10 ] &&
+   [ "$(printf "%s\n" "$out" | grep -c "rerunning at dt / 2")" = 2 ]'
+rec=$(h5dump -d /collisions/retries "$T/y.h5" 2>/dev/null | awk '/\(0\)/ {print $2; exit}')
+ps=$(a1 particle_steps); st=$(a1 steps); ng=$(a1 n_grains)
+check "the record says retries 2 and counts the particle-steps of every attempt ($ps > $st steps x $ng grains)" \
+  '[ "$rec" = 2 ] && awk -v p="$ps" -v s="$st" -v g="$ng" "BEGIN {exit !(p > 1.4 * s * g)}"'
+# a run that still stops after the last retry: exit 1, nothing written
+out=$($P "${args[@]}" --set t_end=2e-8 --set dt=5e-9 -o "$T/y2.h5" 2>&1)
+rc=$?
+check "a run that stops at every retry -> exit 1, nothing written" \
+  '[ $rc -eq 1 ] && [ ! -e "$T/y2.h5" ] && [[ "$(printf "%s\n" "$out" | tail -1)" == *"safety stop (status "*"nothing written"* ]]'
 exit $fail

@@ -262,6 +262,7 @@ static int collision(const opts *o, err_t *e)
     row.particle_steps = r.particle_steps;
     row.energy_error = r.energy_error;
     row.status = r.status;
+    row.retries = r.retries;
     ERR_TRY_GOTO(st, record_write(&f, &row, 1, e), fail);
     struct { const char *k; double v; } af[] = {
         {"speed", o->speed}, {"angle", in.angle}, {"impact_x", in.impact_x},
@@ -270,7 +271,7 @@ static int collision(const opts *o, err_t *e)
         {"first_contact_time", r.first_contact_time}, {"azimuth", r.azimuth},
         {"chondrule_radius", P.chondrule_radius > 0 ? P.chondrule_radius : pl.chondrule_radius},
         {"pile_radius", pl.pile_radius}, {"wall_s", r.wall_s}, {"particle_steps", r.particle_steps},
-        {"dt", r.dt}, {"energy_error", r.energy_error}, {"energy_scale", r.energy_scale},
+        {"dt", r.dt}, {"dt_first", r.dt_first}, {"energy_error", r.energy_error}, {"energy_scale", r.energy_scale},
         {"t_stop", r.t_stop}, {"stiffness", r.stiffness}, {"reach", r.reach},
         {"settle_cpu_s", r.settle_cpu_s}, {"settle_ke_end", r.settle_ke_end},
         {"settle_shift_max", r.settle_shift_max}};
@@ -280,6 +281,7 @@ static int collision(const opts *o, err_t *e)
     ERR_TRY_GOTO(st, h5io_attr_i64(&f, "/", "projectile", o->proj, e), fail);
     ERR_TRY_GOTO(st, h5io_attr_i64(&f, "/", "steps", r.steps, e), fail);
     ERR_TRY_GOTO(st, h5io_attr_i64(&f, "/", "status", r.status, e), fail);
+    ERR_TRY_GOTO(st, h5io_attr_i64(&f, "/", "retries", r.retries, e), fail);
     ERR_TRY_GOTO(st, h5io_attr_i64(&f, "/", "n_pile", (int64_t)r.n_pile, e), fail);
     ERR_TRY_GOTO(st, h5io_attr_i64(&f, "/", "n_grains", (int64_t)r.n, e), fail);
     ERR_TRY_GOTO(st, h5io_attr_i64(&f, "/", "quiet_stop", r.quiet_stop, e), fail);

@@ -502,7 +502,7 @@ static int write_runs(const char *path, const state_t *S, err_t *e)
                "# setting name case pile projectile aggregate speed ke status energy_error vmax "
                "cpu_s particle_steps");
     for (int q = 0; q < TRADEOFF_NQ; q++) fprintf(f, " %s", tradeoff_q_names[q]);
-    fprintf(f, " pile_count\n");
+    fprintf(f, " pile_count retries\n");
     for (size_t r = 0; r < S->nset * S->n; r++) {
         size_t s = r / S->n, i = r % S->n;
         const record_t *w = &S->rows[r];
@@ -513,7 +513,8 @@ static int write_runs(const char *path, const state_t *S, err_t *e)
                 S->cases[i].speed, S->cases[i].ke, (long long)w->status, w->energy_error,
                 S->vmax[r], w->cpu_s, w->particle_steps);
         for (int k = 0; k < TRADEOFF_NQ; k++) fprintf(f, " %.8g", q[k]);
-        fprintf(f, " %lld\n", (long long)S->piles.count[S->cases[i].pile]);
+        fprintf(f, " %lld %lld\n", (long long)S->piles.count[S->cases[i].pile],
+                (long long)w->retries);
     }
     if (fclose(f) != 0 || rename(tmp, path) != 0)
         return err_set(e, ERR_RUNTIME, "%s: cannot write", path);

@@ -5,13 +5,19 @@
 #
 #   extreme_run DIR NAME PILES PROJ SPEED COLLIDE_CONF "select lines" [--set ...]
 #       one speed (campaign speed_min = speed_max = SPEED); the reference is
-#       model.dt_factor=0.01 model.eta_factor=0.05 (half the default timestep,
-#       the same tangential regularisation eta = eta_factor m_red / dt), the
-#       one setting "default"
-#       is collide.conf itself; writes DIR/NAME.runs (the --runs table).
+#       $EXTREME_REF, by default model.dt_factor=0.01 model.eta_factor=0.05
+#       (half the default timestep, the same tangential regularisation
+#       eta = eta_factor m_red / dt), the one setting "default" is
+#       collide.conf itself (with its model.dt_retries: a run stopped by a
+#       safety check is rerun at half the timestep); writes DIR/NAME.runs
+#       (the --runs table).
 #   extreme_check DIR/NAME.runs EMAX EWELL VFAC VFLOOR TOL
 #       prints ok / not ok lines:
-#       - every run has status 0 (no NaN, no overlap or timestep stop);
+#       - every run has status 0 (no NaN, no overlap or timestep stop, after
+#         the engine's own timestep retries, which are reported), or, with
+#         EXTREME_REFUSE=STATUS, every run of the scene stops with exactly
+#         that status: a documented refusal (docs/engine.md), and then the
+#         three checks below are skipped (there is no outcome to check);
 #       - the energy budget closes: the largest |budget residual| (the
 #         engine's energy_error x impact KE) <= EMAX x max(KE, N_pile EWELL);
 #       - the fastest grain is slower than VFAC x max(impact speed, VFLOOR);
@@ -61,8 +67,8 @@ speed_min = $speed
 speed_max = $speed
 monomer_fraction = 0.5
 CONF
-  printf '[select]\n%s\nspeeds = 1\n[reference]\nsets = model.dt_factor=0.01 model.eta_factor=0.05\n[stats]\nke_edges = 1e-30 1\n' \
-    "$select" > "$dir/$name.tradeoff.conf"
+  printf '[select]\n%s\nspeeds = 1\n[reference]\nsets = %s\n[stats]\nke_edges = 1e-30 1\n' \
+    "$select" "${EXTREME_REF:-model.dt_factor=0.01 model.eta_factor=0.05}" > "$dir/$name.tradeoff.conf"
   build/bin/dustrim-tradeoff --config "$dir/$name.tradeoff.conf" --collide "$collide" \
     --campaign "$dir/$name.campaign.conf" --piles "$piles" --projectiles "$proj" \
     -o "$dir/$name.h5" --runs "$dir/$name.runs" "$@" > "$dir/$name.log" 2>&1
@@ -73,8 +79,16 @@ extreme_check() {
   tag=$(basename "$runs" .runs)
   if [ ! -s "$runs" ]; then bad "$tag: the runs table exists"; return; fi
   # Columns: setting name case pile projectile aggregate speed ke status energy_error vmax
-  #          cpu_s particle_steps displaced lost dthickness dporosity dmass
+  #          cpu_s particle_steps displaced lost dthickness dporosity dmass pile_count retries
   local s
+  s=$(awk '!/^#/ && $21 > 0 {printf "%s%s case %s: %d", n++ ? ", " : "", $2, $3, $21}' "$runs")
+  echo "# $tag: runs rerun at a smaller timestep after a safety stop (model.dt_retries): ${s:-none}"
+  if [ -n "${EXTREME_REFUSE:-}" ]; then
+    s=$(awk -v want="$EXTREME_REFUSE" '!/^#/ {n++; if ($9 == want) k++} END {printf "%d of %d", k, n}' "$runs")
+    check "$tag: refused as documented: every run stops with status $EXTREME_REFUSE ($s)" \
+      '[ "${s% of *}" = "${s#* of }" ] && [ "${s#* of }" != 0 ]'
+    return
+  fi
   s=$(awk '!/^#/ && $9 != 0 {n++} END {print n + 0}' "$runs")
   check "$tag: every run has status 0 (no NaN or safety stop) [$s failed]" '[ "$s" = 0 ]'
   s=$(awk -v ew="$ewell" '!/^#/ {fl = $19 * ew; r = $10 * $8 / ($8 > fl ? $8 : fl);
@@ -92,5 +106,5 @@ extreme_check() {
              else d = v[0, c, k] - v[1, c, k];
              if (d < 0) d = -d; if (d > w) w = d}
              printf "%.3g", w; exit !(w <= t)}' "$runs"); rc=$?
-  check "$tag: dt_factor 0.02 vs 0.01: largest outcome difference $s <= $tol" '[ $rc = 0 ]'
+  check "$tag: default vs reference (${EXTREME_REF:-model.dt_factor=0.01 model.eta_factor=0.05}): largest outcome difference $s <= $tol" '[ $rc = 0 ]'
 }

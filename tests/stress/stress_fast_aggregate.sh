@@ -9,9 +9,13 @@
 set -u
 . tests/stress/extremes.sh
 stress_begin fast_aggregate
-
-for p in "porous_thin 1 0" "dense_thick 0 1"; do
+# Into the porous thin pile the engine refuses this impact: status 4, an
+# overlap above model.overlap_max at every timestep down to 1/16 of the
+# default (Hertz out of its range; docs/engine.md, "Adapting the timestep,
+# refusing the rest").  That refusal is what is checked there.
+for p in "porous_thin 1 0 4" "dense_thick 0 1 -"; do
   set -- $p
+  if [ "$4" = - ]; then unset EXTREME_REFUSE; else EXTREME_REFUSE=$4; fi
   extreme_run "$T" "$1" $LIB/piles.h5 $LIB/projectiles.h5 100 $C \
     "$(printf "porosity_q = %s\nthickness_q = %s\nmonomer_q = none\naggregate_q = 1\nangle = 0\ncommon = run.t_end=3e-7" $2 $3)"
   check "$1: 100 m/s largest aggregate: exit 0" "[ $? -eq 0 ]"
