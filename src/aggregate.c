@@ -351,8 +351,8 @@ static int aggregate_grow(const aggregate_params *p, aggregate_target t, gsl_rng
     ERR_TRY(aggregate_push(out, o, aggregate_draw_radius(p, r), e));
     for (long k = 1; k < t.n; k++) {
         double rn = aggregate_draw_radius(p, r);
-        double shift[3], d[3];
-        size_t ia, ib;
+        double shift[3] = {0, 0, 0}, d[3] = {0, 0, 0};
+        size_t ia = 0, ib = 0;
         ERR_TRY(aggregate_shoot(out, o, &rn, 1, r, shift, d, &ia, &ib, e));
         if (migrate) aggregate_roll(out, ia, rn, d, shift);
         ERR_TRY(aggregate_push(out, shift, rn, e));
@@ -421,8 +421,8 @@ static int aggregate_merge(aggregate_t *A, const aggregate_t *B, gsl_rng *r, err
         const double *q = B->pos + 3 * j;
         for (int k = 0; k < 3; k++) pb[3 * j + k] = m[3 * k] * q[0] + m[3 * k + 1] * q[1] + m[3 * k + 2] * q[2];
     }
-    double shift[3], d[3];
-    size_t ia, ib;
+    double shift[3] = {0, 0, 0}, d[3] = {0, 0, 0};
+    size_t ia = 0, ib = 0;
     int st = aggregate_shoot(A, pb, B->radius, B->n, r, shift, d, &ia, &ib, e);
     if (st == ERR_OK) st = aggregate_reserve(A, A->n + B->n, e);
     if (st == ERR_OK) {

@@ -208,7 +208,7 @@ int h5io_open(h5io_file *f, const char *path, const char *schema, int schema_ver
         h5io_close(f);
         return err_set(e, ERR_INPUT, "%s: holds a '%s' file, expected '%s'", path, got, schema);
     }
-    int64_t v;
+    int64_t v = -1; /* set by the read; -1 keeps gcc -O3 from warning */
     if (h5io_get_attr_i64(f, "/", "schema_version", &v, &tmp) != ERR_OK || v != schema_version) {
         h5io_close(f);
         return err_set(e, ERR_INPUT, "%s: schema '%s' version %lld, this program reads version %d",
