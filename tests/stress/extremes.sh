@@ -81,7 +81,7 @@ extreme_check() {
   # Columns: setting name case pile projectile aggregate speed ke status energy_error vmax
   #          cpu_s particle_steps displaced lost dthickness dporosity dmass pile_count retries
   local s
-  s=$(awk '!/^#/ && $21 > 0 {printf "%s%s case %s: %d", n++ ? ", " : "", $2, $3, $21}' "$runs")
+  s=$(awk '!/^#/ && $20 > 0 {printf "%s%s case %s: %d", n++ ? ", " : "", $2, $3, $20}' "$runs")
   echo "# $tag: runs rerun at a smaller timestep after a safety stop (model.dt_retries): ${s:-none}"
   if [ -n "${EXTREME_REFUSE:-}" ]; then
     s=$(awk -v want="$EXTREME_REFUSE" '!/^#/ {n++; if ($9 == want) k++} END {printf "%d of %d", k, n}' "$runs")

@@ -10,9 +10,11 @@ set -u
 . tests/stress/extremes.sh
 stress_begin fast_aggregate
 # Into the porous thin pile the engine refuses this impact: status 4, an
-# overlap above model.overlap_max at every timestep down to 1/16 of the
-# default (Hertz out of its range; docs/engine.md, "Adapting the timestep,
-# refusing the rest").  That refusal is what is checked there.
+# overlap above model.overlap_max (Hertz out of its range; docs/engine.md,
+# "Adapting the timestep, refusing the rest", which also records the one-off
+# measurement that the stop persists down to 1/16 of the default timestep;
+# overlap stops are not retried).  This script checks that refusal at the
+# default timestep and at the reference's half of it.
 for p in "porous_thin 1 0 4" "dense_thick 0 1 -"; do
   set -- $p
   if [ "$4" = - ]; then unset EXTREME_REFUSE; else EXTREME_REFUSE=$4; fi
