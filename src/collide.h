@@ -167,10 +167,10 @@ typedef struct {
 } collide_result;
 
 /* Run one collision.  Returns ERR_INPUT for bad inputs (index out of range,
- * ...), ERR_RUNTIME for allocation failures; a run stopped by a safety check
- * is rerun at half the timestep up to P->dt_retries times, and if the last
- * attempt stops too, returns ERR_OK with res->status != 0 and res->message
- * set.  res->wall_s, cpu_s and particle_steps add up every attempt. */
+ * ...), ERR_RUNTIME for allocation failures; a NaN, timestep or energy stop is rerun at
+ * half the timestep up to P->dt_retries times (an overlap stop is not); a run still stopped
+ * returns ERR_OK with res->status != 0 and res->message set.  res->wall_s, cpu_s and
+ * particle_steps add up every attempt; every other field is the last attempt's. */
 int collide_run(const collide_params *P, const material_t *mat, const collide_input *in,
                 collide_result *res, err_t *e);
 void collide_result_free(collide_result *res);
