@@ -55,12 +55,12 @@ static int pair_capacity(dem_t *d, size_t np, err_t *e)
         if (!q) return err_set(e, ERR_RUNTIME, "out of memory for %zu pairs", cap);
         *dd[i] = q;
     }
-    double **d3[] = {&d->pf, &d->pti, &d->ptj};
-    for (size_t i = 0; i < 3; i++) {
-        double *q = realloc(*d3[i], 3 * cap * sizeof(double));
-        if (!q) return err_set(e, ERR_RUNTIME, "out of memory for %zu pairs", cap);
-        *d3[i] = q;
-    }
+    double *sf = realloc(d->sf, 12 * cap * sizeof(double)); /* 2 incidences x 6 */
+    if (!sf) return err_set(e, ERR_RUNTIME, "out of memory for %zu pairs", cap);
+    d->sf = sf;
+    uint8_t *sa = realloc(d->sact, 2 * cap);
+    if (!sa) return err_set(e, ERR_RUNTIME, "out of memory for %zu pairs", cap);
+    d->sact = sa;
     int32_t *wl = realloc(d->wlist, (cap / DEM_CHUNK + 1) * DEM_CHUNK * sizeof(int32_t));
     if (!wl) return err_set(e, ERR_RUNTIME, "out of memory for %zu pairs", cap);
     d->wlist = wl;
@@ -348,9 +348,146 @@ static inline __attribute__((always_inline)) void one_contact(const contact_mode
     }
 }
 
+/* ---- the pair loop in lanes ----
+ * A block of up to DEM_LANES pairs is taken in three passes: the distances
+ * (a straight-line loop of square roots), the per-pair bookkeeping in pair
+ * order (states, crossings, wakes), and the forces of the block's active
+ * contacts.  For the paper-family laws (contact_law.force_inline) the forces
+ * run as straight-line loops over the lanes that the compiler turns into SIMD
+ * (target_clones picks AVX-512, AVX2 or SSE2 when the program starts).  Every
+ * lane does exactly the operations of one_contact and contact_paper_force, in
+ * the same order, and ISO C mode forbids contraction into FMA: the results
+ * are those of the scalar law bit for bit, whatever the vector width
+ * (docs/engine.md, Performance).  The powers are summed afterwards in pair
+ * order, so the chunk sums are unchanged too. */
+#define DEM_LANES 64
+#define DEM_SIMD __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+
+typedef struct {
+    int n;                                      /* 1, lanes in use */
+    int32_t k[DEM_LANES];                       /* 1, pair index */
+    int32_t i[DEM_LANES], j[DEM_LANES];         /* 1, the pair's grains */
+    int s[DEM_LANES];                           /* 1, pair state */
+    double ex[DEM_LANES], ey[DEM_LANES], ez[DEM_LANES]; /* m, x_i - x_j */
+    double dist[DEM_LANES], delta[DEM_LANES];   /* m */
+    double rred[DEM_LANES], mred[DEM_LANES];    /* m, kg */
+    double ri[DEM_LANES], rj[DEM_LANES];        /* m */
+    double nc[DEM_LANES];                       /* 1, larger coordination number */
+    double vix[DEM_LANES], viy[DEM_LANES], viz[DEM_LANES]; /* m/s, predicted */
+    double vjx[DEM_LANES], vjy[DEM_LANES], vjz[DEM_LANES];
+    double wix[DEM_LANES], wiy[DEM_LANES], wiz[DEM_LANES]; /* rad/s, predicted */
+    double wjx[DEM_LANES], wjy[DEM_LANES], wjz[DEM_LANES];
+    /* results */
+    double fx[DEM_LANES], fy[DEM_LANES], fz[DEM_LANES];    /* N, on i */
+    double tix[DEM_LANES], tiy[DEM_LANES], tiz[DEM_LANES]; /* N m, on i */
+    double tjx[DEM_LANES], tjy[DEM_LANES], tjz[DEM_LANES]; /* N m, on j */
+    double fcons[DEM_LANES];                    /* N */
+    double pdamp[DEM_LANES], pslide[DEM_LANES], proll[DEM_LANES], ptwist[DEM_LANES]; /* W */
+} dem_lanes;
+
+/* dist = |x_i - x_j|, delta = (r_i + r_j) - dist, lane by lane. */
+DEM_SIMD static void lanes_distance(int n, const double *ex, const double *ey, const double *ez,
+                                    const double *rs, double *dist, double *delta)
+{
+    for (int l = 0; l < n; l++) {
+        dist[l] = sqrt(ex[l] * ex[l] + ey[l] * ey[l] + ez[l] * ez[l]);
+        delta[l] = rs[l] - dist[l];
+    }
+}
+
+/* contact_reg_friction, lane by lane: both regimes computed, one kept. */
+static inline void lanes_reg(double eta, double vx, double vy, double vz, double cap, double *fx,
+                             double *fy, double *fz, double *p)
+{
+    double s2 = vx * vx + vy * vy + vz * vz;
+    int lin = eta * eta * s2 <= cap * cap;
+    double s = sqrt(s2), k = -cap / s;
+    *fx = lin ? -eta * vx : k * vx;
+    *fy = lin ? -eta * vy : k * vy;
+    *fz = lin ? -eta * vz : k * vz;
+    *p = lin ? eta * s2 : cap * s;
+}
+
+/* one_contact with contact_paper_force for every lane (the expressions and
+ * their order are those of the scalar functions, see above). */
+DEM_SIMD static void lanes_paper(const contact_model *cm, int ecoord, dem_lanes *b)
+{
+    const double c43M = 4.0 / 3.0 * cm->M, A = cm->A;
+    const double gam = cm->gamma_eff, ef = cm->eta_factor, dt = cm->dt, xi = cm->xi;
+    const double cslide = 0.5 * cm->G * M_PI, ctwist = cm->G * (1.0 / (3.0 * M_PI));
+    const int fric = cm->friction;
+    const int n = b->n;
+    for (int l = 0; l < n; l++) {
+        const double dist = b->dist[l], delta = b->delta[l], rred = b->rred[l];
+        const double nx = b->ex[l] / dist, ny = b->ey[l] / dist, nz = b->ez[l] / dist;
+        const double nc = b->nc[l];
+        const double share = ecoord && nc > 1.0 ? 1.0 / nc : 1.0;
+        /* one_contact: relative velocities at the contact */
+        const double vrx = b->vix[l] - b->vjx[l], vry = b->viy[l] - b->vjy[l],
+                     vrz = b->viz[l] - b->vjz[l];
+        const double vrn = vrx * nx + vry * ny + vrz * nz;
+        const double ai = b->ri[l] - 0.5 * delta, aj = b->rj[l] - 0.5 * delta;
+        const double sx = ai * b->wix[l] + aj * b->wjx[l], sy = ai * b->wiy[l] + aj * b->wjy[l],
+                     sz = ai * b->wiz[l] + aj * b->wjz[l];
+        const double wxnx = sy * nz - sz * ny, wxny = sz * nx - sx * nz, wxnz = sx * ny - sy * nx;
+        const double vcx = vrx - wxnx, vcy = vry - wxny, vcz = vrz - wxnz;
+        const double vcn = vcx * nx + vcy * ny + vcz * nz;
+        const double omx = b->wix[l] - b->wjx[l], omy = b->wiy[l] - b->wjy[l],
+                     omz = b->wiz[l] - b->wjz[l];
+        const double oxnx = omy * nz - omz * ny, oxny = omz * nx - omx * nz,
+                     oxnz = omx * ny - omy * nx;
+        const double vn = -vrn;
+        const double vtx = vcx - vcn * nx, vty = vcy - vcn * ny, vtz = vcz - vcn * nz;
+        const double vlx = rred * oxnx, vly = rred * oxny, vlz = rred * oxnz;
+        const double vtw = rred * (omx * nx + omy * ny + omz * nz);
+        /* contact_hertz_normal */
+        const double sd = sqrt(rred * delta);
+        const double fel = c43M * sd * delta, fd = c43M * sd * A * vn;
+        const double frep = fel + fd > 0.0 ? fel + fd : 0.0;
+        const double fadh = 4.0 * M_PI * rred * gam;
+        const double fn = frep - fadh;
+        b->fcons[l] = fel - fadh;
+        b->pdamp[l] = (frep - fel) * vn;
+        /* contact_friction */
+        double ftx = 0.0, fty = 0.0, ftz = 0.0, frx = 0.0, fry = 0.0, frz = 0.0, ftw = 0.0;
+        double ps = 0.0, pr = 0.0, pt = 0.0;
+        if (fric) {
+            const double eta = ef * b->mred[l] / dt * (share > 0.0 ? share : 1.0);
+            const double inv_lever = 1.0 / rred;
+            const double cap_slide = cslide * sd * sd;
+            const double cap_roll = 2.0 * fadh * xi * inv_lever;
+            const double cap_twist = ctwist * sd * sd * sd * inv_lever;
+            lanes_reg(eta, vtx, vty, vtz, cap_slide, &ftx, &fty, &ftz, &ps);
+            lanes_reg(eta, vlx, vly, vlz, cap_roll, &frx, &fry, &frz, &pr);
+            const double s = fabs(vtw), mag = eta * s < cap_twist ? eta * s : cap_twist;
+            ftw = vtw > 0 ? -mag : (vtw < 0 ? mag : 0.0);
+            pt = mag * s;
+        }
+        b->pslide[l] = ps;
+        b->proll[l] = pr;
+        b->ptwist[l] = pt;
+        /* one_contact: force and torques */
+        const double nxfx = ny * ftz - nz * fty, nxfy = nz * ftx - nx * ftz,
+                     nxfz = nx * fty - ny * ftx;
+        const double nxrx = ny * frz - nz * fry, nxry = nz * frx - nx * frz,
+                     nxrz = nx * fry - ny * frx;
+        b->fx[l] = fn * nx + ftx;
+        b->fy[l] = fn * ny + fty;
+        b->fz[l] = fn * nz + ftz;
+        const double rx = rred * nxrx, ry = rred * nxry, rz = rred * nxrz;
+        const double tw = rred * ftw, twx = tw * nx, twy = tw * ny, twz = tw * nz;
+        b->tix[l] = -ai * nxfx + rx + twx;
+        b->tiy[l] = -ai * nxfy + ry + twy;
+        b->tiz[l] = -ai * nxfz + rz + twz;
+        b->tjx[l] = -aj * nxfx - rx - twx;
+        b->tjy[l] = -aj * nxfy - ry - twy;
+        b->tjz[l] = -aj * nxfz - rz - twz;
+    }
+}
+
 /* One chunk of the pair loop: forces of the active set's pairs into the
  * per-pair buffers, the chunk's dissipated power, first pile-projectile
- * contact and grains to wake. */
+ * contact and grains to wake; in blocks of DEM_LANES pairs (see above). */
 static void pair_chunk(dem_t *d, size_t ch)
 {
     const int o = d->cur, c = o ^ 1;
@@ -361,6 +498,7 @@ static void pair_chunk(dem_t *d, size_t ch)
     const uint8_t *fz = d->frozen;
     const double wake2 = d->par.wake_speed * d->par.wake_speed;
     const int ecoord = d->par.eta_coordination;
+    const int inl = cm->law->force_inline;
     /* the arrays, read once (the byte-sized stores below could alias d) */
     const double *const x = d->x, *const y = d->y, *const z = d->z, *const r = d->r;
     const double *const vpx = d->vpx, *const vpy = d->vpy, *const vpz = d->vpz;
@@ -369,59 +507,106 @@ static void pair_chunk(dem_t *d, size_t ch)
     const int32_t *const pi = d->nl.pi, *const pj = d->nl.pj;
     const double *const pdo = d->pd[o];
     double *const pdc = d->pd[c], *const pgc = d->pg[c];
-    double *const pf = d->pf, *const pti = d->pti, *const ptj = d->ptj;
+    const int32_t *const slot = d->nl.slot;
+    double *const sf = d->sf;
     const uint8_t *const pso = d->ps[o], *const origin = d->origin;
     uint8_t *const psc = d->ps[c], *const pact = d->pact, *const pcross = d->pcross;
+    uint8_t *const sact = d->sact;
     int32_t *const wl = d->wlist + ch * DEM_CHUNK;
     double P[DEM_NDISS] = {0};
     int64_t first = -1;
     int32_t nw = 0;
-    size_t k1 = (ch + 1) * DEM_CHUNK < np ? (ch + 1) * DEM_CHUNK : np;
-    for (size_t kk = ch * DEM_CHUNK; kk < k1; kk++) {
-        const size_t k = (size_t)plist[kk];
-        int32_t i = pi[k], j = pj[k];
-        /* both at rest: the contact stands (both buffers hold it, see
-         * dem_freeze and build_list), no force is evaluated */
-        if (fz && fz[i] && fz[j]) continue;
-        double ex = x[i] - x[j], ey = y[i] - y[j], ez = z[i] - z[j];
-        double dist = sqrt(ex * ex + ey * ey + ez * ez);
-        double delta = r[i] + r[j] - dist;
-        const double rred = prred[k];
-        int s0 = pso[k];
-        int s = stateful ? cm->law->state(cm, delta, rred, s0) : 0;
-        int act = contact_active(delta, s);
-        int ro = (pdo[k] > 0.0) | (s0 << 1), rn = (delta > 0.0) | (s << 1);
-        pdc[k] = delta;
-        psc[k] = (uint8_t)s;
-        pact[k] = (uint8_t)act;
-        pcross[k] = (uint8_t)(ro != rn);
-        if (fz && (fz[i] == DEM_FROZEN || fz[j] == DEM_FROZEN) && (act || ro != rn)) {
-            /* wake the frozen one on a contact made or broken, or when
-             * the active one touching it is fast */
-            int32_t a = fz[i] ? j : i;
-            double v2 = vpx[a] * vpx[a] + vpy[a] * vpy[a] + vpz[a] * vpz[a];
-            if (ro != rn || v2 > wake2) wl[nw++] = fz[i] ? i : j;
+    dem_lanes b;
+    /* the block's pairs before the distance pass */
+    int32_t bk[DEM_LANES], bi[DEM_LANES], bj[DEM_LANES];
+    double bex[DEM_LANES], bey[DEM_LANES], bez[DEM_LANES], brs[DEM_LANES];
+    double bdist[DEM_LANES], bdelta[DEM_LANES];
+    const size_t k0 = ch * DEM_CHUNK;
+    const size_t k1 = (ch + 1) * DEM_CHUNK < np ? (ch + 1) * DEM_CHUNK : np;
+    for (size_t kb = k0; kb < k1; kb += DEM_LANES) {
+        const size_t ke = kb + DEM_LANES < k1 ? kb + DEM_LANES : k1;
+        int m = 0;
+        for (size_t kk = kb; kk < ke; kk++) {
+            const int32_t k = plist[kk], i = pi[k], j = pj[k];
+            /* both at rest: the contact stands (both buffers hold it, see
+             * dem_freeze and build_list), no force is evaluated */
+            if (fz && fz[i] && fz[j]) continue;
+            bk[m] = k, bi[m] = i, bj[m] = j;
+            bex[m] = x[i] - x[j], bey[m] = y[i] - y[j], bez[m] = z[i] - z[j];
+            brs[m] = r[i] + r[j];
+            m++;
         }
-        if (!act) {
-            pgc[k] = 0.0;
-            continue;
+        lanes_distance(m, bex, bey, bez, brs, bdist, bdelta);
+        b.n = 0;
+        for (int q = 0; q < m; q++) {
+            const int32_t k = bk[q], i = bi[q], j = bj[q];
+            const double delta = bdelta[q], rred = prred[k];
+            int s0 = pso[k];
+            int s = stateful ? cm->law->state(cm, delta, rred, s0) : 0;
+            int act = contact_active(delta, s);
+            int ro = (pdo[k] > 0.0) | (s0 << 1), rn = (delta > 0.0) | (s << 1);
+            pdc[k] = delta;
+            psc[k] = (uint8_t)s;
+            pact[k] = (uint8_t)act;
+            sact[slot[2 * k]] = sact[slot[2 * k + 1]] = (uint8_t)act;
+            pcross[k] = (uint8_t)(ro != rn);
+            if (fz && (fz[i] == DEM_FROZEN || fz[j] == DEM_FROZEN) && (act || ro != rn)) {
+                /* wake the frozen one on a contact made or broken, or when
+                 * the active one touching it is fast */
+                int32_t a = fz[i] ? j : i;
+                double v2 = vpx[a] * vpx[a] + vpy[a] * vpy[a] + vpz[a] * vpz[a];
+                if (ro != rn || v2 > wake2) wl[nw++] = fz[i] ? i : j;
+            }
+            if (!act) {
+                pgc[k] = 0.0;
+                continue;
+            }
+            const int l = b.n++;
+            b.k[l] = k, b.i[l] = i, b.j[l] = j, b.s[l] = s;
+            b.ex[l] = bex[q], b.ey[l] = bey[q], b.ez[l] = bez[q];
+            b.dist[l] = bdist[q], b.delta[l] = delta;
+            b.rred[l] = rred, b.mred[l] = pmred[k];
+            b.ri[l] = r[i], b.rj[l] = r[j];
+            b.nc[l] = ncoord[i] > ncoord[j] ? ncoord[i] : ncoord[j];
+            b.vix[l] = vpx[i], b.viy[l] = vpy[i], b.viz[l] = vpz[i];
+            b.vjx[l] = vpx[j], b.vjy[l] = vpy[j], b.vjz[l] = vpz[j];
+            b.wix[l] = wpx[i], b.wiy[l] = wpy[i], b.wiz[l] = wpz[i];
+            b.wjx[l] = wpx[j], b.wjy[l] = wpy[j], b.wjz[l] = wpz[j];
+            if (origin[i] != origin[j] && (first < 0 || (int64_t)k < first)) first = (int64_t)k;
         }
-        double nv[3] = {ex / dist, ey / dist, ez / dist};
-        double vi[3] = {vpx[i], vpy[i], vpz[i]};
-        double vj[3] = {vpx[j], vpy[j], vpz[j]};
-        double wi[3] = {wpx[i], wpy[i], wpz[i]};
-        double wj[3] = {wpx[j], wpy[j], wpz[j]};
-        contact_out out;
-        double nc = ncoord[i] > ncoord[j] ? ncoord[i] : ncoord[j];
-        double share = ecoord && nc > 1.0 ? 1.0 / nc : 1.0;
-        one_contact(cm, delta, rred, pmred[k], share, s, nv, vi, wi, r[i], vj, wj, r[j], &out,
-                    pf + 3 * k, pti + 3 * k, ptj + 3 * k);
-        pgc[k] = out.fcons;
-        P[DEM_DISS_NORMAL] += out.p_damp;
-        P[DEM_DISS_SLIDE] += out.p_slide;
-        P[DEM_DISS_ROLL] += out.p_roll;
-        P[DEM_DISS_TWIST] += out.p_twist;
-        if (origin[i] != origin[j] && (first < 0 || (int64_t)k < first)) first = (int64_t)k;
+        if (inl) lanes_paper(cm, ecoord, &b);
+        else
+            for (int l = 0; l < b.n; l++) { /* any other law, one contact at a time */
+                const double dist = b.dist[l];
+                double nv[3] = {b.ex[l] / dist, b.ey[l] / dist, b.ez[l] / dist};
+                double vi[3] = {b.vix[l], b.viy[l], b.viz[l]}, vj[3] = {b.vjx[l], b.vjy[l], b.vjz[l]};
+                double wi[3] = {b.wix[l], b.wiy[l], b.wiz[l]}, wj[3] = {b.wjx[l], b.wjy[l], b.wjz[l]};
+                double share = ecoord && b.nc[l] > 1.0 ? 1.0 / b.nc[l] : 1.0, f[3], ti[3], tj[3];
+                contact_out out;
+                one_contact(cm, b.delta[l], b.rred[l], b.mred[l], share, b.s[l], nv, vi, wi,
+                            b.ri[l], vj, wj, b.rj[l], &out, f, ti, tj);
+                b.fx[l] = f[0], b.fy[l] = f[1], b.fz[l] = f[2];
+                b.tix[l] = ti[0], b.tiy[l] = ti[1], b.tiz[l] = ti[2];
+                b.tjx[l] = tj[0], b.tjy[l] = tj[1], b.tjz[l] = tj[2];
+                b.fcons[l] = out.fcons;
+                b.pdamp[l] = out.p_damp, b.pslide[l] = out.p_slide;
+                b.proll[l] = out.p_roll, b.ptwist[l] = out.p_twist;
+            }
+        for (int l = 0; l < b.n; l++) { /* in pair order */
+            /* the force and torque on each grain at its incidence slot (on j
+             * the force is -f: a - b and a + (-b) round alike) */
+            const size_t k = (size_t)b.k[l];
+            double *si = sf + 6 * (size_t)slot[2 * k], *sj = sf + 6 * (size_t)slot[2 * k + 1];
+            si[0] = b.fx[l], si[1] = b.fy[l], si[2] = b.fz[l];
+            si[3] = b.tix[l], si[4] = b.tiy[l], si[5] = b.tiz[l];
+            sj[0] = -b.fx[l], sj[1] = -b.fy[l], sj[2] = -b.fz[l];
+            sj[3] = b.tjx[l], sj[4] = b.tjy[l], sj[5] = b.tjz[l];
+            pgc[k] = b.fcons[l];
+            P[DEM_DISS_NORMAL] += b.pdamp[l];
+            P[DEM_DISS_SLIDE] += b.pslide[l];
+            P[DEM_DISS_ROLL] += b.proll[l];
+            P[DEM_DISS_TWIST] += b.ptwist[l];
+        }
     }
     memcpy(d->chunk_p + ch * DEM_NDISS, P, sizeof P);
     d->chunk_first[ch] = first;
@@ -448,9 +633,9 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
     const int ecoord = d->par.eta_coordination;
     /* the arrays, read once (the byte-sized stores below could alias d) */
     const double *const x = d->x, *const y = d->y, *const z = d->z, *const r = d->r;
-    const double *const pf = d->pf, *const pti = d->pti, *const ptj = d->ptj;
-    const int32_t *const start = d->nl.start, *const inc = d->nl.inc;
-    const uint8_t *const pact = d->pact;
+    const double *const sf = d->sf;
+    const int32_t *const start = d->nl.start;
+    const uint8_t *const sact = d->sact;
     double P[DEM_NDISS] = {0};
     size_t p1 = (ch + 1) * DEM_CHUNK < n ? (ch + 1) * DEM_CHUNK : n;
     for (size_t pp = ch * DEM_CHUNK; pp < p1; pp++) {
@@ -460,19 +645,11 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
         double v[3] = {d->vpx[p], d->vpy[p], d->vpz[p]};
         double F[3] = {0, 0, 0}, T[3] = {0, 0, 0}, nc = 0.0;
         for (int32_t s = start[p]; s < start[p + 1]; s++) {
-            int32_t q = inc[s], k = q >> 1;
-            if (!pact[k]) continue;
+            if (!sact[s]) continue;
             nc += 1.0;
-            const double *f = pf + 3 * k;
-            if (q & 1) {
-                const double *t = ptj + 3 * k;
-                F[0] -= f[0], F[1] -= f[1], F[2] -= f[2];
-                T[0] += t[0], T[1] += t[1], T[2] += t[2];
-            } else {
-                const double *t = pti + 3 * k;
-                F[0] += f[0], F[1] += f[1], F[2] += f[2];
-                T[0] += t[0], T[1] += t[1], T[2] += t[2];
-            }
+            const double *f = sf + 6 * (size_t)s;
+            F[0] += f[0], F[1] += f[1], F[2] += f[2];
+            T[0] += f[3], T[1] += f[4], T[2] += f[5];
         }
         const double rp = r[p];
         double wex = x[p] - wc[0], wey = y[p] - wc[1], wez = z[p] - wc[2];
@@ -787,7 +964,7 @@ void dem_free(dem_t *d)
     free(d->ain), free(d->alist), free(d->newg), free(d->plist), free(d->newp), free(d->pin);
     free(d->prred), free(d->pmred), free(d->pd[0]), free(d->pd[1]), free(d->pg[0]);
     free(d->pg[1]), free(d->ps[0]), free(d->ps[1]), free(d->pact), free(d->pcross);
-    free(d->pf), free(d->pti), free(d->ptj), free(d->chunk_p), free(d->chunk_first);
+    free(d->sf), free(d->sact), free(d->chunk_p), free(d->chunk_first);
     neigh_free(&d->nl);
     memset(d, 0, sizeof *d);
 }

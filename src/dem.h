@@ -3,8 +3,8 @@
  * I = 2/5 m r^2), the chondrule wall, the drag outside the pile radius, and
  * the exact work accounting where the contact force jumps (docs/physics.md,
  * "The discontinuity").  Forces: each pair once into a per-pair buffer (any
- * thread), then summed per grain in pair order, so that results are
- * bit-identical for any thread count. */
+ * thread) at the grain's incidence slots, then summed per grain in pair
+ * order, so that results are bit-identical for any thread count. */
 #ifndef DUSTRIM_DEM_H
 #define DUSTRIM_DEM_H
 
@@ -109,7 +109,9 @@ typedef struct {
     double *pd[2], *pg[2];   /* m, N: overlap and conservative normal force (prev, cur) */
     uint8_t *ps[2];          /* 1, pair state (prev, cur) */
     uint8_t *pact, *pcross;  /* 1, active; regime changed during the last drift */
-    double *pf, *pti, *ptj;  /* N, N m: force on i, torques on i and j (3 per pair) */
+    /* per incidence (nl.inc order: each grain's pairs together, in pair order) */
+    double *sf;              /* N, N m: the pair's force and torque on this grain (6 each) */
+    uint8_t *sact;           /* 1, the pair's contact is active */
     int cur;                 /* 1, which of the [2] arrays is current */
     /* chunk sums of dissipated power */
     size_t nchunk_cap;       /* 1 */

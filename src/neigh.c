@@ -21,6 +21,7 @@ void neigh_free(neigh_t *nl)
     free(nl->pj);
     free(nl->start);
     free(nl->inc);
+    free(nl->slot);
     free(nl->bstart);
     free(nl->border);
     free(nl->cx);
@@ -148,6 +149,7 @@ int neigh_build(neigh_t *nl, size_t n, const double *x, const double *y, const d
         ERR_TRY(grow((void **)&nl->pi, cap, sizeof(int32_t), e, "pairs"));
         ERR_TRY(grow((void **)&nl->pj, cap, sizeof(int32_t), e, "pairs"));
         ERR_TRY(grow((void **)&nl->inc, 2 * cap, sizeof(int32_t), e, "incidences"));
+        ERR_TRY(grow((void **)&nl->slot, 2 * cap, sizeof(int32_t), e, "incidences"));
         nl->cap = cap;
     }
     nl->np = np;
@@ -168,7 +170,9 @@ int neigh_build(neigh_t *nl, size_t n, const double *x, const double *y, const d
     for (size_t i = 0; i < n; i++) nl->start[i + 1] += nl->start[i];
     memcpy(fill, nl->start, (n + 1) * sizeof(int32_t));
     for (size_t k = 0; k < np; k++) {
+        nl->slot[2 * k] = fill[nl->pi[k]];
         nl->inc[fill[nl->pi[k]]++] = (int32_t)(2 * k);
+        nl->slot[2 * k + 1] = fill[nl->pj[k]];
         nl->inc[fill[nl->pj[k]]++] = (int32_t)(2 * k + 1);
     }
     return ERR_OK;
