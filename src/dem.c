@@ -31,14 +31,13 @@ static int alloc_u8(uint8_t **p, size_t n, err_t *e)
 /* The per-grain double arrays, for allocation, freeing and permutation. */
 static double **grain_arrays(dem_t *d, int *count)
 {
-    static const int N = 40;
+    static const int N = 33;
     double **a = malloc(N * sizeof *a);
     if (!a) return NULL;
     double **l[] = {&d->x, &d->y, &d->z, &d->vx, &d->vy, &d->vz, &d->wx, &d->wy, &d->wz,
                     &d->fx, &d->fy, &d->fz, &d->tx, &d->ty, &d->tz, &d->xp, &d->yp, &d->zp,
                     &d->x0, &d->y0, &d->z0, &d->r, &d->m, &d->invm, &d->invI, &d->wd[0],
-                    &d->wd[1], &d->wg[0], &d->wg[1], &d->vpx, &d->vpy, &d->vpz, &d->wpx, &d->wpy,
-                    &d->wpz, &d->calm, &d->ncoord, NULL, NULL};
+                    &d->wd[1], &d->wg[0], &d->wg[1], &d->calm, NULL, NULL};
     int k = 0;
     for (int i = 0; i < N && l[i]; i++) a[k++] = (double *)l[i];
     *count = k;
@@ -149,6 +148,17 @@ static int spatial_sort(dem_t *d, err_t *e)
         for (size_t i = 0; i < n; i++) tmp[i] = v[k[i].at];
         memcpy(v, tmp, n * sizeof *tmp);
     }
+    {
+        double *gv = malloc(DEM_GV * n * sizeof *gv);
+        if (!gv) {
+            free(k), free(tmp), free(ti), free(tu), free(arr);
+            return err_set(e, ERR_RUNTIME, "out of memory for the spatial sort");
+        }
+        for (size_t i = 0; i < n; i++)
+            memcpy(gv + DEM_GV * i, d->gv + DEM_GV * k[i].at, DEM_GV * sizeof *gv);
+        free(d->gv);
+        d->gv = gv;
+    }
     for (size_t i = 0; i < n; i++) ti[i] = d->id[k[i].at];
     memcpy(d->id, ti, n * sizeof *ti);
     uint8_t *u[] = {d->origin, d->wstate[0], d->wstate[1], d->wact, d->frozen};
@@ -190,11 +200,15 @@ static void active_rebuild(dem_t *d)
     }
     /* coordination numbers of every grain (active ones are recounted by each
      * force sweep; frozen ones keep theirs: a contact made or broken wakes them) */
-    memset(d->ncoord, 0, d->n * sizeof *d->ncoord);
+    double *const gv = d->gv;
+    for (size_t p = 0; p < d->n; p++) gv[DEM_GV * p + DEM_GV_NC] = 0.0;
     for (size_t k = 0; k < d->nl.np; k++)
-        if (d->pact[k]) d->ncoord[d->nl.pi[k]] += 1.0, d->ncoord[d->nl.pj[k]] += 1.0;
+        if (d->pact[k]) {
+            gv[DEM_GV * (size_t)d->nl.pi[k] + DEM_GV_NC] += 1.0;
+            gv[DEM_GV * (size_t)d->nl.pj[k] + DEM_GV_NC] += 1.0;
+        }
     for (size_t p = 0; p < d->n; p++)
-        if (d->wact[p] & 1) d->ncoord[p] += 1.0;
+        if (d->wact[p] & 1) gv[DEM_GV * p + DEM_GV_NC] += 1.0;
 }
 
 /* Merge the m entries of b (any order, none in a) into the ascending list a
@@ -292,6 +306,10 @@ static int build_list(dem_t *d, err_t *e)
     memcpy(d->x0, d->x, d->n * sizeof(double));
     memcpy(d->y0, d->y, d->n * sizeof(double));
     memcpy(d->z0, d->z, d->n * sizeof(double));
+    for (size_t p = 0; p < d->n; p++) { /* the packed copy, in the (new) grain order */
+        double *g = d->gx + DEM_GX * p;
+        g[DEM_GX_X] = d->x[p], g[DEM_GX_Y] = d->y[p], g[DEM_GX_Z] = d->z[p], g[DEM_GX_R] = d->r[p];
+    }
     d->rebuilds++;
     active_rebuild(d);
     size_t nch = (d->nl.np + DEM_CHUNK - 1) / DEM_CHUNK + (d->n + DEM_CHUNK - 1) / DEM_CHUNK;
@@ -500,10 +518,8 @@ static void pair_chunk(dem_t *d, size_t ch)
     const int ecoord = d->par.eta_coordination;
     const int inl = cm->law->force_inline;
     /* the arrays, read once (the byte-sized stores below could alias d) */
-    const double *const x = d->x, *const y = d->y, *const z = d->z, *const r = d->r;
-    const double *const vpx = d->vpx, *const vpy = d->vpy, *const vpz = d->vpz;
-    const double *const wpx = d->wpx, *const wpy = d->wpy, *const wpz = d->wpz;
-    const double *const ncoord = d->ncoord, *const prred = d->prred, *const pmred = d->pmred;
+    const double *const gx = d->gx, *const gv = d->gv;
+    const double *const prred = d->prred, *const pmred = d->pmred;
     const int32_t *const pi = d->nl.pi, *const pj = d->nl.pj;
     const double *const pdo = d->pd[o];
     double *const pdc = d->pd[c], *const pgc = d->pg[c];
@@ -531,9 +547,12 @@ static void pair_chunk(dem_t *d, size_t ch)
             /* both at rest: the contact stands (both buffers hold it, see
              * dem_freeze and build_list), no force is evaluated */
             if (fz && fz[i] && fz[j]) continue;
+            const double *gi = gx + DEM_GX * (size_t)i, *gj = gx + DEM_GX * (size_t)j;
             bk[m] = k, bi[m] = i, bj[m] = j;
-            bex[m] = x[i] - x[j], bey[m] = y[i] - y[j], bez[m] = z[i] - z[j];
-            brs[m] = r[i] + r[j];
+            bex[m] = gi[DEM_GX_X] - gj[DEM_GX_X];
+            bey[m] = gi[DEM_GX_Y] - gj[DEM_GX_Y];
+            bez[m] = gi[DEM_GX_Z] - gj[DEM_GX_Z];
+            brs[m] = gi[DEM_GX_R] + gj[DEM_GX_R];
             m++;
         }
         lanes_distance(m, bex, bey, bez, brs, bdist, bdelta);
@@ -553,8 +572,9 @@ static void pair_chunk(dem_t *d, size_t ch)
             if (fz && (fz[i] == DEM_FROZEN || fz[j] == DEM_FROZEN) && (act || ro != rn)) {
                 /* wake the frozen one on a contact made or broken, or when
                  * the active one touching it is fast */
-                int32_t a = fz[i] ? j : i;
-                double v2 = vpx[a] * vpx[a] + vpy[a] * vpy[a] + vpz[a] * vpz[a];
+                const double *va = gv + DEM_GV * (size_t)(fz[i] ? j : i);
+                double v2 = va[DEM_GV_VX] * va[DEM_GV_VX] + va[DEM_GV_VY] * va[DEM_GV_VY] +
+                            va[DEM_GV_VZ] * va[DEM_GV_VZ];
                 if (ro != rn || v2 > wake2) wl[nw++] = fz[i] ? i : j;
             }
             if (!act) {
@@ -566,12 +586,13 @@ static void pair_chunk(dem_t *d, size_t ch)
             b.ex[l] = bex[q], b.ey[l] = bey[q], b.ez[l] = bez[q];
             b.dist[l] = bdist[q], b.delta[l] = delta;
             b.rred[l] = rred, b.mred[l] = pmred[k];
-            b.ri[l] = r[i], b.rj[l] = r[j];
-            b.nc[l] = ncoord[i] > ncoord[j] ? ncoord[i] : ncoord[j];
-            b.vix[l] = vpx[i], b.viy[l] = vpy[i], b.viz[l] = vpz[i];
-            b.vjx[l] = vpx[j], b.vjy[l] = vpy[j], b.vjz[l] = vpz[j];
-            b.wix[l] = wpx[i], b.wiy[l] = wpy[i], b.wiz[l] = wpz[i];
-            b.wjx[l] = wpx[j], b.wjy[l] = wpy[j], b.wjz[l] = wpz[j];
+            b.ri[l] = gx[DEM_GX * (size_t)i + DEM_GX_R], b.rj[l] = gx[DEM_GX * (size_t)j + DEM_GX_R];
+            const double *vi = gv + DEM_GV * (size_t)i, *vj = gv + DEM_GV * (size_t)j;
+            b.nc[l] = vi[DEM_GV_NC] > vj[DEM_GV_NC] ? vi[DEM_GV_NC] : vj[DEM_GV_NC];
+            b.vix[l] = vi[DEM_GV_VX], b.viy[l] = vi[DEM_GV_VY], b.viz[l] = vi[DEM_GV_VZ];
+            b.vjx[l] = vj[DEM_GV_VX], b.vjy[l] = vj[DEM_GV_VY], b.vjz[l] = vj[DEM_GV_VZ];
+            b.wix[l] = vi[DEM_GV_WX], b.wiy[l] = vi[DEM_GV_WY], b.wiz[l] = vi[DEM_GV_WZ];
+            b.wjx[l] = vj[DEM_GV_WX], b.wjy[l] = vj[DEM_GV_WY], b.wjz[l] = vj[DEM_GV_WZ];
             if (origin[i] != origin[j] && (first < 0 || (int64_t)k < first)) first = (int64_t)k;
         }
         if (inl) lanes_paper(cm, ecoord, &b);
@@ -642,7 +663,8 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
         const size_t p = (size_t)alist[pp];
         if (fz && fz[p]) continue; /* at rest: its wall contact stands (dem_freeze) */
         /* velocities predicted to the end of the step, for the wall and drag */
-        double v[3] = {d->vpx[p], d->vpy[p], d->vpz[p]};
+        double *const gvp = d->gv + DEM_GV * p;
+        double v[3] = {gvp[DEM_GV_VX], gvp[DEM_GV_VY], gvp[DEM_GV_VZ]};
         double F[3] = {0, 0, 0}, T[3] = {0, 0, 0}, nc = 0.0;
         for (int32_t s = start[p]; s < start[p + 1]; s++) {
             if (!sact[s]) continue;
@@ -675,10 +697,11 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
             d->wact[p] = (uint8_t)(act | ((ro != rn) << 1));
             d->wg[c][p] = 0.0;
             if (act) {
-                double w[3] = {d->wpx[p], d->wpy[p], d->wpz[p]};
+                double w[3] = {gvp[DEM_GV_WX], gvp[DEM_GV_WY], gvp[DEM_GV_WZ]};
                 double nv[3] = {ex / dist, ey / dist, ez / dist}, f[3], ti[3], tj[3];
                 contact_out out;
-                double share = ecoord && d->ncoord[p] > 1.0 ? 1.0 / d->ncoord[p] : 1.0;
+                const double ncp = gvp[DEM_GV_NC];
+                double share = ecoord && ncp > 1.0 ? 1.0 / ncp : 1.0;
                 one_contact(cm, delta, rred, d->m[p], share, s, nv, v, w, rp, zero3, zero3, wr,
                             &out, f, ti, tj);
                 d->wg[c][p] = out.fcons;
@@ -694,7 +717,7 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
             for (int a = 0; a < 3; a++) F[a] -= k * v[a];
             P[DEM_DISS_DRAG] += k * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
         }
-        d->ncoord[p] = nc + (double)(d->wact[p] & 1); /* read by the next sweep */
+        gvp[DEM_GV_NC] = nc + (double)(d->wact[p] & 1); /* read by the next sweep */
         d->fx[p] = F[0], d->fy[p] = F[1], d->fz[p] = F[2];
         d->tx[p] = T[0], d->ty[p] = T[1], d->tz[p] = T[2];
         if (!init) { /* closing half-kick of velocity Verlet */
@@ -872,7 +895,10 @@ int dem_init(dem_t *d, size_t n, const double *pos, const double *vel, const dou
         d->id = calloc(n, sizeof *d->id);
         d->alist = calloc(n, sizeof *d->alist);
         d->newg = calloc(n, sizeof *d->newg);
-        if (!d->id || !d->alist || !d->newg) st = err_set(e, ERR_RUNTIME, "out of memory");
+        d->gx = calloc(DEM_GX * n, sizeof *d->gx);
+        d->gv = calloc(DEM_GV * n, sizeof *d->gv);
+        if (!d->id || !d->alist || !d->newg || !d->gx || !d->gv)
+            st = err_set(e, ERR_RUNTIME, "out of memory");
     }
     if (st) {
         dem_free(d);
@@ -941,12 +967,11 @@ int dem_init(dem_t *d, size_t n, const double *pos, const double *vel, const dou
         dem_free(d);
         return st;
     }
-    memcpy(d->vpx, d->vx, n * sizeof(double));
-    memcpy(d->vpy, d->vy, n * sizeof(double));
-    memcpy(d->vpz, d->vz, n * sizeof(double));
-    memcpy(d->wpx, d->wx, n * sizeof(double));
-    memcpy(d->wpy, d->wy, n * sizeof(double));
-    memcpy(d->wpz, d->wz, n * sizeof(double));
+    for (size_t p = 0; p < n; p++) {
+        double *g = d->gv + DEM_GV * p;
+        g[DEM_GV_VX] = d->vx[p], g[DEM_GV_VY] = d->vy[p], g[DEM_GV_VZ] = d->vz[p];
+        g[DEM_GV_WX] = d->wx[p], g[DEM_GV_WY] = d->wy[p], g[DEM_GV_WZ] = d->wz[p];
+    }
     compute_forces(d, 1);
     return ERR_OK;
 }
@@ -960,7 +985,7 @@ void dem_free(dem_t *d)
         free(arr);
     }
     free(d->origin), free(d->wstate[0]), free(d->wstate[1]), free(d->wact), free(d->id);
-    free(d->frozen), free(d->wlist), free(d->chunk_nw);
+    free(d->frozen), free(d->wlist), free(d->chunk_nw), free(d->gx), free(d->gv);
     free(d->ain), free(d->alist), free(d->newg), free(d->plist), free(d->newp), free(d->pin);
     free(d->prred), free(d->pmred), free(d->pd[0]), free(d->pd[1]), free(d->pg[0]);
     free(d->pg[1]), free(d->ps[0]), free(d->ps[1]), free(d->pact), free(d->pcross);
@@ -1000,7 +1025,7 @@ int dem_freeze(dem_t *d, const uint8_t *flag, err_t *e)
             continue;
         }
         d->vx[p] = d->vy[p] = d->vz[p] = d->wx[p] = d->wy[p] = d->wz[p] = 0.0;
-        d->vpx[p] = d->vpy[p] = d->vpz[p] = d->wpx[p] = d->wpy[p] = d->wpz[p] = 0.0;
+        memset(d->gv + DEM_GV * p, 0, DEM_GV_NC * sizeof(double)); /* predicted v and w */
         d->fx[p] = d->fy[p] = d->fz[p] = d->tx[p] = d->ty[p] = d->tz[p] = 0.0;
         d->xp[p] = d->x[p], d->yp[p] = d->y[p], d->zp[p] = d->z[p];
     }
@@ -1032,7 +1057,7 @@ static void sleep_pass(dem_t *d)
         if (d->calm[p] < d->par.sleep_time) continue;
         d->diss[DEM_DISS_SLEEP] += 0.5 * d->m[p] * v2 + 0.5 * w2 / d->invI[p];
         d->vx[p] = d->vy[p] = d->vz[p] = d->wx[p] = d->wy[p] = d->wz[p] = 0.0;
-        d->vpx[p] = d->vpy[p] = d->vpz[p] = d->wpx[p] = d->wpy[p] = d->wpz[p] = 0.0;
+        memset(d->gv + DEM_GV * p, 0, DEM_GV_NC * sizeof(double)); /* predicted v and w */
         d->fx[p] = d->fy[p] = d->fz[p] = d->tx[p] = d->ty[p] = d->tz[p] = 0.0;
         d->xp[p] = d->x[p], d->yp[p] = d->y[p], d->zp[p] = d->z[p];
         d->calm[p] = 0.0;
@@ -1072,11 +1097,14 @@ static inline double drift_one(dem_t *d, size_t p, double dt)
     d->wx[p] = wx, d->wy[p] = wy, d->wz[p] = wz;
     /* velocities predicted to the end of the step, for the velocity-
      * dependent forces: v + dt/2 F_old / m on top of the half-kick */
-    d->vpx[p] = vx + ax, d->vpy[p] = vy + ay, d->vpz[p] = vz + az;
-    d->wpx[p] = wx + bx, d->wpy[p] = wy + by, d->wpz[p] = wz + bz;
+    double *const g = d->gv + DEM_GV * p;
+    g[DEM_GV_VX] = vx + ax, g[DEM_GV_VY] = vy + ay, g[DEM_GV_VZ] = vz + az;
+    g[DEM_GV_WX] = wx + bx, g[DEM_GV_WY] = wy + by, g[DEM_GV_WZ] = wz + bz;
     d->xp[p] = x, d->yp[p] = y, d->zp[p] = z;
     const double x1 = x + dt * vx, y1 = y + dt * vy, z1 = z + dt * vz;
     d->x[p] = x1, d->y[p] = y1, d->z[p] = z1;
+    double *const q = d->gx + DEM_GX * p;
+    q[DEM_GX_X] = x1, q[DEM_GX_Y] = y1, q[DEM_GX_Z] = z1;
     double ex = x1 - d->x0[p], ey = y1 - d->y0[p], ez = z1 - d->z0[p];
     return ex * ex + ey * ey + ez * ez;
 }

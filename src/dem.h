@@ -52,6 +52,10 @@ typedef struct {
                                 coordination number of its two grains (stable in packings) */
 } dem_params;
 
+/* Row layout of dem_t.gx and dem_t.gv. */
+enum { DEM_GX_X, DEM_GX_Y, DEM_GX_Z, DEM_GX_R, DEM_GX };
+enum { DEM_GV_VX, DEM_GV_VY, DEM_GV_VZ, DEM_GV_WX, DEM_GV_WY, DEM_GV_WZ, DEM_GV_NC, DEM_GV = 8 };
+
 /* Grain activity (dem_freeze): active grains are integrated; frozen grains
  * stay at rest and cost no force evaluation until woken; pinned grains are
  * frozen for good (the boundary shell of a cut scene). */
@@ -77,11 +81,14 @@ typedef struct {
     double *fx, *fy, *fz;    /* N, forces at the current positions */
     double *tx, *ty, *tz;    /* N m, torques */
     double *xp, *yp, *zp;    /* m, positions before the last drift */
-    double *vpx, *vpy, *vpz; /* m/s, velocities predicted to the end of the step */
-    double *wpx, *wpy, *wpz; /* rad/s, spins predicted to the end of the step */
+    /* packed rows for the pair loop, which reads them for two grains at once:
+     * gx[DEM_GX * p + ...] = x, y, z (m, a copy of x, y, z), r (m);
+     * gv[DEM_GV * p + ...] = velocity (m/s) and spin (rad/s) predicted to the
+     * end of the step, then the grain's active contacts (grains and wall) at
+     * the last step (1) */
+    double *gx, *gv;
     double *x0, *y0, *z0;    /* m, positions at the last list build */
     double *calm;            /* s, how long the grain has been slower than sleep_speed */
-    double *ncoord;          /* 1, the grain's active contacts (grains and wall) at the last step */
     double *r, *m, *invm, *invI; /* m, kg, 1/kg, 1/(kg m^2) */
     int64_t *id;             /* 1, original index of each grain (spatial sorting permutes) */
     uint8_t *origin;         /* 1, caller's tag (0 pile, 1 projectile) */

@@ -1,8 +1,17 @@
 #include <math.h>
+#include <omp.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "neigh.h"
+
+/* The coarse grid's cell is this fraction of the largest grain's reach
+ * (2 R_max + cut): that grain then looks at 5^3 coarse cells.  It is built
+ * only when its cell is at least COARSE_MIN_RATIO fine cells (a narrow size
+ * range gains nothing from it).  Tuning constants, not physics: the list is
+ * exact either way. */
+static const double COARSE_REACH_FRACTION = 0.5;
+static const double COARSE_MIN_RATIO = 3.0;
 
 /* Spatial hash of a cell (Teschner et al. 2003 primes), masked to nb. */
 static inline size_t cell_hash(int64_t ix, int64_t iy, int64_t iz, size_t nb)
@@ -15,6 +24,15 @@ static inline size_t cell_hash(int64_t ix, int64_t iy, int64_t iz, size_t nb)
 
 void neigh_init(neigh_t *nl) { memset(nl, 0, sizeof *nl); }
 
+static void grid_free(neigh_grid *g)
+{
+    free(g->bstart);
+    free(g->border);
+    free(g->cx);
+    free(g->cy);
+    free(g->cz);
+}
+
 void neigh_free(neigh_t *nl)
 {
     free(nl->pi);
@@ -22,12 +40,13 @@ void neigh_free(neigh_t *nl)
     free(nl->start);
     free(nl->inc);
     free(nl->slot);
-    free(nl->bstart);
-    free(nl->border);
-    free(nl->cx);
-    free(nl->cy);
-    free(nl->cz);
+    grid_free(&nl->fine);
+    grid_free(&nl->coarse);
     free(nl->cnt);
+    free(nl->first);
+    free(nl->owner);
+    for (int t = 0; t < nl->ntb; t++) free(nl->tb[t].j);
+    free(nl->tb);
     neigh_init(nl);
 }
 
@@ -42,9 +61,44 @@ void neigh_cell_of(double cell, double x, double y, double z, int64_t *ix, int64
 static int grow(void **p, size_t n, size_t size, err_t *e, const char *what)
 {
     void *q = realloc(*p, (n ? n : 1) * size);
-    if (!q) return err_set(e, ERR_RUNTIME, "out of memory for %s (%zu items)", what, n);
+    if (!q) return err_set(e, ERR_RUNTIME, "out of memory for %zu %s", n, what);
     *p = q;
     return ERR_OK;
+}
+
+static int grid_alloc(neigh_grid *g, size_t n, err_t *e)
+{
+    size_t nb = 1;
+    while (nb < 2 * n) nb <<= 1;
+    g->nb = nb;
+    ERR_TRY(grow((void **)&g->bstart, nb + 1, sizeof(int32_t), e, "cell buckets"));
+    ERR_TRY(grow((void **)&g->border, n, sizeof(int32_t), e, "cell entries"));
+    ERR_TRY(grow((void **)&g->cx, n, sizeof(int64_t), e, "cells"));
+    ERR_TRY(grow((void **)&g->cy, n, sizeof(int64_t), e, "cells"));
+    ERR_TRY(grow((void **)&g->cz, n, sizeof(int64_t), e, "cells"));
+    return ERR_OK;
+}
+
+/* Hash every grain into the grid's buckets (counting sort, stable in index);
+ * cur: nb scratch cursors. */
+static void grid_fill(neigh_grid *g, size_t n, const double *x, const double *y, const double *z,
+                      int32_t *cur)
+{
+    const size_t nb = g->nb;
+    memset(g->bstart, 0, (nb + 1) * sizeof(int32_t));
+    for (size_t i = 0; i < n; i++) {
+        neigh_cell_of(g->cell, x[i], y[i], z[i], &g->cx[i], &g->cy[i], &g->cz[i]);
+        g->bstart[cell_hash(g->cx[i], g->cy[i], g->cz[i], nb) + 1]++;
+    }
+    size_t used = 0;
+    for (size_t b = 0; b < nb; b++) {
+        used += g->bstart[b + 1] > 0;
+        g->bstart[b + 1] += g->bstart[b];
+    }
+    g->occupancy = used ? (double)n / (double)used : 0.0;
+    memcpy(cur, g->bstart, nb * sizeof(int32_t));
+    for (size_t i = 0; i < n; i++)
+        g->border[cur[cell_hash(g->cx[i], g->cy[i], g->cz[i], nb)]++] = (int32_t)i;
 }
 
 /* Does i search j?  The larger grain searches; equal radii: lower index. */
@@ -53,35 +107,51 @@ static inline int owns(const double *r, int32_t i, int32_t j)
     return r[j] < r[i] || (r[j] == r[i] && j > i);
 }
 
-/* Visit (count or fill) the partners of grain i. */
-static size_t search(const neigh_t *nl, int32_t i, const double *x, const double *y,
-                     const double *z, const double *r, double cut_extra, int32_t *out)
+/* Cells visited by a search of reach `reach` in grid g (an upper bound). */
+static double grid_cells(const neigh_grid *g, double reach)
+{
+    double k = ceil(reach / g->cell);
+    return (2.0 * k + 1.0) * (2.0 * k + 1.0) * (2.0 * k + 1.0);
+}
+
+/* Append the partners of grain i found in grid g to b; returns how many. */
+static size_t search(const neigh_grid *g, int32_t i, const double *x, const double *y,
+                     const double *z, const double *r, double cut_extra, neigh_buf *b)
 {
     double reach = 2.0 * r[i] + cut_extra;
-    int64_t k = (int64_t)ceil(reach / nl->cell);
+    int64_t k = (int64_t)ceil(reach / g->cell);
     size_t found = 0;
     /* only cells that can hold a point within reach of the centre: a cell
      * |d| cells away is at least (|d| - 1) cell edges away along that axis */
-    double c2 = nl->cell * nl->cell, reach2 = reach * reach;
+    double c2 = g->cell * g->cell, reach2 = reach * reach;
     for (int64_t dz = -k; dz <= k; dz++) {
         double gz = (double)(llabs(dz) > 0 ? llabs(dz) - 1 : 0);
         for (int64_t dy = -k; dy <= k; dy++) {
             double gy = (double)(llabs(dy) > 0 ? llabs(dy) - 1 : 0);
             double rest = reach2 - (gz * gz + gy * gy) * c2;
             if (rest < 0) continue;
-            int64_t kx = (int64_t)ceil(sqrt(rest) / nl->cell) + 1;
+            int64_t kx = (int64_t)ceil(sqrt(rest) / g->cell) + 1;
             if (kx > k) kx = k;
             for (int64_t dx = -kx; dx <= kx; dx++) {
-                int64_t qx = nl->cx[i] + dx, qy = nl->cy[i] + dy, qz = nl->cz[i] + dz;
-                size_t b = cell_hash(qx, qy, qz, nl->nb);
-                for (int32_t s = nl->bstart[b]; s < nl->bstart[b + 1]; s++) {
-                    int32_t j = nl->border[s];
-                    if (nl->cx[j] != qx || nl->cy[j] != qy || nl->cz[j] != qz) continue;
+                int64_t qx = g->cx[i] + dx, qy = g->cy[i] + dy, qz = g->cz[i] + dz;
+                size_t h = cell_hash(qx, qy, qz, g->nb);
+                for (int32_t s = g->bstart[h]; s < g->bstart[h + 1]; s++) {
+                    int32_t j = g->border[s];
+                    if (g->cx[j] != qx || g->cy[j] != qy || g->cz[j] != qz) continue;
                     if (!owns(r, i, j)) continue;
                     double ex = x[i] - x[j], ey = y[i] - y[j], ez = z[i] - z[j];
                     double cut = r[i] + r[j] + cut_extra;
                     if (ex * ex + ey * ey + ez * ez >= cut * cut) continue;
-                    if (out) out[found] = j;
+                    if (b->n == b->cap) {
+                        size_t cap = b->cap ? 2 * b->cap : 1024;
+                        int32_t *q = realloc(b->j, cap * sizeof *q);
+                        if (!q) {
+                            b->fail = 1;
+                            return found;
+                        }
+                        b->j = q, b->cap = cap;
+                    }
+                    b->j[b->n++] = j;
                     found++;
                 }
             }
@@ -102,48 +172,65 @@ int neigh_build(neigh_t *nl, size_t n, const double *x, const double *y, const d
     if (!(cell > 0.0)) return err_set(e, ERR_RUNTIME, "neigh: cell size must be positive");
     nl->cell = cell;
     if (n != nl->scratch_n) {
-        size_t nb = 1;
-        while (nb < 2 * n) nb <<= 1;
-        nl->nb = nb;
-        ERR_TRY(grow((void **)&nl->bstart, nb + 1, sizeof(int32_t), e, "cell buckets"));
-        ERR_TRY(grow((void **)&nl->border, n, sizeof(int32_t), e, "cell order"));
-        ERR_TRY(grow((void **)&nl->cx, n, sizeof(int64_t), e, "cells"));
-        ERR_TRY(grow((void **)&nl->cy, n, sizeof(int64_t), e, "cells"));
-        ERR_TRY(grow((void **)&nl->cz, n, sizeof(int64_t), e, "cells"));
+        ERR_TRY(grid_alloc(&nl->fine, n, e));
+        ERR_TRY(grid_alloc(&nl->coarse, n, e));
         ERR_TRY(grow((void **)&nl->cnt, n + 1, sizeof(int32_t), e, "pair counts"));
+        ERR_TRY(grow((void **)&nl->first, n, sizeof(int64_t), e, "pair offsets"));
+        ERR_TRY(grow((void **)&nl->owner, n, sizeof(int32_t), e, "pair owners"));
         ERR_TRY(grow((void **)&nl->start, n + 1, sizeof(int32_t), e, "incidences"));
         nl->scratch_n = n;
     }
-    nl->n = n;
-    size_t nb = nl->nb;
-    memset(nl->bstart, 0, (nb + 1) * sizeof(int32_t));
-    for (size_t i = 0; i < n; i++) {
-        neigh_cell_of(cell, x[i], y[i], z[i], &nl->cx[i], &nl->cy[i], &nl->cz[i]);
-        nl->bstart[cell_hash(nl->cx[i], nl->cy[i], nl->cz[i], nb) + 1]++;
+    int nt = omp_get_max_threads();
+    if (nt > nl->ntb) {
+        neigh_buf *tb = realloc(nl->tb, (size_t)nt * sizeof *tb);
+        if (!tb) return err_set(e, ERR_RUNTIME, "out of memory for %d pair buffers", nt);
+        memset(tb + nl->ntb, 0, (size_t)(nt - nl->ntb) * sizeof *tb);
+        nl->tb = tb, nl->ntb = nt;
     }
-    for (size_t b = 0; b < nb; b++) nl->bstart[b + 1] += nl->bstart[b];
-    /* counting sort into buckets, stable in grain index */
-    int32_t *fill = nl->cnt; /* reuse as cursor */
+    nl->n = n;
+    double rmax = 0.0;
+    for (size_t i = 0; i < n; i++)
+        if (r[i] > rmax) rmax = r[i];
+    nl->fine.cell = cell;
+    nl->coarse.cell = COARSE_REACH_FRACTION * (2.0 * rmax + cut_extra);
+    if (nl->coarse.cell < COARSE_MIN_RATIO * cell) nl->coarse.cell = 0.0;
     {
-        int32_t *cur = malloc(nb * sizeof(int32_t));
+        int32_t *cur = malloc(nl->fine.nb * sizeof(int32_t));
         if (!cur) return err_set(e, ERR_RUNTIME, "out of memory for bucket cursors");
-        memcpy(cur, nl->bstart, nb * sizeof(int32_t));
-        for (size_t i = 0; i < n; i++)
-            nl->border[cur[cell_hash(nl->cx[i], nl->cy[i], nl->cz[i], nb)]++] = (int32_t)i;
+        grid_fill(&nl->fine, n, x, y, z, cur);
+        if (nl->coarse.cell > 0.0) grid_fill(&nl->coarse, n, x, y, z, cur);
         free(cur);
     }
-    /* pass 1: count partners of each grain */
-#pragma omp parallel for schedule(dynamic, 64)
-    for (size_t i = 0; i < n; i++)
-        fill[i] = (int32_t)search(nl, (int32_t)i, x, y, z, r, cut_extra, NULL);
+    /* one search per grain, into its thread's buffer, in whichever grid
+     * visits fewer cells and candidates */
+    const neigh_grid *fine = &nl->fine, *coarse = nl->coarse.cell > 0.0 ? &nl->coarse : NULL;
+    int32_t *cnt = nl->cnt;
+    for (int t = 0; t < nt; t++) nl->tb[t].n = 0, nl->tb[t].fail = 0;
+#pragma omp parallel
+    {
+        neigh_buf *b = &nl->tb[omp_get_thread_num()];
+#pragma omp for schedule(dynamic, 64)
+        for (size_t i = 0; i < n; i++) {
+            double reach = 2.0 * r[i] + cut_extra;
+            const neigh_grid *g = fine;
+            if (coarse && grid_cells(coarse, reach) * (1.0 + coarse->occupancy) <
+                              grid_cells(fine, reach) * (1.0 + fine->occupancy))
+                g = coarse;
+            nl->first[i] = (int64_t)b->n;
+            nl->owner[i] = omp_get_thread_num();
+            cnt[i] = (int32_t)search(g, (int32_t)i, x, y, z, r, cut_extra, b);
+        }
+    }
+    for (int t = 0; t < nt; t++)
+        if (nl->tb[t].fail) return err_set(e, ERR_RUNTIME, "out of memory for the pair search");
     size_t np = 0;
     for (size_t i = 0; i < n; i++) {
-        int32_t c = fill[i];
-        fill[i] = (int32_t)np;
+        int32_t c = cnt[i];
+        cnt[i] = (int32_t)np;
         np += (size_t)c;
+        if (np > (size_t)INT32_MAX / 2) return err_set(e, ERR_RUNTIME, "neigh: too many pairs");
     }
-    fill[n] = (int32_t)np;
-    if (np > (size_t)INT32_MAX / 2) return err_set(e, ERR_RUNTIME, "neigh: too many pairs");
+    cnt[n] = (int32_t)np;
     if (np > nl->cap) {
         size_t cap = np + np / 4 + 16;
         ERR_TRY(grow((void **)&nl->pi, cap, sizeof(int32_t), e, "pairs"));
@@ -153,13 +240,14 @@ int neigh_build(neigh_t *nl, size_t n, const double *x, const double *y, const d
         nl->cap = cap;
     }
     nl->np = np;
-    /* pass 2: fill, each grain's partners sorted by index */
+    /* each grain's partners, sorted by index */
 #pragma omp parallel for schedule(dynamic, 64)
     for (size_t i = 0; i < n; i++) {
-        int32_t *o = nl->pj + fill[i];
-        size_t c = search(nl, (int32_t)i, x, y, z, r, cut_extra, o);
+        size_t c = (size_t)(cnt[i + 1] - cnt[i]);
+        int32_t *o = nl->pj + cnt[i];
+        memcpy(o, nl->tb[nl->owner[i]].j + nl->first[i], c * sizeof *o);
         qsort(o, c, sizeof *o, cmp_i32);
-        for (size_t q = 0; q < c; q++) nl->pi[fill[i] + q] = (int32_t)i;
+        for (size_t q = 0; q < c; q++) nl->pi[cnt[i] + q] = (int32_t)i;
     }
     /* incidences per grain, in pair order */
     memset(nl->start, 0, (n + 1) * sizeof(int32_t));
@@ -168,6 +256,7 @@ int neigh_build(neigh_t *nl, size_t n, const double *x, const double *y, const d
         nl->start[nl->pj[k] + 1]++;
     }
     for (size_t i = 0; i < n; i++) nl->start[i + 1] += nl->start[i];
+    int32_t *fill = cnt; /* reused as cursors */
     memcpy(fill, nl->start, (n + 1) * sizeof(int32_t));
     for (size_t k = 0; k < np; k++) {
         nl->slot[2 * k] = fill[nl->pi[k]];

@@ -1,13 +1,15 @@
-/* neigh: the Verlet pair list of a polydisperse sphere packing, built from a
- * hashed cell grid.  Each pair is found once, by its larger grain (equal radii:
- * the lower index), which searches only grains not larger than itself within
- * R_i + R_j + cut_extra: a grain searches cells out to 2 R_i + cut_extra, so
- * the many small grains look at 27 cells and only the few big ones look
- * further; the work stays O(N) for 0.5-10 um monomers and for aggregates of
- * small monomers of any extent.  Cells are hashed (no bounding box), so grains
- * flying far away cost nothing.  Pairs come out sorted by (i, j-order of the
- * search), each particle's incidences (CSR) sorted by pair index: the force
- * sums are in a fixed order whatever the thread count. */
+/* neigh: the Verlet pair list of a polydisperse sphere packing, built from
+ * hashed cell grids.  Each pair is found once, by its larger grain (equal
+ * radii: the lower index), which searches only grains not larger than itself
+ * within R_i + R_j + cut_extra.  Two grids: the fine one (cell about two
+ * median radii), where the many small grains look at 27 cells, and a coarse
+ * one (cell about the largest grain's reach / 2) that a big grain uses when
+ * visiting its candidates there is cheaper than sweeping thousands of empty
+ * fine cells.  Which grid finds a pair does not matter: the list holds
+ * exactly the pairs within the cut, sorted by (i, j), so it is the same
+ * whatever the grids or the thread count.  Cells are hashed (no bounding
+ * box): grains flying far away cost nothing.  Each grain's incidences (CSR)
+ * are sorted by pair index: the force sums are in a fixed order. */
 #ifndef DUSTRIM_NEIGH_H
 #define DUSTRIM_NEIGH_H
 
@@ -16,6 +18,23 @@
 
 #include "err.h"
 
+/* One hashed grid (scratch of neigh_build). */
+typedef struct {
+    double cell;             /* m, cell edge (0: grid not built) */
+    size_t nb;               /* 1, hash buckets (power of two) */
+    int32_t *bstart;         /* 1, nb + 1 bucket offsets into border */
+    int32_t *border;         /* 1, grains sorted by bucket (stable in index) */
+    int64_t *cx, *cy, *cz;   /* 1, each grain's cell */
+    double occupancy;        /* 1, grains per occupied bucket */
+} neigh_grid;
+
+/* One thread's partner buffer (scratch of neigh_build). */
+typedef struct {
+    int32_t *j;              /* 1, partners found, grain after grain */
+    size_t n, cap;           /* 1, used / allocated */
+    int fail;                /* 1, out of memory */
+} neigh_buf;
+
 typedef struct {
     size_t np, cap;          /* 1, pairs in use / allocated */
     int32_t *pi, *pj;        /* 1, the pair's grains (pi the larger or equal-lower-index) */
@@ -23,12 +42,14 @@ typedef struct {
     int32_t *start;          /* 1, n + 1 offsets into inc */
     int32_t *inc;            /* 1, 2 np incidences: pair index * 2 + role (0: i, 1: j) */
     int32_t *slot;           /* 1, 2 np: where pair k's incidences sit in inc (2 k: i, 2 k + 1: j) */
-    double cell;             /* m, cell edge */
+    double cell;             /* m, fine cell edge */
     /* scratch */
-    size_t nb;               /* 1, hash buckets (power of two) */
-    int32_t *bstart, *border; /* 1, bucket offsets and grains sorted by bucket */
-    int64_t *cx, *cy, *cz;   /* 1, each grain's cell */
-    int32_t *cnt;            /* 1, pairs per searching grain */
+    neigh_grid fine, coarse;
+    int32_t *cnt;            /* 1, n + 1: partners per searching grain, then offsets */
+    int64_t *first;          /* 1, n: where grain i's partners start in its thread's buffer */
+    int32_t *owner;          /* 1, n: the thread that searched grain i */
+    neigh_buf *tb;           /* 1, one buffer per thread */
+    int ntb;                 /* 1, buffers */
     size_t scratch_n;        /* 1, grains the scratch holds */
 } neigh_t;
 
@@ -36,7 +57,7 @@ void neigh_init(neigh_t *nl);
 void neigh_free(neigh_t *nl);
 
 /* Build the list of pairs with |x_i - x_j| < r_i + r_j + cut_extra.  cell is
- * the cell edge (m, > 0); typically 2 * median radius + cut_extra. */
+ * the fine cell edge (m, > 0); typically 2 * median radius + cut_extra. */
 int neigh_build(neigh_t *nl, size_t n, const double *x, const double *y, const double *z,
                 const double *r, double cell, double cut_extra, err_t *e);
 
