@@ -162,7 +162,7 @@ static int spatial_sort(dem_t *d, err_t *e)
     for (size_t i = 0; i < n; i++) ti[i] = d->id[k[i].at];
     memcpy(d->id, ti, n * sizeof *ti);
     uint8_t *u[] = {d->origin, d->wstate[0], d->wstate[1], d->wact, d->frozen};
-    for (int a = 0; a < 5; a++) {
+    for (int a = 0; a < 5; a++) { /* (wnear is set after the sort) */
         if (!u[a]) continue;
         for (size_t i = 0; i < n; i++) tu[i] = u[a][k[i].at];
         memcpy(u[a], tu, n);
@@ -310,6 +310,19 @@ static int build_list(dem_t *d, err_t *e)
         double *g = d->gx + DEM_GX * p;
         g[DEM_GX_X] = d->x[p], g[DEM_GX_Y] = d->y[p], g[DEM_GX_Z] = d->z[p], g[DEM_GX_R] = d->r[p];
     }
+    if (d->par.wall) {
+        /* Grains that may come within the wall test's margin before the next
+         * build: a grain moves less than skin / 2 between builds, so one
+         * farther than margin + skin now fails grain_chunk's distance test at
+         * every step until then, and is not tested. */
+        const double *wc = d->par.wall_center, wr = d->par.wall_radius;
+        const double margin = d->par.skin + d->reach_max;
+        for (size_t p = 0; p < d->n; p++) {
+            double ex = d->x[p] - wc[0], ey = d->y[p] - wc[1], ez = d->z[p] - wc[2];
+            double far = wr + d->r[p] + margin + d->par.skin;
+            d->wnear[p] = ex * ex + ey * ey + ez * ez < far * far || d->wstate[o][p];
+        }
+    }
     d->rebuilds++;
     active_rebuild(d);
     size_t nch = (d->nl.np + DEM_CHUNK - 1) / DEM_CHUNK + (d->n + DEM_CHUNK - 1) / DEM_CHUNK;
@@ -379,6 +392,8 @@ static inline __attribute__((always_inline)) void one_contact(const contact_mode
  * (docs/engine.md, Performance).  The powers are summed afterwards in pair
  * order, so the chunk sums are unchanged too. */
 #define DEM_LANES 64
+/* How many pairs ahead the pair loop prefetches the grains' rows. */
+#define DEM_PREFETCH 8
 #define DEM_SIMD __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 
 typedef struct {
@@ -544,9 +559,15 @@ static void pair_chunk(dem_t *d, size_t ch)
         int m = 0;
         for (size_t kk = kb; kk < ke; kk++) {
             const int32_t k = plist[kk], i = pi[k], j = pj[k];
+            if (kk + DEM_PREFETCH < k1) { /* the rows this loop reads a few pairs on */
+                const int32_t kf = plist[kk + DEM_PREFETCH];
+                __builtin_prefetch(gx + DEM_GX * (size_t)pj[kf]);
+                __builtin_prefetch(gx + DEM_GX * (size_t)pi[kf]);
+            }
             /* both at rest: the contact stands (both buffers hold it, see
              * dem_freeze and build_list), no force is evaluated */
             if (fz && fz[i] && fz[j]) continue;
+            __builtin_prefetch(gv + DEM_GV * (size_t)j); /* read below if in contact */
             const double *gi = gx + DEM_GX * (size_t)i, *gj = gx + DEM_GX * (size_t)j;
             bk[m] = k, bi[m] = i, bj[m] = j;
             bex[m] = gi[DEM_GX_X] - gj[DEM_GX_X];
@@ -656,7 +677,7 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
     const double *const x = d->x, *const y = d->y, *const z = d->z, *const r = d->r;
     const double *const sf = d->sf;
     const int32_t *const start = d->nl.start;
-    const uint8_t *const sact = d->sact;
+    const uint8_t *const sact = d->sact, *const wnear = d->wnear;
     double P[DEM_NDISS] = {0};
     size_t p1 = (ch + 1) * DEM_CHUNK < n ? (ch + 1) * DEM_CHUNK : n;
     for (size_t pp = ch * DEM_CHUNK; pp < p1; pp++) {
@@ -674,9 +695,12 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
             T[0] += f[3], T[1] += f[4], T[2] += f[5];
         }
         const double rp = r[p];
-        double wex = x[p] - wc[0], wey = y[p] - wc[1], wez = z[p] - wc[2];
-        double wd2 = wex * wex + wey * wey + wez * wez, wfar = wr + rp + wall_margin;
-        if (wall && wd2 >= wfar * wfar && !d->wstate[o][p]) {
+        double wex = 0.0, wey = 0.0, wez = 0.0, wd2 = 0.0, wfar = 0.0;
+        if (wall && wnear[p]) {
+            wex = x[p] - wc[0], wey = y[p] - wc[1], wez = z[p] - wc[2];
+            wd2 = wex * wex + wey * wey + wez * wez, wfar = wr + rp + wall_margin;
+        }
+        if (wall && (!wnear[p] || (wd2 >= wfar * wfar && !d->wstate[o][p]))) {
             /* far from the wall: a sentinel overlap (no crossing can reach
              * delta = 0 within one step from beyond the skin) */
             d->wd[c][p] = -wall_margin;
@@ -889,6 +913,7 @@ int dem_init(dem_t *d, size_t n, const double *pos, const double *vel, const dou
     if (!st) st = alloc_u8(&d->wstate[0], n, e);
     if (!st) st = alloc_u8(&d->wstate[1], n, e);
     if (!st) st = alloc_u8(&d->wact, n, e);
+    if (!st) st = alloc_u8(&d->wnear, n, e);
     if (!st) st = alloc_u8(&d->ain, n, e);
     if (!st && par->sleep_speed > 0.0) st = alloc_u8(&d->frozen, n, e); /* all active */
     if (!st) {
@@ -984,7 +1009,7 @@ void dem_free(dem_t *d)
         for (int a = 0; a < na; a++) free(*(double **)arr[a]);
         free(arr);
     }
-    free(d->origin), free(d->wstate[0]), free(d->wstate[1]), free(d->wact), free(d->id);
+    free(d->origin), free(d->wstate[0]), free(d->wstate[1]), free(d->wact), free(d->wnear), free(d->id);
     free(d->frozen), free(d->wlist), free(d->chunk_nw), free(d->gx), free(d->gv);
     free(d->ain), free(d->alist), free(d->newg), free(d->plist), free(d->newp), free(d->pin);
     free(d->prred), free(d->pmred), free(d->pd[0]), free(d->pd[1]), free(d->pg[0]);

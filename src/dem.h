@@ -95,6 +95,7 @@ typedef struct {
     uint8_t *wstate[2];      /* 1, wall contact state (prev, cur) */
     double *wd[2], *wg[2];   /* m, N: wall overlap and conservative force (prev, cur) */
     uint8_t *wact;           /* 1, wall contact active */
+    uint8_t *wnear;          /* 1, within reach of the wall until the next list build */
     uint8_t *frozen;         /* 1, DEM_ACTIVE / DEM_FROZEN / DEM_PINNED (NULL: all active) */
     int32_t *wlist;          /* 1, grains to wake, DEM_CHUNK slots per pair chunk */
     int32_t *chunk_nw;       /* 1, used slots per chunk */
