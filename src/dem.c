@@ -518,6 +518,32 @@ DEM_SIMD static void lanes_paper(const contact_model *cm, int ecoord, dem_lanes 
     }
 }
 
+/* The forces of every lane: the paper-family laws in SIMD, any other law one
+ * contact at a time through its row of the table. */
+static void lanes_force(const contact_model *cm, int ecoord, dem_lanes *b)
+{
+    if (cm->law->force_inline) {
+        lanes_paper(cm, ecoord, b);
+        return;
+    }
+    for (int l = 0; l < b->n; l++) {
+        const double dist = b->dist[l];
+        double nv[3] = {b->ex[l] / dist, b->ey[l] / dist, b->ez[l] / dist};
+        double vi[3] = {b->vix[l], b->viy[l], b->viz[l]}, vj[3] = {b->vjx[l], b->vjy[l], b->vjz[l]};
+        double wi[3] = {b->wix[l], b->wiy[l], b->wiz[l]}, wj[3] = {b->wjx[l], b->wjy[l], b->wjz[l]};
+        double share = ecoord && b->nc[l] > 1.0 ? 1.0 / b->nc[l] : 1.0, f[3], ti[3], tj[3];
+        contact_out out;
+        one_contact(cm, b->delta[l], b->rred[l], b->mred[l], share, b->s[l], nv, vi, wi, b->ri[l],
+                    vj, wj, b->rj[l], &out, f, ti, tj);
+        b->fx[l] = f[0], b->fy[l] = f[1], b->fz[l] = f[2];
+        b->tix[l] = ti[0], b->tiy[l] = ti[1], b->tiz[l] = ti[2];
+        b->tjx[l] = tj[0], b->tjy[l] = tj[1], b->tjz[l] = tj[2];
+        b->fcons[l] = out.fcons;
+        b->pdamp[l] = out.p_damp, b->pslide[l] = out.p_slide;
+        b->proll[l] = out.p_roll, b->ptwist[l] = out.p_twist;
+    }
+}
+
 /* One chunk of the pair loop: forces of the active set's pairs into the
  * per-pair buffers, the chunk's dissipated power, first pile-projectile
  * contact and grains to wake; in blocks of DEM_LANES pairs (see above). */
@@ -531,7 +557,6 @@ static void pair_chunk(dem_t *d, size_t ch)
     const uint8_t *fz = d->frozen;
     const double wake2 = d->par.wake_speed * d->par.wake_speed;
     const int ecoord = d->par.eta_coordination;
-    const int inl = cm->law->force_inline;
     /* the arrays, read once (the byte-sized stores below could alias d) */
     const double *const gx = d->gx, *const gv = d->gv;
     const double *const prred = d->prred, *const pmred = d->pmred;
@@ -616,24 +641,7 @@ static void pair_chunk(dem_t *d, size_t ch)
             b.wjx[l] = vj[DEM_GV_WX], b.wjy[l] = vj[DEM_GV_WY], b.wjz[l] = vj[DEM_GV_WZ];
             if (origin[i] != origin[j] && (first < 0 || (int64_t)k < first)) first = (int64_t)k;
         }
-        if (inl) lanes_paper(cm, ecoord, &b);
-        else
-            for (int l = 0; l < b.n; l++) { /* any other law, one contact at a time */
-                const double dist = b.dist[l];
-                double nv[3] = {b.ex[l] / dist, b.ey[l] / dist, b.ez[l] / dist};
-                double vi[3] = {b.vix[l], b.viy[l], b.viz[l]}, vj[3] = {b.vjx[l], b.vjy[l], b.vjz[l]};
-                double wi[3] = {b.wix[l], b.wiy[l], b.wiz[l]}, wj[3] = {b.wjx[l], b.wjy[l], b.wjz[l]};
-                double share = ecoord && b.nc[l] > 1.0 ? 1.0 / b.nc[l] : 1.0, f[3], ti[3], tj[3];
-                contact_out out;
-                one_contact(cm, b.delta[l], b.rred[l], b.mred[l], share, b.s[l], nv, vi, wi,
-                            b.ri[l], vj, wj, b.rj[l], &out, f, ti, tj);
-                b.fx[l] = f[0], b.fy[l] = f[1], b.fz[l] = f[2];
-                b.tix[l] = ti[0], b.tiy[l] = ti[1], b.tiz[l] = ti[2];
-                b.tjx[l] = tj[0], b.tjy[l] = tj[1], b.tjz[l] = tj[2];
-                b.fcons[l] = out.fcons;
-                b.pdamp[l] = out.p_damp, b.pslide[l] = out.p_slide;
-                b.proll[l] = out.p_roll, b.ptwist[l] = out.p_twist;
-            }
+        lanes_force(cm, ecoord, &b);
         for (int l = 0; l < b.n; l++) { /* in pair order */
             /* the force and torque on each grain at its incidence slot (on j
              * the force is -f: a - b and a + (-b) round alike) */
@@ -656,10 +664,11 @@ static void pair_chunk(dem_t *d, size_t ch)
 }
 
 /* One chunk of the grain loop: each active grain's force and torque summed
- * in pair order, its wall contact and drag, the closing half-kick. */
+ * in pair order, its wall contact and drag, the closing half-kick; in blocks
+ * of DEM_LANES grains, whose wall contacts go through the lanes like the
+ * pairs' (the wall is a partner at rest: zero velocity and spin). */
 static void grain_chunk(dem_t *d, size_t ch, int init)
 {
-    static const double zero3[3] = {0.0, 0.0, 0.0};
     const int o = d->cur, c = o ^ 1;
     const double h = 0.5 * d->par.dt;
     const contact_model *cm = &d->cm;
@@ -675,83 +684,116 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
     const int ecoord = d->par.eta_coordination;
     /* the arrays, read once (the byte-sized stores below could alias d) */
     const double *const x = d->x, *const y = d->y, *const z = d->z, *const r = d->r;
-    const double *const sf = d->sf;
+    const double *const sf = d->sf, *const m = d->m;
+    double *const gv = d->gv;
     const int32_t *const start = d->nl.start;
     const uint8_t *const sact = d->sact, *const wnear = d->wnear;
+    const uint8_t *const wso = d->wstate[o];
+    uint8_t *const wsc = d->wstate[c], *const wact = d->wact;
+    const double *const wdo = d->wd[o];
+    double *const wdc = d->wd[c], *const wgc = d->wg[c];
     double P[DEM_NDISS] = {0};
-    size_t p1 = (ch + 1) * DEM_CHUNK < n ? (ch + 1) * DEM_CHUNK : n;
-    for (size_t pp = ch * DEM_CHUNK; pp < p1; pp++) {
-        const size_t p = (size_t)alist[pp];
-        if (fz && fz[p]) continue; /* at rest: its wall contact stands (dem_freeze) */
-        /* velocities predicted to the end of the step, for the wall and drag */
-        double *const gvp = d->gv + DEM_GV * p;
-        double v[3] = {gvp[DEM_GV_VX], gvp[DEM_GV_VY], gvp[DEM_GV_VZ]};
-        double F[3] = {0, 0, 0}, T[3] = {0, 0, 0}, nc = 0.0;
-        for (int32_t s = start[p]; s < start[p + 1]; s++) {
-            if (!sact[s]) continue;
-            nc += 1.0;
-            const double *f = sf + 6 * (size_t)s;
-            F[0] += f[0], F[1] += f[1], F[2] += f[2];
-            T[0] += f[3], T[1] += f[4], T[2] += f[5];
-        }
-        const double rp = r[p];
-        double wex = 0.0, wey = 0.0, wez = 0.0, wd2 = 0.0, wfar = 0.0;
-        if (wall && wnear[p]) {
-            wex = x[p] - wc[0], wey = y[p] - wc[1], wez = z[p] - wc[2];
-            wd2 = wex * wex + wey * wey + wez * wez, wfar = wr + rp + wall_margin;
-        }
-        if (wall && (!wnear[p] || (wd2 >= wfar * wfar && !d->wstate[o][p]))) {
-            /* far from the wall: a sentinel overlap (no crossing can reach
-             * delta = 0 within one step from beyond the skin) */
-            d->wd[c][p] = -wall_margin;
-            d->wstate[c][p] = 0;
-            d->wact[p] = 0;
-            d->wg[c][p] = 0.0;
-        } else if (wall) {
-            double ex = wex, ey = wey, ez = wez;
-            double dist = sqrt(wd2);
-            double delta = wr + rp - dist;
-            double rred = rp * wr / (rp + wr);
-            int s0 = d->wstate[o][p];
-            int s = stateful ? cm->law->state(cm, delta, rred, s0) : 0;
-            int act = contact_active(delta, s);
-            int ro = (d->wd[o][p] > 0.0) | (s0 << 1), rn = (delta > 0.0) | (s << 1);
-            d->wd[c][p] = delta;
-            d->wstate[c][p] = (uint8_t)s;
-            d->wact[p] = (uint8_t)(act | ((ro != rn) << 1));
-            d->wg[c][p] = 0.0;
-            if (act) {
-                double w[3] = {gvp[DEM_GV_WX], gvp[DEM_GV_WY], gvp[DEM_GV_WZ]};
-                double nv[3] = {ex / dist, ey / dist, ez / dist}, f[3], ti[3], tj[3];
-                contact_out out;
-                const double ncp = gvp[DEM_GV_NC];
-                double share = ecoord && ncp > 1.0 ? 1.0 / ncp : 1.0;
-                one_contact(cm, delta, rred, d->m[p], share, s, nv, v, w, rp, zero3, zero3, wr,
-                            &out, f, ti, tj);
-                d->wg[c][p] = out.fcons;
-                for (int a = 0; a < 3; a++) F[a] += f[a], T[a] += ti[a];
-                P[DEM_DISS_NORMAL] += out.p_damp;
-                P[DEM_DISS_SLIDE] += out.p_slide;
-                P[DEM_DISS_ROLL] += out.p_roll;
-                P[DEM_DISS_TWIST] += out.p_twist;
+    dem_lanes b;
+    int32_t bp[DEM_LANES]; /* the block's grains */
+    int bl[DEM_LANES];     /* each one's wall lane (-1: no wall contact) */
+    double bF[DEM_LANES][3], bT[DEM_LANES][3];
+    const size_t p0 = ch * DEM_CHUNK;
+    const size_t p1 = (ch + 1) * DEM_CHUNK < n ? (ch + 1) * DEM_CHUNK : n;
+    for (size_t pb = p0; pb < p1; pb += DEM_LANES) {
+        const size_t pe = pb + DEM_LANES < p1 ? pb + DEM_LANES : p1;
+        int nq = 0;
+        b.n = 0;
+        for (size_t pp = pb; pp < pe; pp++) {
+            const size_t p = (size_t)alist[pp];
+            if (fz && fz[p]) continue; /* at rest: its wall contact stands (dem_freeze) */
+            const int q = nq++;
+            double *F = bF[q], *T = bT[q], nc = 0.0;
+            F[0] = F[1] = F[2] = T[0] = T[1] = T[2] = 0.0;
+            for (int32_t s = start[p]; s < start[p + 1]; s++) {
+                if (!sact[s]) continue;
+                nc += 1.0;
+                const double *f = sf + 6 * (size_t)s;
+                F[0] += f[0], F[1] += f[1], F[2] += f[2];
+                T[0] += f[3], T[1] += f[4], T[2] += f[5];
             }
+            bp[q] = (int32_t)p;
+            bl[q] = -1;
+            double *const gvp = gv + DEM_GV * p;
+            const double rp = r[p];
+            double wex = 0.0, wey = 0.0, wez = 0.0, wd2 = 0.0, wfar = 0.0;
+            if (wall && wnear[p]) {
+                wex = x[p] - wc[0], wey = y[p] - wc[1], wez = z[p] - wc[2];
+                wd2 = wex * wex + wey * wey + wez * wez, wfar = wr + rp + wall_margin;
+            }
+            if (wall && (!wnear[p] || (wd2 >= wfar * wfar && !wso[p]))) {
+                /* far from the wall: a sentinel overlap (no crossing can
+                 * reach delta = 0 within one step from beyond the skin) */
+                wdc[p] = -wall_margin;
+                wsc[p] = 0;
+                wact[p] = 0;
+                wgc[p] = 0.0;
+            } else if (wall) {
+                double dist = sqrt(wd2);
+                double delta = wr + rp - dist;
+                double rred = rp * wr / (rp + wr);
+                int s0 = wso[p];
+                int s = stateful ? cm->law->state(cm, delta, rred, s0) : 0;
+                int act = contact_active(delta, s);
+                int ro = (wdo[p] > 0.0) | (s0 << 1), rn = (delta > 0.0) | (s << 1);
+                wdc[p] = delta;
+                wsc[p] = (uint8_t)s;
+                wact[p] = (uint8_t)(act | ((ro != rn) << 1));
+                wgc[p] = 0.0;
+                if (act) {
+                    const int l = b.n++;
+                    bl[q] = l;
+                    b.s[l] = s;
+                    b.ex[l] = wex, b.ey[l] = wey, b.ez[l] = wez;
+                    b.dist[l] = dist, b.delta[l] = delta;
+                    b.rred[l] = rred, b.mred[l] = m[p];
+                    b.ri[l] = rp, b.rj[l] = wr;
+                    b.nc[l] = gvp[DEM_GV_NC];
+                    b.vix[l] = gvp[DEM_GV_VX], b.viy[l] = gvp[DEM_GV_VY], b.viz[l] = gvp[DEM_GV_VZ];
+                    b.wix[l] = gvp[DEM_GV_WX], b.wiy[l] = gvp[DEM_GV_WY], b.wiz[l] = gvp[DEM_GV_WZ];
+                    b.vjx[l] = b.vjy[l] = b.vjz[l] = b.wjx[l] = b.wjy[l] = b.wjz[l] = 0.0;
+                }
+            }
+            gvp[DEM_GV_NC] = nc; /* the wall's contact is added below */
         }
-        if (tau > 0.0 && x[p] * x[p] + y[p] * y[p] > rdrag2) {
-            double k = d->m[p] / tau; /* F = -m v / tau (docs/physics.md, drag) */
-            for (int a = 0; a < 3; a++) F[a] -= k * v[a];
-            P[DEM_DISS_DRAG] += k * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-        }
-        gvp[DEM_GV_NC] = nc + (double)(d->wact[p] & 1); /* read by the next sweep */
-        d->fx[p] = F[0], d->fy[p] = F[1], d->fz[p] = F[2];
-        d->tx[p] = T[0], d->ty[p] = T[1], d->tz[p] = T[2];
-        if (!init) { /* closing half-kick of velocity Verlet */
-            const double im = d->invm[p], iI = d->invI[p];
-            d->vx[p] += h * F[0] * im;
-            d->vy[p] += h * F[1] * im;
-            d->vz[p] += h * F[2] * im;
-            d->wx[p] += h * T[0] * iI;
-            d->wy[p] += h * T[1] * iI;
-            d->wz[p] += h * T[2] * iI;
+        lanes_force(cm, ecoord, &b);
+        for (int q = 0; q < nq; q++) {
+            const size_t p = (size_t)bp[q];
+            double *F = bF[q], *T = bT[q];
+            double *const gvp = gv + DEM_GV * p;
+            const int l = bl[q];
+            if (l >= 0) {
+                wgc[p] = b.fcons[l];
+                F[0] += b.fx[l], F[1] += b.fy[l], F[2] += b.fz[l];
+                T[0] += b.tix[l], T[1] += b.tiy[l], T[2] += b.tiz[l];
+                P[DEM_DISS_NORMAL] += b.pdamp[l];
+                P[DEM_DISS_SLIDE] += b.pslide[l];
+                P[DEM_DISS_ROLL] += b.proll[l];
+                P[DEM_DISS_TWIST] += b.ptwist[l];
+            }
+            if (tau > 0.0 && x[p] * x[p] + y[p] * y[p] > rdrag2) {
+                /* velocities predicted to the end of the step */
+                double v[3] = {gvp[DEM_GV_VX], gvp[DEM_GV_VY], gvp[DEM_GV_VZ]};
+                double k = m[p] / tau; /* F = -m v / tau (docs/physics.md, drag) */
+                for (int a = 0; a < 3; a++) F[a] -= k * v[a];
+                P[DEM_DISS_DRAG] += k * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+            }
+            gvp[DEM_GV_NC] += (double)(wact[p] & 1); /* read by the next sweep */
+            d->fx[p] = F[0], d->fy[p] = F[1], d->fz[p] = F[2];
+            d->tx[p] = T[0], d->ty[p] = T[1], d->tz[p] = T[2];
+            if (!init) { /* closing half-kick of velocity Verlet */
+                const double im = d->invm[p], iI = d->invI[p];
+                d->vx[p] += h * F[0] * im;
+                d->vy[p] += h * F[1] * im;
+                d->vz[p] += h * F[2] * im;
+                d->wx[p] += h * T[0] * iI;
+                d->wy[p] += h * T[1] * iI;
+                d->wz[p] += h * T[2] * iI;
+            }
         }
     }
     /* grain chunks follow the pair chunks in the chunk sums */
