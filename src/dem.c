@@ -683,8 +683,7 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
     const uint8_t *fz = d->frozen;
     const int ecoord = d->par.eta_coordination;
     /* the arrays, read once (the byte-sized stores below could alias d) */
-    const double *const x = d->x, *const y = d->y, *const z = d->z, *const r = d->r;
-    const double *const sf = d->sf, *const m = d->m;
+    const double *const gx = d->gx, *const sf = d->sf, *const m = d->m;
     double *const gv = d->gv;
     const int32_t *const start = d->nl.start;
     const uint8_t *const sact = d->sact, *const wnear = d->wnear;
@@ -705,6 +704,11 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
         b.n = 0;
         for (size_t pp = pb; pp < pe; pp++) {
             const size_t p = (size_t)alist[pp];
+            if (pp + 1 < pe) { /* the next grain's pair forces and position */
+                const size_t pn = (size_t)alist[pp + 1];
+                __builtin_prefetch(sf + 6 * (size_t)start[pn]);
+                __builtin_prefetch(gx + DEM_GX * pn);
+            }
             if (fz && fz[p]) continue; /* at rest: its wall contact stands (dem_freeze) */
             const int q = nq++;
             double *F = bF[q], *T = bT[q], nc = 0.0;
@@ -719,10 +723,11 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
             bp[q] = (int32_t)p;
             bl[q] = -1;
             double *const gvp = gv + DEM_GV * p;
-            const double rp = r[p];
+            const double *const gxp = gx + DEM_GX * p;
+            const double rp = gxp[DEM_GX_R];
             double wex = 0.0, wey = 0.0, wez = 0.0, wd2 = 0.0, wfar = 0.0;
             if (wall && wnear[p]) {
-                wex = x[p] - wc[0], wey = y[p] - wc[1], wez = z[p] - wc[2];
+                wex = gxp[DEM_GX_X] - wc[0], wey = gxp[DEM_GX_Y] - wc[1], wez = gxp[DEM_GX_Z] - wc[2];
                 wd2 = wex * wex + wey * wey + wez * wez, wfar = wr + rp + wall_margin;
             }
             if (wall && (!wnear[p] || (wd2 >= wfar * wfar && !wso[p]))) {
@@ -775,7 +780,8 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
                 P[DEM_DISS_ROLL] += b.proll[l];
                 P[DEM_DISS_TWIST] += b.ptwist[l];
             }
-            if (tau > 0.0 && x[p] * x[p] + y[p] * y[p] > rdrag2) {
+            const double *const gxp = gx + DEM_GX * p;
+            if (tau > 0.0 && gxp[DEM_GX_X] * gxp[DEM_GX_X] + gxp[DEM_GX_Y] * gxp[DEM_GX_Y] > rdrag2) {
                 /* velocities predicted to the end of the step */
                 double v[3] = {gvp[DEM_GV_VX], gvp[DEM_GV_VY], gvp[DEM_GV_VZ]};
                 double k = m[p] / tau; /* F = -m v / tau (docs/physics.md, drag) */
