@@ -22,6 +22,15 @@ static inline size_t cell_hash(int64_t ix, int64_t iy, int64_t iz, size_t nb)
     return (size_t)(h & (nb - 1));
 }
 
+/* A cell's coordinates packed into one word, 21 bits each (wrapping): two
+ * cells share a key only 2^21 cells apart, never both within one search, so
+ * a key match within a search is a cell match. */
+static inline uint64_t cell_key(int64_t ix, int64_t iy, int64_t iz)
+{
+    const uint64_t m = (UINT64_C(1) << 21) - 1;
+    return (((uint64_t)ix & m) << 42) | (((uint64_t)iy & m) << 21) | ((uint64_t)iz & m);
+}
+
 void neigh_init(neigh_t *nl) { memset(nl, 0, sizeof *nl); }
 
 static void grid_free(neigh_grid *g)
@@ -31,6 +40,7 @@ static void grid_free(neigh_grid *g)
     free(g->cx);
     free(g->cy);
     free(g->cz);
+    free(g->ekey);
 }
 
 void neigh_free(neigh_t *nl)
@@ -76,6 +86,7 @@ static int grid_alloc(neigh_grid *g, size_t n, err_t *e)
     ERR_TRY(grow((void **)&g->cx, n, sizeof(int64_t), e, "cells"));
     ERR_TRY(grow((void **)&g->cy, n, sizeof(int64_t), e, "cells"));
     ERR_TRY(grow((void **)&g->cz, n, sizeof(int64_t), e, "cells"));
+    ERR_TRY(grow((void **)&g->ekey, n, sizeof(uint64_t), e, "cell keys"));
     return ERR_OK;
 }
 
@@ -99,6 +110,10 @@ static void grid_fill(neigh_grid *g, size_t n, const double *x, const double *y,
     memcpy(cur, g->bstart, nb * sizeof(int32_t));
     for (size_t i = 0; i < n; i++)
         g->border[cur[cell_hash(g->cx[i], g->cy[i], g->cz[i], nb)]++] = (int32_t)i;
+    for (size_t s = 0; s < n; s++) {
+        const int32_t j = g->border[s];
+        g->ekey[s] = cell_key(g->cx[j], g->cy[j], g->cz[j]);
+    }
 }
 
 /* Does i search j?  The larger grain searches; equal radii: lower index. */
@@ -130,14 +145,18 @@ static size_t search(const neigh_grid *g, int32_t i, const double *x, const doub
             double gy = (double)(llabs(dy) > 0 ? llabs(dy) - 1 : 0);
             double rest = reach2 - (gz * gz + gy * gy) * c2;
             if (rest < 0) continue;
-            int64_t kx = (int64_t)ceil(sqrt(rest) / g->cell) + 1;
-            if (kx > k) kx = k;
+            int64_t kx = k; /* (at k <= 2 the row is never shorter) */
+            if (k > 2) {
+                kx = (int64_t)ceil(sqrt(rest) / g->cell) + 1;
+                if (kx > k) kx = k;
+            }
             for (int64_t dx = -kx; dx <= kx; dx++) {
                 int64_t qx = g->cx[i] + dx, qy = g->cy[i] + dy, qz = g->cz[i] + dz;
                 size_t h = cell_hash(qx, qy, qz, g->nb);
+                const uint64_t key = cell_key(qx, qy, qz);
                 for (int32_t s = g->bstart[h]; s < g->bstart[h + 1]; s++) {
+                    if (g->ekey[s] != key) continue;
                     int32_t j = g->border[s];
-                    if (g->cx[j] != qx || g->cy[j] != qy || g->cz[j] != qz) continue;
                     if (!owns(r, i, j)) continue;
                     double ex = x[i] - x[j], ey = y[i] - y[j], ez = z[i] - z[j];
                     double cut = r[i] + r[j] + cut_extra;

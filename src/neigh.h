@@ -25,6 +25,7 @@ typedef struct {
     int32_t *bstart;         /* 1, nb + 1 bucket offsets into border */
     int32_t *border;         /* 1, grains sorted by bucket (stable in index) */
     int64_t *cx, *cy, *cz;   /* 1, each grain's cell */
+    uint64_t *ekey;          /* 1, the cell key (neigh.c, cell_key) of each entry of border */
     double occupancy;        /* 1, grains per occupied bucket */
 } neigh_grid;
 
