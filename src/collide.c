@@ -299,7 +299,7 @@ int collide_two_body(const collide_params *P, const material_t *mat, double r1, 
         dprev = dl;
         aprev = act;
         if (touched && !act) {
-            double w = (d.vz[0] - d.vz[1]) * (d.z[0] > d.z[1] ? 1.0 : -1.0);
+            double w = (DEM_VZ(&d, 0) - DEM_VZ(&d, 1)) * (DEM_Z(&d, 0) > DEM_Z(&d, 1) ? 1.0 : -1.0);
             if (w > 0) {
                 separated = 1;
                 break;
@@ -312,7 +312,7 @@ int collide_two_body(const collide_params *P, const material_t *mat, double r1, 
     }
     dem_diag(&d, &g);
     out->stuck = !separated;
-    out->restitution = separated ? fabs(d.vz[0] - d.vz[1]) / v : 0.0;
+    out->restitution = separated ? fabs(DEM_VZ(&d, 0) - DEM_VZ(&d, 1)) / v : 0.0;
     out->contact_time = separated ? t_off - t_on : d.t - t_on;
     out->max_overlap = dmax;
     out->dt = dt;
@@ -429,18 +429,20 @@ static int seat_pile(const contact_model *cm, const dem_params *par, double tol,
      * SEAT_MAXMOVE x its largest delta_eq keeps its library position */
     static const double SEAT_PIVOT = 1e-3, SEAT_MAXMOVE = 10.0;
     *shift_max = 0.0;
-    double *xyz = malloc(3 * np * sizeof *xyz);
-    if (!xyz) return err_set(e, ERR_RUNTIME, "out of memory for %zu grains", np);
-    double *x = xyz, *y = xyz + np, *z = xyz + 2 * np, rmean = 0.0, rmax = 0.0;
+    /* the current positions and the radii, packed for neigh_build */
+    double *xr = malloc(4 * np * sizeof *xr);
+    if (!xr) return err_set(e, ERR_RUNTIME, "out of memory for %zu grains", np);
+    double rmean = 0.0, rmax = 0.0;
     for (size_t i = 0; i < np; i++) {
-        x[i] = pos[3 * i], y[i] = pos[3 * i + 1], z[i] = pos[3 * i + 2];
+        xr[4 * i] = pos[3 * i], xr[4 * i + 1] = pos[3 * i + 1], xr[4 * i + 2] = pos[3 * i + 2];
+        xr[4 * i + 3] = radius[i];
         rmean += radius[i] / (double)np;
         if (radius[i] > rmax) rmax = radius[i];
     }
     neigh_t nl;
     neigh_init(&nl);
     double cut = 2.0 * tol * rmax;
-    int st = neigh_build(&nl, np, x, y, z, radius, 2.0 * rmean + cut, cut, e);
+    int st = neigh_build(&nl, np, xr, 2.0 * rmean + cut, cut, e);
     const double rw = par->wall_radius, *wc = par->wall_center;
     for (size_t j = 0; !st && j < np; j++) {
         double q[SEAT_MAXC][3], target[SEAT_MAXC], deq_max = 0.0;
@@ -449,7 +451,8 @@ static int seat_pile(const contact_model *cm, const dem_params *par, double tol,
             int32_t inc = nl.inc[s], k = inc >> 1, o = inc & 1 ? nl.pi[k] : nl.pj[k];
             if ((size_t)o >= j) continue; /* seated when the later grain comes */
             double sr = radius[j] + radius[o];
-            double dx = x[j] - x[o], dy = y[j] - y[o], dz = z[j] - z[o];
+            double dx = xr[4 * j] - xr[4 * o], dy = xr[4 * j + 1] - xr[4 * o + 1],
+                   dz = xr[4 * j + 2] - xr[4 * o + 2];
             if (sqrt(dx * dx + dy * dy + dz * dz) - sr > tol * sr) continue;
             for (int c = 0; c < 3; c++) q[m][c] = pos[3 * o + c];
             double dq = contact_delta_eq(cm, radius[j] * radius[o] / sr);
@@ -457,7 +460,8 @@ static int seat_pile(const contact_model *cm, const dem_params *par, double tol,
             target[m++] = sr - dq;
         }
         if (par->wall && m < SEAT_MAXC) {
-            double dx = x[j] - wc[0], dy = y[j] - wc[1], dz = z[j] - wc[2], sr = rw + radius[j];
+            double dx = xr[4 * j] - wc[0], dy = xr[4 * j + 1] - wc[1], dz = xr[4 * j + 2] - wc[2],
+                   sr = rw + radius[j];
             if (sqrt(dx * dx + dy * dy + dz * dz) - sr <= tol * sr) {
                 for (int c = 0; c < 3; c++) q[m][c] = wc[c];
                 double dq = contact_delta_eq(cm, radius[j] * rw / sr);
@@ -540,7 +544,7 @@ static int seat_pile(const contact_model *cm, const dem_params *par, double tol,
         if (sh > *shift_max) *shift_max = sh;
     }
     neigh_free(&nl);
-    free(xyz);
+    free(xr);
     return st;
 }
 

@@ -28,20 +28,35 @@ static int alloc_u8(uint8_t **p, size_t n, err_t *e)
     return *p ? ERR_OK : err_set(e, ERR_RUNTIME, "out of memory for %zu grains", n);
 }
 
-/* The per-grain double arrays, for allocation, freeing and permutation. */
+/* The per-grain double arrays, for allocation, freeing and permutation
+ * (the packed rows: grain_rows). */
 static double **grain_arrays(dem_t *d, int *count)
 {
-    static const int N = 33;
+    static const int N = 6;
     double **a = malloc(N * sizeof *a);
     if (!a) return NULL;
-    double **l[] = {&d->x, &d->y, &d->z, &d->vx, &d->vy, &d->vz, &d->wx, &d->wy, &d->wz,
-                    &d->fx, &d->fy, &d->fz, &d->tx, &d->ty, &d->tz, &d->xp, &d->yp, &d->zp,
-                    &d->x0, &d->y0, &d->z0, &d->r, &d->m, &d->invm, &d->invI, &d->wd[0],
-                    &d->wd[1], &d->wg[0], &d->wg[1], &d->calm, NULL, NULL};
+    double **l[] = {&d->wd[0], &d->wd[1], &d->wg[0], &d->wg[1], &d->calm, NULL};
     int k = 0;
     for (int i = 0; i < N && l[i]; i++) a[k++] = (double *)l[i];
     *count = k;
     return a;
+}
+
+/* neigh_build reads the gx rows as they are: x, y, z, r. */
+_Static_assert(DEM_GX == 4 && DEM_GX_X == 0 && DEM_GX_R == 3, "gx rows are neigh_build's");
+
+/* The packed rows and their widths (doubles per grain). */
+typedef struct {
+    double **a;
+    size_t w;
+} grain_row;
+
+static void grain_rows(dem_t *d, grain_row out[4])
+{
+    out[0] = (grain_row){&d->gx, DEM_GX};
+    out[1] = (grain_row){&d->gk, DEM_GK};
+    out[2] = (grain_row){&d->g0, DEM_G0};
+    out[3] = (grain_row){&d->gv, DEM_GV};
 }
 
 static int pair_capacity(dem_t *d, size_t np, err_t *e)
@@ -138,7 +153,7 @@ static int spatial_sort(dem_t *d, err_t *e)
         return err_set(e, ERR_RUNTIME, "out of memory for the spatial sort");
     }
     for (size_t i = 0; i < n; i++) {
-        neigh_cell_of(d->cell, d->x[i], d->y[i], d->z[i], &k[i].cx, &k[i].cy, &k[i].cz);
+        neigh_cell_of(d->cell, DEM_X(d, i), DEM_Y(d, i), DEM_Z(d, i), &k[i].cx, &k[i].cy, &k[i].cz);
         k[i].id = d->id[i];
         k[i].at = i;
     }
@@ -148,16 +163,18 @@ static int spatial_sort(dem_t *d, err_t *e)
         for (size_t i = 0; i < n; i++) tmp[i] = v[k[i].at];
         memcpy(v, tmp, n * sizeof *tmp);
     }
-    {
-        double *gv = malloc(DEM_GV * n * sizeof *gv);
-        if (!gv) {
+    grain_row rows[4];
+    grain_rows(d, rows);
+    for (int a = 0; a < 4; a++) {
+        const size_t w = rows[a].w;
+        double *g = malloc(w * n * sizeof *g);
+        if (!g) {
             free(k), free(tmp), free(ti), free(tu), free(arr);
             return err_set(e, ERR_RUNTIME, "out of memory for the spatial sort");
         }
-        for (size_t i = 0; i < n; i++)
-            memcpy(gv + DEM_GV * i, d->gv + DEM_GV * k[i].at, DEM_GV * sizeof *gv);
-        free(d->gv);
-        d->gv = gv;
+        for (size_t i = 0; i < n; i++) memcpy(g + w * i, *rows[a].a + w * k[i].at, w * sizeof *g);
+        free(*rows[a].a);
+        *rows[a].a = g;
     }
     for (size_t i = 0; i < n; i++) ti[i] = d->id[k[i].at];
     memcpy(d->id, ti, n * sizeof *ti);
@@ -275,8 +292,7 @@ static int build_list(dem_t *d, err_t *e)
             return st;
         }
     }
-    int st = neigh_build(&d->nl, d->n, d->x, d->y, d->z, d->r, d->cell,
-                         d->par.skin + d->reach_max, e);
+    int st = neigh_build(&d->nl, d->n, d->gx, d->cell, d->par.skin + d->reach_max, e);
     if (!st) st = pair_capacity(d, d->nl.np, e);
     if (st) {
         free(bonds);
@@ -284,10 +300,10 @@ static int build_list(dem_t *d, err_t *e)
     }
     for (size_t k = 0; k < d->nl.np; k++) {
         int32_t i = d->nl.pi[k], j = d->nl.pj[k];
-        d->prred[k] = d->r[i] * d->r[j] / (d->r[i] + d->r[j]);
-        d->pmred[k] = d->m[i] * d->m[j] / (d->m[i] + d->m[j]);
-        double ex = d->xp[i] - d->xp[j], ey = d->yp[i] - d->yp[j], ez = d->zp[i] - d->zp[j];
-        double dl = d->r[i] + d->r[j] - sqrt(ex * ex + ey * ey + ez * ez);
+        d->prred[k] = DEM_R(d, i) * DEM_R(d, j) / (DEM_R(d, i) + DEM_R(d, j));
+        d->pmred[k] = DEM_M(d, i) * DEM_M(d, j) / (DEM_M(d, i) + DEM_M(d, j));
+        double ex = DEM_XP(d, i) - DEM_XP(d, j), ey = DEM_YP(d, i) - DEM_YP(d, j), ez = DEM_ZP(d, i) - DEM_ZP(d, j);
+        double dl = DEM_R(d, i) + DEM_R(d, j) - sqrt(ex * ex + ey * ey + ez * ez);
         int s = 0;
         if (nb) {
             uint64_t key = pair_key(d->id[i], d->id[j]);
@@ -303,13 +319,8 @@ static int build_list(dem_t *d, err_t *e)
         d->pcross[k] = 0;
     }
     free(bonds);
-    memcpy(d->x0, d->x, d->n * sizeof(double));
-    memcpy(d->y0, d->y, d->n * sizeof(double));
-    memcpy(d->z0, d->z, d->n * sizeof(double));
-    for (size_t p = 0; p < d->n; p++) { /* the packed copy, in the (new) grain order */
-        double *g = d->gx + DEM_GX * p;
-        g[DEM_GX_X] = d->x[p], g[DEM_GX_Y] = d->y[p], g[DEM_GX_Z] = d->z[p], g[DEM_GX_R] = d->r[p];
-    }
+    for (size_t p = 0; p < d->n; p++)
+        DEM_X0(d, p) = DEM_X(d, p), DEM_Y0(d, p) = DEM_Y(d, p), DEM_Z0(d, p) = DEM_Z(d, p);
     if (d->par.wall) {
         /* Grains that may come within the wall test's margin before the next
          * build: a grain moves less than skin / 2 between builds, so one
@@ -318,8 +329,8 @@ static int build_list(dem_t *d, err_t *e)
         const double *wc = d->par.wall_center, wr = d->par.wall_radius;
         const double margin = d->par.skin + d->reach_max;
         for (size_t p = 0; p < d->n; p++) {
-            double ex = d->x[p] - wc[0], ey = d->y[p] - wc[1], ez = d->z[p] - wc[2];
-            double far = wr + d->r[p] + margin + d->par.skin;
+            double ex = DEM_X(d, p) - wc[0], ey = DEM_Y(d, p) - wc[1], ez = DEM_Z(d, p) - wc[2];
+            double far = wr + DEM_R(d, p) + margin + d->par.skin;
             d->wnear[p] = ex * ex + ey * ey + ez * ez < far * far || d->wstate[o][p];
         }
     }
@@ -683,7 +694,8 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
     const uint8_t *fz = d->frozen;
     const int ecoord = d->par.eta_coordination;
     /* the arrays, read once (the byte-sized stores below could alias d) */
-    const double *const gx = d->gx, *const sf = d->sf, *const m = d->m;
+    const double *const gx = d->gx, *const sf = d->sf;
+    double *const gk = d->gk;
     double *const gv = d->gv;
     const int32_t *const start = d->nl.start;
     const uint8_t *const sact = d->sact, *const wnear = d->wnear;
@@ -755,7 +767,7 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
                     b.s[l] = s;
                     b.ex[l] = wex, b.ey[l] = wey, b.ez[l] = wez;
                     b.dist[l] = dist, b.delta[l] = delta;
-                    b.rred[l] = rred, b.mred[l] = m[p];
+                    b.rred[l] = rred, b.mred[l] = gk[DEM_GK * p + DEM_GK_M];
                     b.ri[l] = rp, b.rj[l] = wr;
                     b.nc[l] = gvp[DEM_GV_NC];
                     b.vix[l] = gvp[DEM_GV_VX], b.viy[l] = gvp[DEM_GV_VY], b.viz[l] = gvp[DEM_GV_VZ];
@@ -781,24 +793,25 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
                 P[DEM_DISS_TWIST] += b.ptwist[l];
             }
             const double *const gxp = gx + DEM_GX * p;
+            double *const g = gk + DEM_GK * p;
             if (tau > 0.0 && gxp[DEM_GX_X] * gxp[DEM_GX_X] + gxp[DEM_GX_Y] * gxp[DEM_GX_Y] > rdrag2) {
                 /* velocities predicted to the end of the step */
                 double v[3] = {gvp[DEM_GV_VX], gvp[DEM_GV_VY], gvp[DEM_GV_VZ]};
-                double k = m[p] / tau; /* F = -m v / tau (docs/physics.md, drag) */
+                double k = g[DEM_GK_M] / tau; /* F = -m v / tau (docs/physics.md, drag) */
                 for (int a = 0; a < 3; a++) F[a] -= k * v[a];
                 P[DEM_DISS_DRAG] += k * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
             }
             gvp[DEM_GV_NC] += (double)(wact[p] & 1); /* read by the next sweep */
-            d->fx[p] = F[0], d->fy[p] = F[1], d->fz[p] = F[2];
-            d->tx[p] = T[0], d->ty[p] = T[1], d->tz[p] = T[2];
+            g[DEM_GK_FX] = F[0], g[DEM_GK_FY] = F[1], g[DEM_GK_FZ] = F[2];
+            g[DEM_GK_TX] = T[0], g[DEM_GK_TY] = T[1], g[DEM_GK_TZ] = T[2];
             if (!init) { /* closing half-kick of velocity Verlet */
-                const double im = d->invm[p], iI = d->invI[p];
-                d->vx[p] += h * F[0] * im;
-                d->vy[p] += h * F[1] * im;
-                d->vz[p] += h * F[2] * im;
-                d->wx[p] += h * T[0] * iI;
-                d->wy[p] += h * T[1] * iI;
-                d->wz[p] += h * T[2] * iI;
+                const double im = g[DEM_GK_IM], iI = g[DEM_GK_II];
+                g[DEM_GK_VX] += h * F[0] * im;
+                g[DEM_GK_VY] += h * F[1] * im;
+                g[DEM_GK_VZ] += h * F[2] * im;
+                g[DEM_GK_WX] += h * T[0] * iI;
+                g[DEM_GK_WY] += h * T[1] * iI;
+                g[DEM_GK_WZ] += h * T[2] * iI;
             }
         }
     }
@@ -851,7 +864,7 @@ static void compute_forces(dem_t *d, int init)
                 d->nactive++;
                 d->n_woken++;
                 d->calm[p] = 0.0;
-                d->fx[p] = d->fy[p] = d->fz[p] = d->tx[p] = d->ty[p] = d->tz[p] = 0.0;
+                DEM_FX(d, p) = DEM_FY(d, p) = DEM_FZ(d, p) = DEM_TX(d, p) = DEM_TY(d, p) = DEM_TZ(d, p) = 0.0;
                 if (d->ain[p]) d->na_dead--; /* a dead entry lives again */
                 else d->ain[p] = 1, newg[ng++] = p;
                 for (int32_t s = d->nl.start[p]; s < d->nl.start[p + 1]; s++) {
@@ -911,17 +924,17 @@ static void corrections(dem_t *d)
         d->events++;
         int32_t i = d->nl.pi[k], j = d->nl.pj[k];
         /* a pinned partner is infinitely heavy (a frozen one was just woken) */
-        double invmi = d->frozen && d->frozen[i] ? 0.0 : d->invm[i];
-        double invmj = d->frozen && d->frozen[j] ? 0.0 : d->invm[j];
-        double mred = invmi == 0.0 ? d->m[j] : (invmj == 0.0 ? d->m[i] : d->pmred[k]);
-        double ex = d->x[i] - d->x[j], ey = d->y[i] - d->y[j], ez = d->z[i] - d->z[j];
+        double invmi = d->frozen && d->frozen[i] ? 0.0 : DEM_INVM(d, i);
+        double invmj = d->frozen && d->frozen[j] ? 0.0 : DEM_INVM(d, j);
+        double mred = invmi == 0.0 ? DEM_M(d, j) : (invmj == 0.0 ? DEM_M(d, i) : d->pmred[k]);
+        double ex = DEM_X(d, i) - DEM_X(d, j), ey = DEM_Y(d, i) - DEM_Y(d, j), ez = DEM_Z(d, i) - DEM_Z(d, j);
         double dist = sqrt(ex * ex + ey * ey + ez * ez);
         double nv[3] = {ex / dist, ey / dist, ez / dist};
-        double vi[3] = {d->vx[i], d->vy[i], d->vz[i]}, vj[3] = {d->vx[j], d->vy[j], d->vz[j]};
+        double vi[3] = {DEM_VX(d, i), DEM_VY(d, i), DEM_VZ(d, i)}, vj[3] = {DEM_VX(d, j), DEM_VY(d, j), DEM_VZ(d, j)};
         jump_correction(d, mred, d->pd[o][k], d->ps[o][k], d->pg[o][k], d->pd[c][k],
                         d->ps[c][k], d->pg[c][k], d->prred[k], nv, vi, vj, invmi, invmj);
-        d->vx[i] = vi[0], d->vy[i] = vi[1], d->vz[i] = vi[2];
-        d->vx[j] = vj[0], d->vy[j] = vj[1], d->vz[j] = vj[2];
+        DEM_VX(d, i) = vi[0], DEM_VY(d, i) = vi[1], DEM_VZ(d, i) = vi[2];
+        DEM_VX(d, j) = vj[0], DEM_VY(d, j) = vj[1], DEM_VZ(d, j) = vj[2];
     }
     if (!d->par.wall) return;
     const double *wc = d->par.wall_center, wr = d->par.wall_radius;
@@ -929,14 +942,14 @@ static void corrections(dem_t *d)
         const size_t p = (size_t)d->alist[pp];
         if (!(d->wact[p] & 2)) continue;
         d->events++;
-        double ex = d->x[p] - wc[0], ey = d->y[p] - wc[1], ez = d->z[p] - wc[2];
+        double ex = DEM_X(d, p) - wc[0], ey = DEM_Y(d, p) - wc[1], ez = DEM_Z(d, p) - wc[2];
         double dist = sqrt(ex * ex + ey * ey + ez * ez);
         double nv[3] = {ex / dist, ey / dist, ez / dist};
-        double vi[3] = {d->vx[p], d->vy[p], d->vz[p]}, vj[3] = {0, 0, 0};
-        double rred = d->r[p] * wr / (d->r[p] + wr);
-        jump_correction(d, d->m[p], d->wd[o][p], d->wstate[o][p], d->wg[o][p], d->wd[c][p],
-                        d->wstate[c][p], d->wg[c][p], rred, nv, vi, vj, d->invm[p], 0.0);
-        d->vx[p] = vi[0], d->vy[p] = vi[1], d->vz[p] = vi[2];
+        double vi[3] = {DEM_VX(d, p), DEM_VY(d, p), DEM_VZ(d, p)}, vj[3] = {0, 0, 0};
+        double rred = DEM_R(d, p) * wr / (DEM_R(d, p) + wr);
+        jump_correction(d, DEM_M(d, p), d->wd[o][p], d->wstate[o][p], d->wg[o][p], d->wd[c][p],
+                        d->wstate[c][p], d->wg[c][p], rred, nv, vi, vj, DEM_INVM(d, p), 0.0);
+        DEM_VX(d, p) = vi[0], DEM_VY(d, p) = vi[1], DEM_VZ(d, p) = vi[2];
     }
 }
 
@@ -968,9 +981,11 @@ int dem_init(dem_t *d, size_t n, const double *pos, const double *vel, const dou
         d->id = calloc(n, sizeof *d->id);
         d->alist = calloc(n, sizeof *d->alist);
         d->newg = calloc(n, sizeof *d->newg);
-        d->gx = calloc(DEM_GX * n, sizeof *d->gx);
-        d->gv = calloc(DEM_GV * n, sizeof *d->gv);
-        if (!d->id || !d->alist || !d->newg || !d->gx || !d->gv)
+        grain_row rows[4];
+        grain_rows(d, rows);
+        int bad = 0;
+        for (int a = 0; a < 4; a++) bad |= !(*rows[a].a = calloc(rows[a].w * n, sizeof(double)));
+        if (!d->id || !d->alist || !d->newg || bad)
             st = err_set(e, ERR_RUNTIME, "out of memory");
     }
     if (st) {
@@ -986,15 +1001,15 @@ int dem_init(dem_t *d, size_t n, const double *pos, const double *vel, const dou
             dem_free(d);
             return err_set(e, ERR_INPUT, "dem: grain %zu has a bad radius, mass or position", i);
         }
-        d->x[i] = d->xp[i] = pos[3 * i];
-        d->y[i] = d->yp[i] = pos[3 * i + 1];
-        d->z[i] = d->zp[i] = pos[3 * i + 2];
-        d->vx[i] = vel[3 * i], d->vy[i] = vel[3 * i + 1], d->vz[i] = vel[3 * i + 2];
-        if (omega) d->wx[i] = omega[3 * i], d->wy[i] = omega[3 * i + 1], d->wz[i] = omega[3 * i + 2];
-        d->r[i] = radius[i];
-        d->m[i] = mass[i];
-        d->invm[i] = 1.0 / mass[i];
-        d->invI[i] = 1.0 / (SPHERE_INERTIA * mass[i] * radius[i] * radius[i]);
+        DEM_X(d, i) = DEM_XP(d, i) = pos[3 * i];
+        DEM_Y(d, i) = DEM_YP(d, i) = pos[3 * i + 1];
+        DEM_Z(d, i) = DEM_ZP(d, i) = pos[3 * i + 2];
+        DEM_VX(d, i) = vel[3 * i], DEM_VY(d, i) = vel[3 * i + 1], DEM_VZ(d, i) = vel[3 * i + 2];
+        if (omega) DEM_WX(d, i) = omega[3 * i], DEM_WY(d, i) = omega[3 * i + 1], DEM_WZ(d, i) = omega[3 * i + 2];
+        DEM_R(d, i) = radius[i];
+        DEM_M(d, i) = mass[i];
+        DEM_INVM(d, i) = 1.0 / mass[i];
+        DEM_INVI(d, i) = 1.0 / (SPHERE_INERTIA * mass[i] * radius[i] * radius[i]);
         d->id[i] = (int64_t)i;
         d->origin[i] = origin ? origin[i] : 0;
         if (radius[i] > rmax) rmax = radius[i];
@@ -1018,12 +1033,12 @@ int dem_init(dem_t *d, size_t n, const double *pos, const double *vel, const dou
     /* the wall's previous overlaps: the starting positions */
     if (par->wall)
         for (size_t p = 0; p < n; p++) {
-            double ex = d->x[p] - par->wall_center[0], ey = d->y[p] - par->wall_center[1],
-                   ez = d->z[p] - par->wall_center[2];
-            d->wd[0][p] = par->wall_radius + d->r[p] - sqrt(ex * ex + ey * ey + ez * ez);
+            double ex = DEM_X(d, p) - par->wall_center[0], ey = DEM_Y(d, p) - par->wall_center[1],
+                   ez = DEM_Z(d, p) - par->wall_center[2];
+            d->wd[0][p] = par->wall_radius + DEM_R(d, p) - sqrt(ex * ex + ey * ey + ez * ez);
             d->wstate[0][p] = 0;
             if (d->wd[0][p] > 0 && d->reach_max > 0) d->wstate[0][p] = 1;
-            double rred = d->r[p] * par->wall_radius / (d->r[p] + par->wall_radius);
+            double rred = DEM_R(d, p) * par->wall_radius / (DEM_R(d, p) + par->wall_radius);
             d->wg[0][p] = contact_active(d->wd[0][p], d->wstate[0][p])
                               ? cm->law->fcons(cm, d->wd[0][p], rred, d->wstate[0][p])
                               : 0.0;
@@ -1042,8 +1057,8 @@ int dem_init(dem_t *d, size_t n, const double *pos, const double *vel, const dou
     }
     for (size_t p = 0; p < n; p++) {
         double *g = d->gv + DEM_GV * p;
-        g[DEM_GV_VX] = d->vx[p], g[DEM_GV_VY] = d->vy[p], g[DEM_GV_VZ] = d->vz[p];
-        g[DEM_GV_WX] = d->wx[p], g[DEM_GV_WY] = d->wy[p], g[DEM_GV_WZ] = d->wz[p];
+        g[DEM_GV_VX] = DEM_VX(d, p), g[DEM_GV_VY] = DEM_VY(d, p), g[DEM_GV_VZ] = DEM_VZ(d, p);
+        g[DEM_GV_WX] = DEM_WX(d, p), g[DEM_GV_WY] = DEM_WY(d, p), g[DEM_GV_WZ] = DEM_WZ(d, p);
     }
     compute_forces(d, 1);
     return ERR_OK;
@@ -1058,7 +1073,8 @@ void dem_free(dem_t *d)
         free(arr);
     }
     free(d->origin), free(d->wstate[0]), free(d->wstate[1]), free(d->wact), free(d->wnear), free(d->id);
-    free(d->frozen), free(d->wlist), free(d->chunk_nw), free(d->gx), free(d->gv);
+    free(d->frozen), free(d->wlist), free(d->chunk_nw);
+    free(d->gx), free(d->gk), free(d->g0), free(d->gv);
     free(d->ain), free(d->alist), free(d->newg), free(d->plist), free(d->newp), free(d->pin);
     free(d->prred), free(d->pmred), free(d->pd[0]), free(d->pd[1]), free(d->pg[0]);
     free(d->pg[1]), free(d->ps[0]), free(d->ps[1]), free(d->pact), free(d->pcross);
@@ -1097,10 +1113,10 @@ int dem_freeze(dem_t *d, const uint8_t *flag, err_t *e)
             d->nactive++;
             continue;
         }
-        d->vx[p] = d->vy[p] = d->vz[p] = d->wx[p] = d->wy[p] = d->wz[p] = 0.0;
+        DEM_VX(d, p) = DEM_VY(d, p) = DEM_VZ(d, p) = DEM_WX(d, p) = DEM_WY(d, p) = DEM_WZ(d, p) = 0.0;
         memset(d->gv + DEM_GV * p, 0, DEM_GV_NC * sizeof(double)); /* predicted v and w */
-        d->fx[p] = d->fy[p] = d->fz[p] = d->tx[p] = d->ty[p] = d->tz[p] = 0.0;
-        d->xp[p] = d->x[p], d->yp[p] = d->y[p], d->zp[p] = d->z[p];
+        DEM_FX(d, p) = DEM_FY(d, p) = DEM_FZ(d, p) = DEM_TX(d, p) = DEM_TY(d, p) = DEM_TZ(d, p) = 0.0;
+        DEM_XP(d, p) = DEM_X(d, p), DEM_YP(d, p) = DEM_Y(d, p), DEM_ZP(d, p) = DEM_Z(d, p);
     }
     active_rebuild(d);
     return ERR_OK;
@@ -1120,19 +1136,19 @@ static void sleep_pass(dem_t *d)
     for (size_t a = 0; a < d->na_list; a++) {
         const int32_t p = d->alist[a];
         if (fz[p]) continue;
-        double v2 = d->vx[p] * d->vx[p] + d->vy[p] * d->vy[p] + d->vz[p] * d->vz[p];
-        double w2 = d->wx[p] * d->wx[p] + d->wy[p] * d->wy[p] + d->wz[p] * d->wz[p];
-        if (v2 >= vs2 || w2 * d->r[p] * d->r[p] >= vs2) {
+        double v2 = DEM_VX(d, p) * DEM_VX(d, p) + DEM_VY(d, p) * DEM_VY(d, p) + DEM_VZ(d, p) * DEM_VZ(d, p);
+        double w2 = DEM_WX(d, p) * DEM_WX(d, p) + DEM_WY(d, p) * DEM_WY(d, p) + DEM_WZ(d, p) * DEM_WZ(d, p);
+        if (v2 >= vs2 || w2 * DEM_R(d, p) * DEM_R(d, p) >= vs2) {
             d->calm[p] = 0.0;
             continue;
         }
         d->calm[p] += dt;
         if (d->calm[p] < d->par.sleep_time) continue;
-        d->diss[DEM_DISS_SLEEP] += 0.5 * d->m[p] * v2 + 0.5 * w2 / d->invI[p];
-        d->vx[p] = d->vy[p] = d->vz[p] = d->wx[p] = d->wy[p] = d->wz[p] = 0.0;
+        d->diss[DEM_DISS_SLEEP] += 0.5 * DEM_M(d, p) * v2 + 0.5 * w2 / DEM_INVI(d, p);
+        DEM_VX(d, p) = DEM_VY(d, p) = DEM_VZ(d, p) = DEM_WX(d, p) = DEM_WY(d, p) = DEM_WZ(d, p) = 0.0;
         memset(d->gv + DEM_GV * p, 0, DEM_GV_NC * sizeof(double)); /* predicted v and w */
-        d->fx[p] = d->fy[p] = d->fz[p] = d->tx[p] = d->ty[p] = d->tz[p] = 0.0;
-        d->xp[p] = d->x[p], d->yp[p] = d->y[p], d->zp[p] = d->z[p];
+        DEM_FX(d, p) = DEM_FY(d, p) = DEM_FZ(d, p) = DEM_TX(d, p) = DEM_TY(d, p) = DEM_TZ(d, p) = 0.0;
+        DEM_XP(d, p) = DEM_X(d, p), DEM_YP(d, p) = DEM_Y(d, p), DEM_ZP(d, p) = DEM_Z(d, p);
         d->calm[p] = 0.0;
         fz[p] = DEM_FROZEN;
         d->nactive--;
@@ -1159,26 +1175,25 @@ static void sleep_pass(dem_t *d)
  * displacement since the last list build (m^2). */
 static inline double drift_one(dem_t *d, size_t p, double dt)
 {
-    const double h = 0.5 * dt, im = d->invm[p], iI = d->invI[p];
+    double *const k = d->gk + DEM_GK * p, *const q = d->gx + DEM_GX * p;
+    double *const g0 = d->g0 + DEM_G0 * p, *const g = d->gv + DEM_GV * p;
+    const double h = 0.5 * dt, im = k[DEM_GK_IM], iI = k[DEM_GK_II];
     /* the half-kick's increments, each used twice (the same rounding both times) */
-    const double ax = h * d->fx[p] * im, ay = h * d->fy[p] * im, az = h * d->fz[p] * im;
-    const double bx = h * d->tx[p] * iI, by = h * d->ty[p] * iI, bz = h * d->tz[p] * iI;
-    const double vx = d->vx[p] + ax, vy = d->vy[p] + ay, vz = d->vz[p] + az;
-    const double wx = d->wx[p] + bx, wy = d->wy[p] + by, wz = d->wz[p] + bz;
-    const double x = d->x[p], y = d->y[p], z = d->z[p];
-    d->vx[p] = vx, d->vy[p] = vy, d->vz[p] = vz;
-    d->wx[p] = wx, d->wy[p] = wy, d->wz[p] = wz;
+    const double ax = h * k[DEM_GK_FX] * im, ay = h * k[DEM_GK_FY] * im, az = h * k[DEM_GK_FZ] * im;
+    const double bx = h * k[DEM_GK_TX] * iI, by = h * k[DEM_GK_TY] * iI, bz = h * k[DEM_GK_TZ] * iI;
+    const double vx = k[DEM_GK_VX] + ax, vy = k[DEM_GK_VY] + ay, vz = k[DEM_GK_VZ] + az;
+    const double wx = k[DEM_GK_WX] + bx, wy = k[DEM_GK_WY] + by, wz = k[DEM_GK_WZ] + bz;
+    const double x = q[DEM_GX_X], y = q[DEM_GX_Y], z = q[DEM_GX_Z];
+    k[DEM_GK_VX] = vx, k[DEM_GK_VY] = vy, k[DEM_GK_VZ] = vz;
+    k[DEM_GK_WX] = wx, k[DEM_GK_WY] = wy, k[DEM_GK_WZ] = wz;
     /* velocities predicted to the end of the step, for the velocity-
      * dependent forces: v + dt/2 F_old / m on top of the half-kick */
-    double *const g = d->gv + DEM_GV * p;
     g[DEM_GV_VX] = vx + ax, g[DEM_GV_VY] = vy + ay, g[DEM_GV_VZ] = vz + az;
     g[DEM_GV_WX] = wx + bx, g[DEM_GV_WY] = wy + by, g[DEM_GV_WZ] = wz + bz;
-    d->xp[p] = x, d->yp[p] = y, d->zp[p] = z;
+    g0[DEM_G0_XP] = x, g0[DEM_G0_YP] = y, g0[DEM_G0_ZP] = z;
     const double x1 = x + dt * vx, y1 = y + dt * vy, z1 = z + dt * vz;
-    d->x[p] = x1, d->y[p] = y1, d->z[p] = z1;
-    double *const q = d->gx + DEM_GX * p;
     q[DEM_GX_X] = x1, q[DEM_GX_Y] = y1, q[DEM_GX_Z] = z1;
-    double ex = x1 - d->x0[p], ey = y1 - d->y0[p], ez = z1 - d->z0[p];
+    double ex = x1 - g0[DEM_G0_X0], ey = y1 - g0[DEM_G0_Y0], ez = z1 - g0[DEM_G0_Z0];
     return ex * ex + ey * ey + ez * ez;
 }
 
@@ -1220,10 +1235,10 @@ void dem_diag(const dem_t *d, dem_diag_t *g)
     g->time = d->t;
     const int c = d->cur;
     for (size_t p = 0; p < d->n; p++) {
-        double v2 = d->vx[p] * d->vx[p] + d->vy[p] * d->vy[p] + d->vz[p] * d->vz[p];
-        double w2 = d->wx[p] * d->wx[p] + d->wy[p] * d->wy[p] + d->wz[p] * d->wz[p];
-        g->ekin_trans += 0.5 * d->m[p] * v2;
-        g->ekin_rot += 0.5 * w2 / d->invI[p];
+        double v2 = DEM_VX(d, p) * DEM_VX(d, p) + DEM_VY(d, p) * DEM_VY(d, p) + DEM_VZ(d, p) * DEM_VZ(d, p);
+        double w2 = DEM_WX(d, p) * DEM_WX(d, p) + DEM_WY(d, p) * DEM_WY(d, p) + DEM_WZ(d, p) * DEM_WZ(d, p);
+        g->ekin_trans += 0.5 * DEM_M(d, p) * v2;
+        g->ekin_rot += 0.5 * w2 / DEM_INVI(d, p);
         if (sqrt(v2) > g->vmax) g->vmax = sqrt(v2);
     }
     for (size_t k = 0; k < d->nl.np; k++) {
@@ -1239,7 +1254,7 @@ void dem_diag(const dem_t *d, dem_diag_t *g)
     if (d->par.wall)
         for (size_t p = 0; p < d->n; p++) {
             if (!(d->wact[p] & 1)) continue;
-            double rred = d->r[p] * d->par.wall_radius / (d->r[p] + d->par.wall_radius), el, adh;
+            double rred = DEM_R(d, p) * d->par.wall_radius / (DEM_R(d, p) + d->par.wall_radius), el, adh;
             d->cm.law->energy(&d->cm, d->wd[c][p], rred, d->wstate[c][p], &el, &adh);
             g->e_elastic += el;
             g->e_adhesion += adh;
@@ -1262,8 +1277,8 @@ double dem_min_contact_time(const dem_t *d, double v)
 int dem_check(dem_t *d, const dem_diag_t *g, err_t *e)
 {
     for (size_t p = 0; p < d->n; p++) {
-        double s = d->x[p] + d->y[p] + d->z[p] + d->vx[p] + d->vy[p] + d->vz[p] + d->wx[p] +
-                   d->wy[p] + d->wz[p] + d->fx[p] + d->fy[p] + d->fz[p];
+        double s = DEM_X(d, p) + DEM_Y(d, p) + DEM_Z(d, p) + DEM_VX(d, p) + DEM_VY(d, p) + DEM_VZ(d, p) + DEM_WX(d, p) +
+                   DEM_WY(d, p) + DEM_WZ(d, p) + DEM_FX(d, p) + DEM_FY(d, p) + DEM_FZ(d, p);
         if (!isfinite(s)) {
             d->fail = DEM_FAIL_NAN;
             return err_set(e, ERR_RUNTIME, "step %ld (t = %.6g s): grain %lld has a non-finite "
@@ -1293,7 +1308,7 @@ int dem_check(dem_t *d, const dem_diag_t *g, err_t *e)
             size_t pm = 0;
             double best = -1;
             for (size_t p = 0; p < d->n; p++) {
-                double v2 = d->vx[p] * d->vx[p] + d->vy[p] * d->vy[p] + d->vz[p] * d->vz[p];
+                double v2 = DEM_VX(d, p) * DEM_VX(d, p) + DEM_VY(d, p) * DEM_VY(d, p) + DEM_VZ(d, p) * DEM_VZ(d, p);
                 if (v2 > best) best = v2, pm = p;
             }
             d->fail = DEM_FAIL_DT;
@@ -1310,19 +1325,19 @@ void dem_state(const dem_t *d, double *pos, double *vel, double *omega)
 {
     for (size_t p = 0; p < d->n; p++) {
         size_t q = (size_t)d->id[p];
-        if (pos) pos[3 * q] = d->x[p], pos[3 * q + 1] = d->y[p], pos[3 * q + 2] = d->z[p];
-        if (vel) vel[3 * q] = d->vx[p], vel[3 * q + 1] = d->vy[p], vel[3 * q + 2] = d->vz[p];
-        if (omega) omega[3 * q] = d->wx[p], omega[3 * q + 1] = d->wy[p], omega[3 * q + 2] = d->wz[p];
+        if (pos) pos[3 * q] = DEM_X(d, p), pos[3 * q + 1] = DEM_Y(d, p), pos[3 * q + 2] = DEM_Z(d, p);
+        if (vel) vel[3 * q] = DEM_VX(d, p), vel[3 * q + 1] = DEM_VY(d, p), vel[3 * q + 2] = DEM_VZ(d, p);
+        if (omega) omega[3 * q] = DEM_WX(d, p), omega[3 * q + 1] = DEM_WY(d, p), omega[3 * q + 2] = DEM_WZ(d, p);
     }
 }
 
 void dem_contact_point(const dem_t *d, int64_t k, double *pt)
 {
     int32_t i = d->nl.pi[k], j = d->nl.pj[k];
-    double ex = d->x[i] - d->x[j], ey = d->y[i] - d->y[j], ez = d->z[i] - d->z[j];
+    double ex = DEM_X(d, i) - DEM_X(d, j), ey = DEM_Y(d, i) - DEM_Y(d, j), ez = DEM_Z(d, i) - DEM_Z(d, j);
     double dist = sqrt(ex * ex + ey * ey + ez * ez);
-    double a = d->r[i] - 0.5 * (d->r[i] + d->r[j] - dist);
-    pt[0] = d->x[i] - a * ex / dist;
-    pt[1] = d->y[i] - a * ey / dist;
-    pt[2] = d->z[i] - a * ez / dist;
+    double a = DEM_R(d, i) - 0.5 * (DEM_R(d, i) + DEM_R(d, j) - dist);
+    pt[0] = DEM_X(d, i) - a * ex / dist;
+    pt[1] = DEM_Y(d, i) - a * ey / dist;
+    pt[2] = DEM_Z(d, i) - a * ez / dist;
 }

@@ -52,9 +52,51 @@ typedef struct {
                                 coordination number of its two grains (stable in packings) */
 } dem_params;
 
-/* Row layout of dem_t.gx and dem_t.gv. */
+/* The grains are stored in packed rows, one per grain, each holding what
+ * one loop reads together (docs/engine.md, "Data layout"):
+ *   gx: position x, y, z (m) and radius r (m): the pair and grain loops;
+ *   gk: velocity (m/s), spin (rad/s), force (N), torque (N m), 1/m (1/kg),
+ *       1/I (1/(kg m^2)) and m (kg): the drift and the closing kick;
+ *   g0: position at the last list build, and before the last drift (m);
+ *   gv: velocity (m/s) and spin (rad/s) predicted to the end of the step and
+ *       the grain's active contacts (grains and wall) at the last step (1):
+ *       the pair loop, for two grains at once.
+ * The DEM_X(d, p) ... macros name one field of grain p. */
 enum { DEM_GX_X, DEM_GX_Y, DEM_GX_Z, DEM_GX_R, DEM_GX };
+enum {
+    DEM_GK_VX, DEM_GK_VY, DEM_GK_VZ, DEM_GK_WX, DEM_GK_WY, DEM_GK_WZ,
+    DEM_GK_FX, DEM_GK_FY, DEM_GK_FZ, DEM_GK_TX, DEM_GK_TY, DEM_GK_TZ,
+    DEM_GK_IM, DEM_GK_II, DEM_GK_M, DEM_GK = 16
+};
+enum { DEM_G0_X0, DEM_G0_Y0, DEM_G0_Z0, DEM_G0_XP, DEM_G0_YP, DEM_G0_ZP, DEM_G0 = 8 };
 enum { DEM_GV_VX, DEM_GV_VY, DEM_GV_VZ, DEM_GV_WX, DEM_GV_WY, DEM_GV_WZ, DEM_GV_NC, DEM_GV = 8 };
+
+#define DEM_ROW(d, a, n, p, f) ((d)->a[(size_t)(n) * (size_t)(p) + (f)])
+#define DEM_X(d, p) DEM_ROW(d, gx, DEM_GX, p, DEM_GX_X)
+#define DEM_Y(d, p) DEM_ROW(d, gx, DEM_GX, p, DEM_GX_Y)
+#define DEM_Z(d, p) DEM_ROW(d, gx, DEM_GX, p, DEM_GX_Z)
+#define DEM_R(d, p) DEM_ROW(d, gx, DEM_GX, p, DEM_GX_R)
+#define DEM_VX(d, p) DEM_ROW(d, gk, DEM_GK, p, DEM_GK_VX)
+#define DEM_VY(d, p) DEM_ROW(d, gk, DEM_GK, p, DEM_GK_VY)
+#define DEM_VZ(d, p) DEM_ROW(d, gk, DEM_GK, p, DEM_GK_VZ)
+#define DEM_WX(d, p) DEM_ROW(d, gk, DEM_GK, p, DEM_GK_WX)
+#define DEM_WY(d, p) DEM_ROW(d, gk, DEM_GK, p, DEM_GK_WY)
+#define DEM_WZ(d, p) DEM_ROW(d, gk, DEM_GK, p, DEM_GK_WZ)
+#define DEM_FX(d, p) DEM_ROW(d, gk, DEM_GK, p, DEM_GK_FX)
+#define DEM_FY(d, p) DEM_ROW(d, gk, DEM_GK, p, DEM_GK_FY)
+#define DEM_FZ(d, p) DEM_ROW(d, gk, DEM_GK, p, DEM_GK_FZ)
+#define DEM_TX(d, p) DEM_ROW(d, gk, DEM_GK, p, DEM_GK_TX)
+#define DEM_TY(d, p) DEM_ROW(d, gk, DEM_GK, p, DEM_GK_TY)
+#define DEM_TZ(d, p) DEM_ROW(d, gk, DEM_GK, p, DEM_GK_TZ)
+#define DEM_INVM(d, p) DEM_ROW(d, gk, DEM_GK, p, DEM_GK_IM)
+#define DEM_INVI(d, p) DEM_ROW(d, gk, DEM_GK, p, DEM_GK_II)
+#define DEM_M(d, p) DEM_ROW(d, gk, DEM_GK, p, DEM_GK_M)
+#define DEM_X0(d, p) DEM_ROW(d, g0, DEM_G0, p, DEM_G0_X0)
+#define DEM_Y0(d, p) DEM_ROW(d, g0, DEM_G0, p, DEM_G0_Y0)
+#define DEM_Z0(d, p) DEM_ROW(d, g0, DEM_G0, p, DEM_G0_Z0)
+#define DEM_XP(d, p) DEM_ROW(d, g0, DEM_G0, p, DEM_G0_XP)
+#define DEM_YP(d, p) DEM_ROW(d, g0, DEM_G0, p, DEM_G0_YP)
+#define DEM_ZP(d, p) DEM_ROW(d, g0, DEM_G0, p, DEM_G0_ZP)
 
 /* Grain activity (dem_freeze): active grains are integrated; frozen grains
  * stay at rest and cost no force evaluation until woken; pinned grains are
@@ -75,21 +117,8 @@ typedef struct {
 
 typedef struct {
     size_t n;                /* 1, grains */
-    double *x, *y, *z;       /* m, positions */
-    double *vx, *vy, *vz;    /* m/s, velocities */
-    double *wx, *wy, *wz;    /* rad/s, spins */
-    double *fx, *fy, *fz;    /* N, forces at the current positions */
-    double *tx, *ty, *tz;    /* N m, torques */
-    double *xp, *yp, *zp;    /* m, positions before the last drift */
-    /* packed rows for the pair loop, which reads them for two grains at once:
-     * gx[DEM_GX * p + ...] = x, y, z (m, a copy of x, y, z), r (m);
-     * gv[DEM_GV * p + ...] = velocity (m/s) and spin (rad/s) predicted to the
-     * end of the step, then the grain's active contacts (grains and wall) at
-     * the last step (1) */
-    double *gx, *gv;
-    double *x0, *y0, *z0;    /* m, positions at the last list build */
+    double *gx, *gk, *g0, *gv; /* the packed rows (see DEM_GX ...; units per field there) */
     double *calm;            /* s, how long the grain has been slower than sleep_speed */
-    double *r, *m, *invm, *invI; /* m, kg, 1/kg, 1/(kg m^2) */
     int64_t *id;             /* 1, original index of each grain (spatial sorting permutes) */
     uint8_t *origin;         /* 1, caller's tag (0 pile, 1 projectile) */
     uint8_t *wstate[2];      /* 1, wall contact state (prev, cur) */

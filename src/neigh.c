@@ -92,13 +92,13 @@ static int grid_alloc(neigh_grid *g, size_t n, err_t *e)
 
 /* Hash every grain into the grid's buckets (counting sort, stable in index);
  * cur: nb scratch cursors. */
-static void grid_fill(neigh_grid *g, size_t n, const double *x, const double *y, const double *z,
-                      int32_t *cur)
+static void grid_fill(neigh_grid *g, size_t n, const double *xr, int32_t *cur)
 {
     const size_t nb = g->nb;
     memset(g->bstart, 0, (nb + 1) * sizeof(int32_t));
     for (size_t i = 0; i < n; i++) {
-        neigh_cell_of(g->cell, x[i], y[i], z[i], &g->cx[i], &g->cy[i], &g->cz[i]);
+        neigh_cell_of(g->cell, xr[4 * i], xr[4 * i + 1], xr[4 * i + 2], &g->cx[i], &g->cy[i],
+                      &g->cz[i]);
         g->bstart[cell_hash(g->cx[i], g->cy[i], g->cz[i], nb) + 1]++;
     }
     size_t used = 0;
@@ -117,9 +117,10 @@ static void grid_fill(neigh_grid *g, size_t n, const double *x, const double *y,
 }
 
 /* Does i search j?  The larger grain searches; equal radii: lower index. */
-static inline int owns(const double *r, int32_t i, int32_t j)
+static inline int owns(const double *xr, int32_t i, int32_t j)
 {
-    return r[j] < r[i] || (r[j] == r[i] && j > i);
+    const double ri = xr[4 * (size_t)i + 3], rj = xr[4 * (size_t)j + 3];
+    return rj < ri || (rj == ri && j > i);
 }
 
 /* Cells visited by a search of reach `reach` in grid g (an upper bound). */
@@ -130,10 +131,11 @@ static double grid_cells(const neigh_grid *g, double reach)
 }
 
 /* Append the partners of grain i found in grid g to b; returns how many. */
-static size_t search(const neigh_grid *g, int32_t i, const double *x, const double *y,
-                     const double *z, const double *r, double cut_extra, neigh_buf *b)
+static size_t search(const neigh_grid *g, int32_t i, const double *xr, double cut_extra,
+                     neigh_buf *b)
 {
-    double reach = 2.0 * r[i] + cut_extra;
+    const double *const pi = xr + 4 * (size_t)i;
+    double reach = 2.0 * pi[3] + cut_extra;
     int64_t k = (int64_t)ceil(reach / g->cell);
     size_t found = 0;
     /* only cells that can hold a point within reach of the centre: a cell
@@ -157,9 +159,10 @@ static size_t search(const neigh_grid *g, int32_t i, const double *x, const doub
                 for (int32_t s = g->bstart[h]; s < g->bstart[h + 1]; s++) {
                     if (g->ekey[s] != key) continue;
                     int32_t j = g->border[s];
-                    if (!owns(r, i, j)) continue;
-                    double ex = x[i] - x[j], ey = y[i] - y[j], ez = z[i] - z[j];
-                    double cut = r[i] + r[j] + cut_extra;
+                    if (!owns(xr, i, j)) continue;
+                    const double *const pj = xr + 4 * (size_t)j;
+                    double ex = pi[0] - pj[0], ey = pi[1] - pj[1], ez = pi[2] - pj[2];
+                    double cut = pi[3] + pj[3] + cut_extra;
                     if (ex * ex + ey * ey + ez * ez >= cut * cut) continue;
                     if (b->n == b->cap) {
                         size_t cap = b->cap ? 2 * b->cap : 1024;
@@ -185,8 +188,8 @@ static int cmp_i32(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-int neigh_build(neigh_t *nl, size_t n, const double *x, const double *y, const double *z,
-                const double *r, double cell, double cut_extra, err_t *e)
+int neigh_build(neigh_t *nl, size_t n, const double *xr, double cell, double cut_extra,
+                err_t *e)
 {
     if (!(cell > 0.0)) return err_set(e, ERR_RUNTIME, "neigh: cell size must be positive");
     nl->cell = cell;
@@ -209,15 +212,15 @@ int neigh_build(neigh_t *nl, size_t n, const double *x, const double *y, const d
     nl->n = n;
     double rmax = 0.0;
     for (size_t i = 0; i < n; i++)
-        if (r[i] > rmax) rmax = r[i];
+        if (xr[4 * i + 3] > rmax) rmax = xr[4 * i + 3];
     nl->fine.cell = cell;
     nl->coarse.cell = COARSE_REACH_FRACTION * (2.0 * rmax + cut_extra);
     if (nl->coarse.cell < COARSE_MIN_RATIO * cell) nl->coarse.cell = 0.0;
     {
         int32_t *cur = malloc(nl->fine.nb * sizeof(int32_t));
         if (!cur) return err_set(e, ERR_RUNTIME, "out of memory for bucket cursors");
-        grid_fill(&nl->fine, n, x, y, z, cur);
-        if (nl->coarse.cell > 0.0) grid_fill(&nl->coarse, n, x, y, z, cur);
+        grid_fill(&nl->fine, n, xr, cur);
+        if (nl->coarse.cell > 0.0) grid_fill(&nl->coarse, n, xr, cur);
         free(cur);
     }
     /* one search per grain, into its thread's buffer, in whichever grid
@@ -230,14 +233,14 @@ int neigh_build(neigh_t *nl, size_t n, const double *x, const double *y, const d
         neigh_buf *b = &nl->tb[omp_get_thread_num()];
 #pragma omp for schedule(dynamic, 64)
         for (size_t i = 0; i < n; i++) {
-            double reach = 2.0 * r[i] + cut_extra;
+            double reach = 2.0 * xr[4 * i + 3] + cut_extra;
             const neigh_grid *g = fine;
             if (coarse && grid_cells(coarse, reach) * (1.0 + coarse->occupancy) <
                               grid_cells(fine, reach) * (1.0 + fine->occupancy))
                 g = coarse;
             nl->first[i] = (int64_t)b->n;
             nl->owner[i] = omp_get_thread_num();
-            cnt[i] = (int32_t)search(g, (int32_t)i, x, y, z, r, cut_extra, b);
+            cnt[i] = (int32_t)search(g, (int32_t)i, xr, cut_extra, b);
         }
     }
     for (int t = 0; t < nt; t++)

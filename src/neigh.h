@@ -57,10 +57,11 @@ typedef struct {
 void neigh_init(neigh_t *nl);
 void neigh_free(neigh_t *nl);
 
-/* Build the list of pairs with |x_i - x_j| < r_i + r_j + cut_extra.  cell is
- * the fine cell edge (m, > 0); typically 2 * median radius + cut_extra. */
-int neigh_build(neigh_t *nl, size_t n, const double *x, const double *y, const double *z,
-                const double *r, double cell, double cut_extra, err_t *e);
+/* Build the list of pairs with |x_i - x_j| < r_i + r_j + cut_extra.  xr holds
+ * 4 doubles per grain: x, y, z (m) and r (m).  cell is the fine cell edge
+ * (m, > 0); typically 2 * median radius + cut_extra. */
+int neigh_build(neigh_t *nl, size_t n, const double *xr, double cell, double cut_extra,
+                err_t *e);
 
 /* Cell coordinates of a point (used for spatial sorting). */
 void neigh_cell_of(double cell, double x, double y, double z, int64_t *ix, int64_t *iy,

@@ -57,7 +57,10 @@ static void test_neigh(void)
     neigh_t nl;
     neigh_init(&nl);
     double skin = 0.2e-6;
-    int st = neigh_build(&nl, n, x, y, z, r, 2 * 0.6e-6 + skin, skin, &e);
+    double *xr = malloc(4 * n * sizeof *xr);
+    for (size_t i = 0; i < n; i++) xr[4 * i] = x[i], xr[4 * i + 1] = y[i], xr[4 * i + 2] = z[i], xr[4 * i + 3] = r[i];
+    int st = neigh_build(&nl, n, xr, 2 * 0.6e-6 + skin, skin, &e);
+    free(xr);
     size_t brute = 0, found = 0;
     for (size_t i = 0; i < n; i++)
         for (size_t j = i + 1; j < n; j++) {
@@ -96,7 +99,7 @@ static void test_resting_pair(void)
     double worst = 0;
     for (long s = 0; s < steps; s++) {
         dem_step(&d, &e);
-        double dl = 2 * r - fabs(d.z[1] - d.z[0]);
+        double dl = 2 * r - fabs(DEM_Z(&d, 1) - DEM_Z(&d, 0));
         if (fabs(dl - deq) > worst) worst = fabs(dl - deq);
     }
     CHECK(worst < 1e-6 * deq, "resting pair at delta_eq stays put for 1 us (max drift %.2g of "
@@ -109,12 +112,12 @@ static void momenta(const dem_t *d, double *p, double *L)
     memset(p, 0, 3 * sizeof *p);
     memset(L, 0, 3 * sizeof *L);
     for (size_t i = 0; i < d->n; i++) {
-        double v[3] = {d->vx[i], d->vy[i], d->vz[i]}, x[3] = {d->x[i], d->y[i], d->z[i]};
-        double I = 1.0 / d->invI[i], w[3] = {d->wx[i], d->wy[i], d->wz[i]};
-        for (int c = 0; c < 3; c++) p[c] += d->m[i] * v[c];
-        L[0] += d->m[i] * (x[1] * v[2] - x[2] * v[1]) + I * w[0];
-        L[1] += d->m[i] * (x[2] * v[0] - x[0] * v[2]) + I * w[1];
-        L[2] += d->m[i] * (x[0] * v[1] - x[1] * v[0]) + I * w[2];
+        double v[3] = {DEM_VX(d, i), DEM_VY(d, i), DEM_VZ(d, i)}, x[3] = {DEM_X(d, i), DEM_Y(d, i), DEM_Z(d, i)};
+        double I = 1.0 / DEM_INVI(d, i), w[3] = {DEM_WX(d, i), DEM_WY(d, i), DEM_WZ(d, i)};
+        for (int c = 0; c < 3; c++) p[c] += DEM_M(d, i) * v[c];
+        L[0] += DEM_M(d, i) * (x[1] * v[2] - x[2] * v[1]) + I * w[0];
+        L[1] += DEM_M(d, i) * (x[2] * v[0] - x[0] * v[2]) + I * w[1];
+        L[2] += DEM_M(d, i) * (x[0] * v[1] - x[1] * v[0]) + I * w[2];
     }
 }
 
@@ -154,7 +157,7 @@ static void test_oblique(void)
     double om0[6] = {0};
     dem_init(&d, 2, pos, vel, om0, rad, mass, NULL, &cm, &par, &e);
     for (long s = 0; s < (long)(6e-8 / cm.dt); s++) dem_step(&d, &e);
-    double w0 = sqrt(d.wx[0] * d.wx[0] + d.wy[0] * d.wy[0] + d.wz[0] * d.wz[0]);
+    double w0 = sqrt(DEM_WX(&d, 0) * DEM_WX(&d, 0) + DEM_WY(&d, 0) * DEM_WY(&d, 0) + DEM_WZ(&d, 0) * DEM_WZ(&d, 0));
     dem_diag_t g;
     dem_diag(&d, &g);
     CHECK(w0 * r1 > 1e-3 * v && g.ekin_rot > 0 && g.diss[DEM_DISS_SLIDE] > 0,
@@ -183,11 +186,11 @@ static void test_wall_and_drag(void)
     double ton = -1, toff = -1, zp = pos[2];
     while (d.t < 3 * tc) {
         dem_step(&d, &e);
-        if (ton < 0 && d.z[0] < r) ton = d.t - d.par.dt * (r - d.z[0]) / (zp - d.z[0]);
-        if (ton > 0 && toff < 0 && d.z[0] > r) toff = d.t - d.par.dt * (d.z[0] - r) / (d.z[0] - zp);
-        zp = d.z[0];
+        if (ton < 0 && DEM_Z(&d, 0) < r) ton = d.t - d.par.dt * (r - DEM_Z(&d, 0)) / (zp - DEM_Z(&d, 0));
+        if (ton > 0 && toff < 0 && DEM_Z(&d, 0) > r) toff = d.t - d.par.dt * (DEM_Z(&d, 0) - r) / (DEM_Z(&d, 0) - zp);
+        zp = DEM_Z(&d, 0);
     }
-    CHECK_CLOSE(d.vz[0], v, 1e-4, 0, "elastic grain bounces off the chondrule wall with e = 1 within 1e-4");
+    CHECK_CLOSE(DEM_VZ(&d, 0), v, 1e-4, 0, "elastic grain bounces off the chondrule wall with e = 1 within 1e-4");
     CHECK_CLOSE(toff - ton, tc, 5e-3, 0, "wall contact time = Hertz with R_red = r R_ch/(r + R_ch), m");
     dem_free(&d);
     /* drag: F = -m v / tau beyond the drag radius */
@@ -199,10 +202,10 @@ static void test_wall_and_drag(void)
     cm.dt = 1e-10;
     dem_init(&d, 1, pos2, vel2, NULL, rad, mass, NULL, &cm, &par, &e);
     for (int s = 0; s < 1000; s++) dem_step(&d, &e);
-    CHECK_CLOSE(d.vx[0], exp(-1e-7 / 1e-7), 1e-5, 0, "drag: v(tau) = v0 / e");
+    CHECK_CLOSE(DEM_VX(&d, 0), exp(-1e-7 / 1e-7), 1e-5, 0, "drag: v(tau) = v0 / e");
     dem_diag_t g;
     dem_diag(&d, &g);
-    CHECK_CLOSE(g.diss[DEM_DISS_DRAG], 0.5 * m * (1 - d.vx[0] * d.vx[0]), 1e-5, 0,
+    CHECK_CLOSE(g.diss[DEM_DISS_DRAG], 0.5 * m * (1 - DEM_VX(&d, 0) * DEM_VX(&d, 0)), 1e-5, 0,
                 "drag dissipation = kinetic energy lost");
     dem_free(&d);
 }
@@ -318,7 +321,7 @@ static void test_nan(void)
     dem_params par = plain_params(1e-11, 1e-6);
     dem_t d;
     dem_init(&d, 2, pos, vel, NULL, rad, mass, NULL, &cm, &par, &e);
-    d.vy[1] = NAN;
+    DEM_VY(&d, 1) = NAN;
     dem_step(&d, &e);
     dem_diag_t g;
     dem_diag(&d, &g);
