@@ -405,6 +405,8 @@ static inline __attribute__((always_inline)) void one_contact(const contact_mode
 #define DEM_LANES 64
 /* How many pairs ahead the pair loop prefetches the grains' rows. */
 #define DEM_PREFETCH 8
+/* How many grains ahead the grain loop prefetches their pair forces. */
+#define DEM_GRAIN_AHEAD 4
 #define DEM_SIMD __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 
 typedef struct {
@@ -716,8 +718,8 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
         b.n = 0;
         for (size_t pp = pb; pp < pe; pp++) {
             const size_t p = (size_t)alist[pp];
-            if (pp + 1 < pe) { /* the next grain's pair forces and position */
-                const size_t pn = (size_t)alist[pp + 1];
+            if (pp + DEM_GRAIN_AHEAD < p1) { /* pair forces and position, a few grains on */
+                const size_t pn = (size_t)alist[pp + DEM_GRAIN_AHEAD];
                 __builtin_prefetch(sf + 6 * (size_t)start[pn]);
                 __builtin_prefetch(gx + DEM_GX * pn);
             }
@@ -752,7 +754,7 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
             } else if (wall) {
                 double dist = sqrt(wd2);
                 double delta = wr + rp - dist;
-                double rred = rp * wr / (rp + wr);
+                double rred = d->g0[DEM_G0 * p + DEM_G0_WR];
                 int s0 = wso[p];
                 int s = stateful ? cm->law->state(cm, delta, rred, s0) : 0;
                 int act = contact_active(delta, s);
@@ -937,7 +939,7 @@ static void corrections(dem_t *d)
         DEM_VX(d, j) = vj[0], DEM_VY(d, j) = vj[1], DEM_VZ(d, j) = vj[2];
     }
     if (!d->par.wall) return;
-    const double *wc = d->par.wall_center, wr = d->par.wall_radius;
+    const double *wc = d->par.wall_center;
     for (size_t pp = 0; pp < d->na_list; pp++) {
         const size_t p = (size_t)d->alist[pp];
         if (!(d->wact[p] & 2)) continue;
@@ -946,7 +948,7 @@ static void corrections(dem_t *d)
         double dist = sqrt(ex * ex + ey * ey + ez * ez);
         double nv[3] = {ex / dist, ey / dist, ez / dist};
         double vi[3] = {DEM_VX(d, p), DEM_VY(d, p), DEM_VZ(d, p)}, vj[3] = {0, 0, 0};
-        double rred = DEM_R(d, p) * wr / (DEM_R(d, p) + wr);
+        double rred = DEM_WRRED(d, p);
         jump_correction(d, DEM_M(d, p), d->wd[o][p], d->wstate[o][p], d->wg[o][p], d->wd[c][p],
                         d->wstate[c][p], d->wg[c][p], rred, nv, vi, vj, DEM_INVM(d, p), 0.0);
         DEM_VX(d, p) = vi[0], DEM_VY(d, p) = vi[1], DEM_VZ(d, p) = vi[2];
@@ -1007,6 +1009,7 @@ int dem_init(dem_t *d, size_t n, const double *pos, const double *vel, const dou
         DEM_VX(d, i) = vel[3 * i], DEM_VY(d, i) = vel[3 * i + 1], DEM_VZ(d, i) = vel[3 * i + 2];
         if (omega) DEM_WX(d, i) = omega[3 * i], DEM_WY(d, i) = omega[3 * i + 1], DEM_WZ(d, i) = omega[3 * i + 2];
         DEM_R(d, i) = radius[i];
+        DEM_WRRED(d, i) = radius[i] * par->wall_radius / (radius[i] + par->wall_radius);
         DEM_M(d, i) = mass[i];
         DEM_INVM(d, i) = 1.0 / mass[i];
         DEM_INVI(d, i) = 1.0 / (SPHERE_INERTIA * mass[i] * radius[i] * radius[i]);
@@ -1038,7 +1041,7 @@ int dem_init(dem_t *d, size_t n, const double *pos, const double *vel, const dou
             d->wd[0][p] = par->wall_radius + DEM_R(d, p) - sqrt(ex * ex + ey * ey + ez * ez);
             d->wstate[0][p] = 0;
             if (d->wd[0][p] > 0 && d->reach_max > 0) d->wstate[0][p] = 1;
-            double rred = DEM_R(d, p) * par->wall_radius / (DEM_R(d, p) + par->wall_radius);
+            double rred = DEM_WRRED(d, p);
             d->wg[0][p] = contact_active(d->wd[0][p], d->wstate[0][p])
                               ? cm->law->fcons(cm, d->wd[0][p], rred, d->wstate[0][p])
                               : 0.0;
@@ -1254,7 +1257,7 @@ void dem_diag(const dem_t *d, dem_diag_t *g)
     if (d->par.wall)
         for (size_t p = 0; p < d->n; p++) {
             if (!(d->wact[p] & 1)) continue;
-            double rred = DEM_R(d, p) * d->par.wall_radius / (DEM_R(d, p) + d->par.wall_radius), el, adh;
+            double rred = DEM_WRRED(d, p), el, adh;
             d->cm.law->energy(&d->cm, d->wd[c][p], rred, d->wstate[c][p], &el, &adh);
             g->e_elastic += el;
             g->e_adhesion += adh;

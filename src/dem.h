@@ -57,7 +57,8 @@ typedef struct {
  *   gx: position x, y, z (m) and radius r (m): the pair and grain loops;
  *   gk: velocity (m/s), spin (rad/s), force (N), torque (N m), 1/m (1/kg),
  *       1/I (1/(kg m^2)) and m (kg): the drift and the closing kick;
- *   g0: position at the last list build, and before the last drift (m);
+ *   g0: position at the last list build, and before the last drift (m),
+ *       and the reduced radius R r / (R + r) of the grain and the wall (m);
  *   gv: velocity (m/s) and spin (rad/s) predicted to the end of the step and
  *       the grain's active contacts (grains and wall) at the last step (1):
  *       the pair loop, for two grains at once.
@@ -68,7 +69,7 @@ enum {
     DEM_GK_FX, DEM_GK_FY, DEM_GK_FZ, DEM_GK_TX, DEM_GK_TY, DEM_GK_TZ,
     DEM_GK_IM, DEM_GK_II, DEM_GK_M, DEM_GK = 16
 };
-enum { DEM_G0_X0, DEM_G0_Y0, DEM_G0_Z0, DEM_G0_XP, DEM_G0_YP, DEM_G0_ZP, DEM_G0 = 8 };
+enum { DEM_G0_X0, DEM_G0_Y0, DEM_G0_Z0, DEM_G0_XP, DEM_G0_YP, DEM_G0_ZP, DEM_G0_WR, DEM_G0 = 8 };
 enum { DEM_GV_VX, DEM_GV_VY, DEM_GV_VZ, DEM_GV_WX, DEM_GV_WY, DEM_GV_WZ, DEM_GV_NC, DEM_GV = 8 };
 
 #define DEM_ROW(d, a, n, p, f) ((d)->a[(size_t)(n) * (size_t)(p) + (f)])
@@ -97,6 +98,7 @@ enum { DEM_GV_VX, DEM_GV_VY, DEM_GV_VZ, DEM_GV_WX, DEM_GV_WY, DEM_GV_WZ, DEM_GV_
 #define DEM_XP(d, p) DEM_ROW(d, g0, DEM_G0, p, DEM_G0_XP)
 #define DEM_YP(d, p) DEM_ROW(d, g0, DEM_G0, p, DEM_G0_YP)
 #define DEM_ZP(d, p) DEM_ROW(d, g0, DEM_G0, p, DEM_G0_ZP)
+#define DEM_WRRED(d, p) DEM_ROW(d, g0, DEM_G0, p, DEM_G0_WR)
 
 /* Grain activity (dem_freeze): active grains are integrated; frozen grains
  * stay at rest and cost no force evaluation until woken; pinned grains are
