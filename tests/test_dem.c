@@ -58,9 +58,11 @@ static void test_neigh(void)
     neigh_init(&nl);
     double skin = 0.2e-6;
     double *xr = malloc(4 * n * sizeof *xr);
-    for (size_t i = 0; i < n; i++) xr[4 * i] = x[i], xr[4 * i + 1] = y[i], xr[4 * i + 2] = z[i], xr[4 * i + 3] = r[i];
+    for (size_t i = 0; i < n; i++) {
+        xr[4 * i] = x[i], xr[4 * i + 1] = y[i], xr[4 * i + 2] = z[i];
+        xr[4 * i + 3] = r[i];
+    }
     int st = neigh_build(&nl, n, xr, 2 * 0.6e-6 + skin, skin, &e);
-    free(xr);
     size_t brute = 0, found = 0;
     for (size_t i = 0; i < n; i++)
         for (size_t j = i + 1; j < n; j++) {
@@ -74,12 +76,158 @@ static void test_neigh(void)
     }
     CHECK(st == ERR_OK && nl.np == brute && found == brute,
           "hashed-cell list finds exactly the %zu brute-force pairs (got %zu)", brute, nl.np);
-    int dup = 0;
-    for (size_t k = 1; k < nl.np; k++)
+    int dup = 0, order = 1;
+    for (size_t k = 1; k < nl.np; k++) {
         if (nl.pi[k] == nl.pi[k - 1] && nl.pj[k] == nl.pj[k - 1]) dup = 1;
+        if (nl.pi[k] < nl.pi[k - 1] || (nl.pi[k] == nl.pi[k - 1] && nl.pj[k] <= nl.pj[k - 1]))
+            order = 0;
+    }
     CHECK(!dup, "no pair appears twice");
+    CHECK(order, "pairs are sorted by i, then j (the order the force sums rely on)");
+    CHECK(nl.coarse.cell > 3 * nl.fine.cell,
+          "the 10 um grains search a coarse grid (cell %.3g m, fine %.3g m)", nl.coarse.cell,
+          nl.fine.cell);
+    int slots = 1;
+    for (size_t k = 0; k < nl.np; k++)
+        for (int role = 0; role < 2; role++) {
+            int32_t sl = nl.slot[2 * k + role], gr = role ? nl.pj[k] : nl.pi[k];
+            if (nl.inc[sl] != (int32_t)(2 * k + role) || sl < nl.start[gr] || sl >= nl.start[gr + 1])
+                slots = 0;
+        }
+    CHECK(slots, "each pair's slots are its incidences, within its grains' ranges");
+    /* the same list from two threads (partners found in any order per thread) */
+    size_t np1 = nl.np;
+    int32_t *pi1 = malloc(np1 * sizeof *pi1), *pj1 = malloc(np1 * sizeof *pj1);
+    memcpy(pi1, nl.pi, np1 * sizeof *pi1);
+    memcpy(pj1, nl.pj, np1 * sizeof *pj1);
+    int nt = omp_get_max_threads();
+    omp_set_num_threads(2);
+    neigh_t n2;
+    neigh_init(&n2);
+    st = neigh_build(&n2, n, xr, 2 * 0.6e-6 + skin, skin, &e);
+    omp_set_num_threads(nt);
+    CHECK(st == ERR_OK && n2.np == np1 && !memcmp(n2.pi, pi1, np1 * sizeof *pi1) &&
+              !memcmp(n2.pj, pj1, np1 * sizeof *pj1),
+          "two threads build the same list");
+    neigh_free(&n2);
+    free(pi1), free(pj1);
     neigh_free(&nl);
+    free(xr);
     free(x), free(y), free(z), free(r);
+}
+
+/* The pair force of one contact as the engine's scalar code forms it
+ * (dem.c, one_contact with contact_paper_force): force on i, torques on i
+ * and j.  The engine evaluates the paper-family laws in SIMD lanes; this is
+ * the reference they must reproduce bit for bit. */
+static void scalar_contact(const contact_model *cm, const dem_t *d, int32_t i, int32_t j,
+                           double nci, double ncj, double *f, double *ti, double *tj)
+{
+    double ex = DEM_X(d, i) - DEM_X(d, j), ey = DEM_Y(d, i) - DEM_Y(d, j),
+           ez = DEM_Z(d, i) - DEM_Z(d, j);
+    double dist = sqrt(ex * ex + ey * ey + ez * ez);
+    double ri = DEM_R(d, i), rj = DEM_R(d, j), delta = ri + rj - dist;
+    double rred = ri * rj / (ri + rj), mred = DEM_M(d, i) * DEM_M(d, j) / (DEM_M(d, i) + DEM_M(d, j));
+    double n[3] = {ex / dist, ey / dist, ez / dist};
+    double vi[3] = {DEM_VX(d, i), DEM_VY(d, i), DEM_VZ(d, i)};
+    double vj[3] = {DEM_VX(d, j), DEM_VY(d, j), DEM_VZ(d, j)};
+    double wi[3] = {DEM_WX(d, i), DEM_WY(d, i), DEM_WZ(d, i)};
+    double wj[3] = {DEM_WX(d, j), DEM_WY(d, j), DEM_WZ(d, j)};
+    double nc = nci > ncj ? nci : ncj;
+    contact_in in;
+    double vr[3] = {vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]};
+    double vrn = vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2];
+    double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;
+    double ws[3] = {ai * wi[0] + aj * wj[0], ai * wi[1] + aj * wj[1], ai * wi[2] + aj * wj[2]};
+    double wxn[3] = {ws[1] * n[2] - ws[2] * n[1], ws[2] * n[0] - ws[0] * n[2],
+                     ws[0] * n[1] - ws[1] * n[0]};
+    double vc[3] = {vr[0] - wxn[0], vr[1] - wxn[1], vr[2] - wxn[2]};
+    double vcn = vc[0] * n[0] + vc[1] * n[1] + vc[2] * n[2];
+    double om[3] = {wi[0] - wj[0], wi[1] - wj[1], wi[2] - wj[2]};
+    double oxn[3] = {om[1] * n[2] - om[2] * n[1], om[2] * n[0] - om[0] * n[2],
+                     om[0] * n[1] - om[1] * n[0]};
+    in.delta = delta, in.rred = rred, in.mred = mred, in.vn = -vrn;
+    for (int c = 0; c < 3; c++) in.vt[c] = vc[c] - vcn * n[c], in.vr[c] = rred * oxn[c];
+    in.vtw = rred * (om[0] * n[0] + om[1] * n[1] + om[2] * n[2]);
+    in.state = 0;
+    in.share = d->par.eta_coordination && nc > 1.0 ? 1.0 / nc : 1.0;
+    contact_out o;
+    contact_paper_force(cm, &in, &o);
+    double nxf[3] = {n[1] * o.ft[2] - n[2] * o.ft[1], n[2] * o.ft[0] - n[0] * o.ft[2],
+                     n[0] * o.ft[1] - n[1] * o.ft[0]};
+    double nxr[3] = {n[1] * o.fr[2] - n[2] * o.fr[1], n[2] * o.fr[0] - n[0] * o.fr[2],
+                     n[0] * o.fr[1] - n[1] * o.fr[0]};
+    for (int c = 0; c < 3; c++) {
+        f[c] = o.fn * n[c] + o.ft[c];
+        double roll = rred * nxr[c], twist = rred * o.ftw * n[c];
+        ti[c] = -ai * nxf[c] + roll + twist;
+        tj[c] = -aj * nxf[c] - roll - twist;
+    }
+}
+
+/* The SIMD lanes and the per-grain sums reproduce the scalar law exactly:
+ * a compressed polydisperse cluster with random velocities and spins (every
+ * friction regime: linear and capped sliding, rolling, twisting), its first
+ * forces against the reference summed in incidence order. */
+static void test_lanes_exact(void)
+{
+    reset("paper");
+    const size_t n = 150;
+    double pos[3 * 150], vel[3 * 150], om[3 * 150], rad[150], mass[150];
+    err_t e = {0};
+    gsl_rng *g = rng_stream(7, "test-lanes", 0, &e);
+    for (size_t i = 0; i < n; i++) {
+        rad[i] = 0.5e-6 * (1.0 + 3.0 * gsl_rng_uniform(g));
+        mass[i] = smass(rad[i]);
+        for (int c = 0; c < 3; c++) {
+            pos[3 * i + c] = 8e-6 * gsl_rng_uniform(g);
+            /* speeds from 1 mm/s to 10 m/s, spins up to 1e7 rad/s */
+            vel[3 * i + c] = pow(10.0, -3.0 + 4.0 * gsl_rng_uniform(g)) * (gsl_rng_uniform(g) - 0.5);
+            om[3 * i + c] = 2e7 * (gsl_rng_uniform(g) - 0.5);
+        }
+    }
+    gsl_rng_free(g);
+    contact_model cm;
+    contact_setup(&cm, &mat, "paper", P.eta_factor, 1e-11, &e);
+    dem_params par = plain_params(1e-11, 0.2e-6);
+    par.overlap_max = 10.0; /* a test of arithmetic, not of physics */
+    par.eta_coordination = 1;
+    dem_t d;
+    CHECK(dem_init(&d, n, pos, vel, om, rad, mass, NULL, &cm, &par, &e) == ERR_OK,
+          "cluster set up (%s)", e.msg);
+    double *nc = calloc(n, sizeof *nc);
+    long active = 0;
+    for (size_t k = 0; k < d.nl.np; k++) {
+        int32_t i = d.nl.pi[k], j = d.nl.pj[k];
+        double ex = DEM_X(&d, i) - DEM_X(&d, j), ey = DEM_Y(&d, i) - DEM_Y(&d, j),
+               ez = DEM_Z(&d, i) - DEM_Z(&d, j);
+        if (DEM_R(&d, i) + DEM_R(&d, j) - sqrt(ex * ex + ey * ey + ez * ez) > 0.0)
+            nc[i] += 1.0, nc[j] += 1.0, active++;
+    }
+    size_t bad = 0;
+    for (size_t p = 0; p < n; p++) {
+        double F[3] = {0, 0, 0}, T[3] = {0, 0, 0};
+        for (int32_t s = d.nl.start[p]; s < d.nl.start[p + 1]; s++) {
+            int32_t q = d.nl.inc[s], k = q >> 1, i = d.nl.pi[k], j = d.nl.pj[k];
+            double ex = DEM_X(&d, i) - DEM_X(&d, j), ey = DEM_Y(&d, i) - DEM_Y(&d, j),
+                   ez = DEM_Z(&d, i) - DEM_Z(&d, j);
+            if (!(DEM_R(&d, i) + DEM_R(&d, j) - sqrt(ex * ex + ey * ey + ez * ez) > 0.0)) continue;
+            double f[3], ti[3], tj[3];
+            scalar_contact(&cm, &d, i, j, nc[i], nc[j], f, ti, tj);
+            for (int c = 0; c < 3; c++) {
+                F[c] = q & 1 ? F[c] - f[c] : F[c] + f[c];
+                T[c] += q & 1 ? tj[c] : ti[c];
+            }
+        }
+        if (F[0] != DEM_FX(&d, p) || F[1] != DEM_FY(&d, p) || F[2] != DEM_FZ(&d, p) ||
+            T[0] != DEM_TX(&d, p) || T[1] != DEM_TY(&d, p) || T[2] != DEM_TZ(&d, p))
+            bad++;
+    }
+    CHECK(active > 200 && bad == 0,
+          "SIMD lanes = scalar law bit for bit: %zu of %zu grains differ (%ld contacts)", bad, n,
+          active);
+    free(nc);
+    dem_free(&d);
 }
 
 static void test_resting_pair(void)
@@ -439,6 +587,7 @@ int main(void)
     test_packing();
     test_energy_stop();
     test_neigh();
+    test_lanes_exact();
     test_resting_pair();
     test_oblique();
     test_wall_and_drag();
