@@ -605,7 +605,8 @@ static void pair_chunk(dem_t *d, size_t ch)
             /* both at rest: the contact stands (both buffers hold it, see
              * dem_freeze and build_list), no force is evaluated */
             if (fz && fz[i] && fz[j]) continue;
-            __builtin_prefetch(gv + DEM_GV * (size_t)j); /* read below if in contact */
+            __builtin_prefetch(gv + DEM_GV * (size_t)i); /* read below if in contact */
+            __builtin_prefetch(gv + DEM_GV * (size_t)j);
             const double *gi = gx + DEM_GX * (size_t)i, *gj = gx + DEM_GX * (size_t)j;
             bk[m] = k, bi[m] = i, bj[m] = j;
             bex[m] = gi[DEM_GX_X] - gj[DEM_GX_X];
@@ -722,6 +723,9 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
                 const size_t pn = (size_t)alist[pp + DEM_GRAIN_AHEAD];
                 __builtin_prefetch(sf + 6 * (size_t)start[pn]);
                 __builtin_prefetch(gx + DEM_GX * pn);
+                __builtin_prefetch(gv + DEM_GV * pn);
+                __builtin_prefetch(gk + DEM_GK * pn, 1);
+                __builtin_prefetch(gk + DEM_GK * pn + DEM_GK / 2, 1);
             }
             if (fz && fz[p]) continue; /* at rest: its wall contact stands (dem_freeze) */
             const int q = nq++;
