@@ -557,6 +557,19 @@ static void lanes_force(const contact_model *cm, int ecoord, dem_lanes *b)
     }
 }
 
+/* A contact's state after this step's move to overlap delta (from state s0
+ * at overlap dprev): *s the state, *act whether forces act; returns 1 when
+ * the force regime changed (contact made or broken, bond formed or broken:
+ * the jump correction's cue). */
+static inline int regime(const contact_model *cm, int stateful, double delta, double rred, int s0,
+                         double dprev, int *s, int *act)
+{
+    *s = stateful ? cm->law->state(cm, delta, rred, s0) : 0;
+    *act = contact_active(delta, *s);
+    int ro = (dprev > 0.0) | (s0 << 1), rn = (delta > 0.0) | (*s << 1);
+    return ro != rn;
+}
+
 /* One chunk of the pair loop: forces of the active set's pairs into the
  * per-pair buffers, the chunk's dissipated power, first pile-projectile
  * contact and grains to wake; in blocks of DEM_LANES pairs (see above). */
@@ -620,22 +633,20 @@ static void pair_chunk(dem_t *d, size_t ch)
         for (int q = 0; q < m; q++) {
             const int32_t k = bk[q], i = bi[q], j = bj[q];
             const double delta = bdelta[q], rred = prred[k];
-            int s0 = pso[k];
-            int s = stateful ? cm->law->state(cm, delta, rred, s0) : 0;
-            int act = contact_active(delta, s);
-            int ro = (pdo[k] > 0.0) | (s0 << 1), rn = (delta > 0.0) | (s << 1);
+            int s, act;
+            const int crossed = regime(cm, stateful, delta, rred, pso[k], pdo[k], &s, &act);
             pdc[k] = delta;
             psc[k] = (uint8_t)s;
             pact[k] = (uint8_t)act;
             sact[slot[2 * k]] = sact[slot[2 * k + 1]] = (uint8_t)act;
-            pcross[k] = (uint8_t)(ro != rn);
-            if (fz && (fz[i] == DEM_FROZEN || fz[j] == DEM_FROZEN) && (act || ro != rn)) {
+            pcross[k] = (uint8_t)crossed;
+            if (fz && (fz[i] == DEM_FROZEN || fz[j] == DEM_FROZEN) && (act || crossed)) {
                 /* wake the frozen one on a contact made or broken, or when
                  * the active one touching it is fast */
                 const double *va = gv + DEM_GV * (size_t)(fz[i] ? j : i);
                 double v2 = va[DEM_GV_VX] * va[DEM_GV_VX] + va[DEM_GV_VY] * va[DEM_GV_VY] +
                             va[DEM_GV_VZ] * va[DEM_GV_VZ];
-                if (ro != rn || v2 > wake2) wl[nw++] = fz[i] ? i : j;
+                if (crossed || v2 > wake2) wl[nw++] = fz[i] ? i : j;
             }
             if (!act) {
                 pgc[k] = 0.0;
@@ -759,13 +770,11 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
                 double dist = sqrt(wd2);
                 double delta = wr + rp - dist;
                 double rred = d->g0[DEM_G0 * p + DEM_G0_WR];
-                int s0 = wso[p];
-                int s = stateful ? cm->law->state(cm, delta, rred, s0) : 0;
-                int act = contact_active(delta, s);
-                int ro = (wdo[p] > 0.0) | (s0 << 1), rn = (delta > 0.0) | (s << 1);
+                int s, act;
+                const int crossed = regime(cm, stateful, delta, rred, wso[p], wdo[p], &s, &act);
                 wdc[p] = delta;
                 wsc[p] = (uint8_t)s;
-                wact[p] = (uint8_t)(act | ((ro != rn) << 1));
+                wact[p] = (uint8_t)(act | (crossed << 1));
                 wgc[p] = 0.0;
                 if (act) {
                     const int l = b.n++;

@@ -1,10 +1,10 @@
-/* dem: the many-body state (structure of arrays), the force loop and the
+/* dem: the many-body state (packed rows per grain), the force loops and the
  * velocity Verlet integrator for positions and spins (solid spheres,
  * I = 2/5 m r^2), the chondrule wall, the drag outside the pile radius, and
  * the exact work accounting where the contact force jumps (docs/physics.md,
- * "The discontinuity").  Forces: each pair once into a per-pair buffer (any
- * thread) at the grain's incidence slots, then summed per grain in pair
- * order, so that results are bit-identical for any thread count. */
+ * "The discontinuity").  Forces: each pair once (any thread), written at
+ * both grains' incidence slots, then summed per grain in pair order, so that
+ * results are bit-identical for any thread count. */
 #ifndef DUSTRIM_DEM_H
 #define DUSTRIM_DEM_H
 
