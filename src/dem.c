@@ -75,9 +75,12 @@ static int pair_capacity(dem_t *d, size_t np, err_t *e)
     uint8_t *sa = realloc(d->sact, 2 * cap);
     if (!sa) return err_set(e, ERR_RUNTIME, "out of memory for %zu pairs", cap);
     d->sact = sa;
-    int32_t *wl = realloc(d->wlist, (cap / DEM_CHUNK + 1) * DEM_CHUNK * sizeof(int32_t));
-    if (!wl) return err_set(e, ERR_RUNTIME, "out of memory for %zu pairs", cap);
-    d->wlist = wl;
+    int32_t **cl[] = {&d->wlist, &d->xlist};
+    for (size_t i = 0; i < 2; i++) {
+        int32_t *q = realloc(*cl[i], (cap / DEM_CHUNK + 1) * DEM_CHUNK * sizeof(int32_t));
+        if (!q) return err_set(e, ERR_RUNTIME, "out of memory for %zu pairs", cap);
+        *cl[i] = q;
+    }
     int32_t **li[] = {&d->plist, &d->newp};
     for (size_t i = 0; i < 2; i++) {
         int32_t *q = realloc(*li[i], cap * sizeof(int32_t));
@@ -104,9 +107,12 @@ static int chunk_capacity(dem_t *d, size_t nch, err_t *e)
     int64_t *f = realloc(d->chunk_first, cap * sizeof(int64_t));
     if (!f) return err_set(e, ERR_RUNTIME, "out of memory for chunk sums");
     d->chunk_first = f;
-    int32_t *w = realloc(d->chunk_nw, cap * sizeof(int32_t));
-    if (!w) return err_set(e, ERR_RUNTIME, "out of memory for chunk sums");
-    d->chunk_nw = w;
+    int32_t **cn[] = {&d->chunk_nw, &d->chunk_nx};
+    for (size_t i = 0; i < 2; i++) {
+        int32_t *w = realloc(*cn[i], cap * sizeof(int32_t));
+        if (!w) return err_set(e, ERR_RUNTIME, "out of memory for chunk sums");
+        *cn[i] = w;
+    }
     d->nchunk_cap = cap;
     return ERR_OK;
 }
@@ -302,7 +308,8 @@ static int build_list(dem_t *d, err_t *e)
         int32_t i = d->nl.pi[k], j = d->nl.pj[k];
         d->prred[k] = DEM_R(d, i) * DEM_R(d, j) / (DEM_R(d, i) + DEM_R(d, j));
         d->pmred[k] = DEM_M(d, i) * DEM_M(d, j) / (DEM_M(d, i) + DEM_M(d, j));
-        double ex = DEM_XP(d, i) - DEM_XP(d, j), ey = DEM_YP(d, i) - DEM_YP(d, j), ez = DEM_ZP(d, i) - DEM_ZP(d, j);
+        double ex = DEM_XP(d, i) - DEM_XP(d, j), ey = DEM_YP(d, i) - DEM_YP(d, j),
+               ez = DEM_ZP(d, i) - DEM_ZP(d, j);
         double dl = DEM_R(d, i) + DEM_R(d, j) - sqrt(ex * ex + ey * ey + ez * ez);
         int s = 0;
         if (nb) {
@@ -349,10 +356,10 @@ static inline void cross3(const double *a, const double *b, double *c)
 
 /* One contact between grain i (velocity vi, spin wi, radius ri) and a
  * partner (vj, wj, rj; the wall has zero velocity and spin) along n. */
-static inline __attribute__((always_inline)) void one_contact(const contact_model *cm, double delta, double rred, double mred,
-                               double share, int s, const double *n, const double *vi, const double *wi,
-                               double ri, const double *vj, const double *wj, double rj,
-                               contact_out *out, double *force, double *ti, double *tj)
+static inline __attribute__((always_inline)) void
+one_contact(const contact_model *cm, double delta, double rred, double mred, double share, int s,
+            const double *n, const double *vi, const double *wi, double ri, const double *vj,
+            const double *wj, double rj, contact_out *out, double *force, double *ti, double *tj)
 {
     contact_in in;
     double vr[3] = {vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]};
@@ -594,10 +601,10 @@ static void pair_chunk(dem_t *d, size_t ch)
     const uint8_t *const pso = d->ps[o], *const origin = d->origin;
     uint8_t *const psc = d->ps[c], *const pact = d->pact, *const pcross = d->pcross;
     uint8_t *const sact = d->sact;
-    int32_t *const wl = d->wlist + ch * DEM_CHUNK;
+    int32_t *const wl = d->wlist + ch * DEM_CHUNK, *const xl = d->xlist + ch * DEM_CHUNK;
     double P[DEM_NDISS] = {0};
     int64_t first = -1;
-    int32_t nw = 0;
+    int32_t nw = 0, nx = 0;
     dem_lanes b;
     /* the block's pairs before the distance pass */
     int32_t bk[DEM_LANES], bi[DEM_LANES], bj[DEM_LANES];
@@ -640,6 +647,7 @@ static void pair_chunk(dem_t *d, size_t ch)
             pact[k] = (uint8_t)act;
             sact[slot[2 * k]] = sact[slot[2 * k + 1]] = (uint8_t)act;
             pcross[k] = (uint8_t)crossed;
+            if (crossed) xl[nx++] = k; /* for the jump correction, in pair order */
             if (fz && (fz[i] == DEM_FROZEN || fz[j] == DEM_FROZEN) && (act || crossed)) {
                 /* wake the frozen one on a contact made or broken, or when
                  * the active one touching it is fast */
@@ -657,7 +665,8 @@ static void pair_chunk(dem_t *d, size_t ch)
             b.ex[l] = bex[q], b.ey[l] = bey[q], b.ez[l] = bez[q];
             b.dist[l] = bdist[q], b.delta[l] = delta;
             b.rred[l] = rred, b.mred[l] = pmred[k];
-            b.ri[l] = gx[DEM_GX * (size_t)i + DEM_GX_R], b.rj[l] = gx[DEM_GX * (size_t)j + DEM_GX_R];
+            b.ri[l] = gx[DEM_GX * (size_t)i + DEM_GX_R];
+            b.rj[l] = gx[DEM_GX * (size_t)j + DEM_GX_R];
             const double *vi = gv + DEM_GV * (size_t)i, *vj = gv + DEM_GV * (size_t)j;
             b.nc[l] = vi[DEM_GV_NC] > vj[DEM_GV_NC] ? vi[DEM_GV_NC] : vj[DEM_GV_NC];
             b.vix[l] = vi[DEM_GV_VX], b.viy[l] = vi[DEM_GV_VY], b.viz[l] = vi[DEM_GV_VZ];
@@ -686,6 +695,7 @@ static void pair_chunk(dem_t *d, size_t ch)
     memcpy(d->chunk_p + ch * DEM_NDISS, P, sizeof P);
     d->chunk_first[ch] = first;
     d->chunk_nw[ch] = nw;
+    d->chunk_nx[ch] = nx;
 }
 
 /* One chunk of the grain loop: each active grain's force and torque summed
@@ -718,6 +728,7 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
     const double *const wdo = d->wd[o];
     double *const wdc = d->wd[c], *const wgc = d->wg[c];
     double P[DEM_NDISS] = {0};
+    int32_t *const wxl = d->wxlist + ch * DEM_CHUNK, nwx = 0;
     dem_lanes b;
     int32_t bp[DEM_LANES]; /* the block's grains */
     int bl[DEM_LANES];     /* each one's wall lane (-1: no wall contact) */
@@ -756,7 +767,8 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
             const double rp = gxp[DEM_GX_R];
             double wex = 0.0, wey = 0.0, wez = 0.0, wd2 = 0.0, wfar = 0.0;
             if (wall && wnear[p]) {
-                wex = gxp[DEM_GX_X] - wc[0], wey = gxp[DEM_GX_Y] - wc[1], wez = gxp[DEM_GX_Z] - wc[2];
+                wex = gxp[DEM_GX_X] - wc[0], wey = gxp[DEM_GX_Y] - wc[1],
+                wez = gxp[DEM_GX_Z] - wc[2];
                 wd2 = wex * wex + wey * wey + wez * wez, wfar = wr + rp + wall_margin;
             }
             if (wall && (!wnear[p] || (wd2 >= wfar * wfar && !wso[p]))) {
@@ -775,6 +787,7 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
                 wdc[p] = delta;
                 wsc[p] = (uint8_t)s;
                 wact[p] = (uint8_t)(act | (crossed << 1));
+                if (crossed) wxl[nwx++] = (int32_t)p; /* for the jump correction */
                 wgc[p] = 0.0;
                 if (act) {
                     const int l = b.n++;
@@ -809,7 +822,8 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
             }
             const double *const gxp = gx + DEM_GX * p;
             double *const g = gk + DEM_GK * p;
-            if (tau > 0.0 && gxp[DEM_GX_X] * gxp[DEM_GX_X] + gxp[DEM_GX_Y] * gxp[DEM_GX_Y] > rdrag2) {
+            if (tau > 0.0 &&
+                gxp[DEM_GX_X] * gxp[DEM_GX_X] + gxp[DEM_GX_Y] * gxp[DEM_GX_Y] > rdrag2) {
                 /* velocities predicted to the end of the step */
                 double v[3] = {gvp[DEM_GV_VX], gvp[DEM_GV_VY], gvp[DEM_GV_VZ]};
                 double k = g[DEM_GK_M] / tau; /* F = -m v / tau (docs/physics.md, drag) */
@@ -833,6 +847,7 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
     /* grain chunks follow the pair chunks in the chunk sums */
     const size_t nchp = (d->np_list + DEM_CHUNK - 1) / DEM_CHUNK;
     memcpy(d->chunk_p + (nchp + ch) * DEM_NDISS, P, sizeof P);
+    d->chunk_nx[nchp + ch] = nwx;
 }
 
 /* The force sweep over the active set: the pair loop, then the per-grain
@@ -867,6 +882,7 @@ static void compute_forces(dem_t *d, int init)
     const size_t nchg = (d->na_list + DEM_CHUNK - 1) / DEM_CHUNK;
     const uint8_t *fz = d->frozen;
     force_sweep(d, init);
+    d->sweep_nchp = nchp, d->sweep_nchg = nchg;
     d->cur = c;
     if (fz) { /* the woken start at rest with zero force (their first half-kick) */
         size_t ng = 0, npn = 0;
@@ -879,7 +895,8 @@ static void compute_forces(dem_t *d, int init)
                 d->nactive++;
                 d->n_woken++;
                 d->calm[p] = 0.0;
-                DEM_FX(d, p) = DEM_FY(d, p) = DEM_FZ(d, p) = DEM_TX(d, p) = DEM_TY(d, p) = DEM_TZ(d, p) = 0.0;
+                DEM_FX(d, p) = DEM_FY(d, p) = DEM_FZ(d, p) = DEM_TX(d, p) = DEM_TY(d, p) =
+                    DEM_TZ(d, p) = 0.0;
                 if (d->ain[p]) d->na_dead--; /* a dead entry lives again */
                 else d->ain[p] = 1, newg[ng++] = p;
                 for (int32_t s = d->nl.start[p]; s < d->nl.start[p + 1]; s++) {
@@ -933,38 +950,45 @@ static void jump_correction(dem_t *d, double mred, double d0, int s0, double g0,
 static void corrections(dem_t *d)
 {
     const int c = d->cur, o = c ^ 1;
-    for (size_t kk = 0; kk < d->np_list; kk++) {
-        const size_t k = (size_t)d->plist[kk];
-        if (!d->pcross[k]) continue;
-        d->events++;
-        int32_t i = d->nl.pi[k], j = d->nl.pj[k];
-        /* a pinned partner is infinitely heavy (a frozen one was just woken) */
-        double invmi = d->frozen && d->frozen[i] ? 0.0 : DEM_INVM(d, i);
-        double invmj = d->frozen && d->frozen[j] ? 0.0 : DEM_INVM(d, j);
-        double mred = invmi == 0.0 ? DEM_M(d, j) : (invmj == 0.0 ? DEM_M(d, i) : d->pmred[k]);
-        double ex = DEM_X(d, i) - DEM_X(d, j), ey = DEM_Y(d, i) - DEM_Y(d, j), ez = DEM_Z(d, i) - DEM_Z(d, j);
-        double dist = sqrt(ex * ex + ey * ey + ez * ez);
-        double nv[3] = {ex / dist, ey / dist, ez / dist};
-        double vi[3] = {DEM_VX(d, i), DEM_VY(d, i), DEM_VZ(d, i)}, vj[3] = {DEM_VX(d, j), DEM_VY(d, j), DEM_VZ(d, j)};
-        jump_correction(d, mred, d->pd[o][k], d->ps[o][k], d->pg[o][k], d->pd[c][k],
-                        d->ps[c][k], d->pg[c][k], d->prred[k], nv, vi, vj, invmi, invmj);
-        DEM_VX(d, i) = vi[0], DEM_VY(d, i) = vi[1], DEM_VZ(d, i) = vi[2];
-        DEM_VX(d, j) = vj[0], DEM_VY(d, j) = vj[1], DEM_VZ(d, j) = vj[2];
+    /* the pairs whose regime changed in the last sweep (pair_chunk lists
+     * them per chunk, in pair order; the pairs of grains woken by that sweep
+     * were not evaluated and have no crossing) */
+    for (size_t ch = 0; ch < d->sweep_nchp; ch++) {
+        for (int32_t x = 0; x < d->chunk_nx[ch]; x++) {
+            const size_t k = (size_t)d->xlist[ch * DEM_CHUNK + x];
+            d->events++;
+            int32_t i = d->nl.pi[k], j = d->nl.pj[k];
+            /* a pinned partner is infinitely heavy (a frozen one was just woken) */
+            double invmi = d->frozen && d->frozen[i] ? 0.0 : DEM_INVM(d, i);
+            double invmj = d->frozen && d->frozen[j] ? 0.0 : DEM_INVM(d, j);
+            double mred = invmi == 0.0 ? DEM_M(d, j) : (invmj == 0.0 ? DEM_M(d, i) : d->pmred[k]);
+            double ex = DEM_X(d, i) - DEM_X(d, j), ey = DEM_Y(d, i) - DEM_Y(d, j),
+                   ez = DEM_Z(d, i) - DEM_Z(d, j);
+            double dist = sqrt(ex * ex + ey * ey + ez * ez);
+            double nv[3] = {ex / dist, ey / dist, ez / dist};
+            double vi[3] = {DEM_VX(d, i), DEM_VY(d, i), DEM_VZ(d, i)},
+                   vj[3] = {DEM_VX(d, j), DEM_VY(d, j), DEM_VZ(d, j)};
+            jump_correction(d, mred, d->pd[o][k], d->ps[o][k], d->pg[o][k], d->pd[c][k],
+                            d->ps[c][k], d->pg[c][k], d->prred[k], nv, vi, vj, invmi, invmj);
+            DEM_VX(d, i) = vi[0], DEM_VY(d, i) = vi[1], DEM_VZ(d, i) = vi[2];
+            DEM_VX(d, j) = vj[0], DEM_VY(d, j) = vj[1], DEM_VZ(d, j) = vj[2];
+        }
     }
     if (!d->par.wall) return;
     const double *wc = d->par.wall_center;
-    for (size_t pp = 0; pp < d->na_list; pp++) {
-        const size_t p = (size_t)d->alist[pp];
-        if (!(d->wact[p] & 2)) continue;
-        d->events++;
-        double ex = DEM_X(d, p) - wc[0], ey = DEM_Y(d, p) - wc[1], ez = DEM_Z(d, p) - wc[2];
-        double dist = sqrt(ex * ex + ey * ey + ez * ez);
-        double nv[3] = {ex / dist, ey / dist, ez / dist};
-        double vi[3] = {DEM_VX(d, p), DEM_VY(d, p), DEM_VZ(d, p)}, vj[3] = {0, 0, 0};
-        double rred = DEM_WRRED(d, p);
-        jump_correction(d, DEM_M(d, p), d->wd[o][p], d->wstate[o][p], d->wg[o][p], d->wd[c][p],
-                        d->wstate[c][p], d->wg[c][p], rred, nv, vi, vj, DEM_INVM(d, p), 0.0);
-        DEM_VX(d, p) = vi[0], DEM_VY(d, p) = vi[1], DEM_VZ(d, p) = vi[2];
+    for (size_t ch = 0; ch < d->sweep_nchg; ch++) {
+        for (int32_t x = 0; x < d->chunk_nx[d->sweep_nchp + ch]; x++) {
+            const size_t p = (size_t)d->wxlist[ch * DEM_CHUNK + x];
+            d->events++;
+            double ex = DEM_X(d, p) - wc[0], ey = DEM_Y(d, p) - wc[1], ez = DEM_Z(d, p) - wc[2];
+            double dist = sqrt(ex * ex + ey * ey + ez * ez);
+            double nv[3] = {ex / dist, ey / dist, ez / dist};
+            double vi[3] = {DEM_VX(d, p), DEM_VY(d, p), DEM_VZ(d, p)}, vj[3] = {0, 0, 0};
+            double rred = DEM_WRRED(d, p);
+            jump_correction(d, DEM_M(d, p), d->wd[o][p], d->wstate[o][p], d->wg[o][p], d->wd[c][p],
+                            d->wstate[c][p], d->wg[c][p], rred, nv, vi, vj, DEM_INVM(d, p), 0.0);
+            DEM_VX(d, p) = vi[0], DEM_VY(d, p) = vi[1], DEM_VZ(d, p) = vi[2];
+        }
     }
 }
 
@@ -996,11 +1020,12 @@ int dem_init(dem_t *d, size_t n, const double *pos, const double *vel, const dou
         d->id = calloc(n, sizeof *d->id);
         d->alist = calloc(n, sizeof *d->alist);
         d->newg = calloc(n, sizeof *d->newg);
+        d->wxlist = calloc((n / DEM_CHUNK + 1) * DEM_CHUNK, sizeof *d->wxlist);
         grain_row rows[4];
         grain_rows(d, rows);
         int bad = 0;
         for (int a = 0; a < 4; a++) bad |= !(*rows[a].a = calloc(rows[a].w * n, sizeof(double)));
-        if (!d->id || !d->alist || !d->newg || bad)
+        if (!d->id || !d->alist || !d->newg || !d->wxlist || bad)
             st = err_set(e, ERR_RUNTIME, "out of memory");
     }
     if (st) {
@@ -1020,7 +1045,9 @@ int dem_init(dem_t *d, size_t n, const double *pos, const double *vel, const dou
         DEM_Y(d, i) = DEM_YP(d, i) = pos[3 * i + 1];
         DEM_Z(d, i) = DEM_ZP(d, i) = pos[3 * i + 2];
         DEM_VX(d, i) = vel[3 * i], DEM_VY(d, i) = vel[3 * i + 1], DEM_VZ(d, i) = vel[3 * i + 2];
-        if (omega) DEM_WX(d, i) = omega[3 * i], DEM_WY(d, i) = omega[3 * i + 1], DEM_WZ(d, i) = omega[3 * i + 2];
+        if (omega)
+            DEM_WX(d, i) = omega[3 * i], DEM_WY(d, i) = omega[3 * i + 1],
+                      DEM_WZ(d, i) = omega[3 * i + 2];
         DEM_R(d, i) = radius[i];
         DEM_WRRED(d, i) = radius[i] * par->wall_radius / (radius[i] + par->wall_radius);
         DEM_M(d, i) = mass[i];
@@ -1088,8 +1115,10 @@ void dem_free(dem_t *d)
         for (int a = 0; a < na; a++) free(*(double **)arr[a]);
         free(arr);
     }
-    free(d->origin), free(d->wstate[0]), free(d->wstate[1]), free(d->wact), free(d->wnear), free(d->id);
+    free(d->origin), free(d->wstate[0]), free(d->wstate[1]), free(d->wact), free(d->wnear),
+        free(d->id);
     free(d->frozen), free(d->wlist), free(d->chunk_nw);
+    free(d->xlist), free(d->wxlist), free(d->chunk_nx);
     free(d->gx), free(d->gk), free(d->g0), free(d->gv);
     free(d->ain), free(d->alist), free(d->newg), free(d->plist), free(d->newp), free(d->pin);
     free(d->prred), free(d->pmred), free(d->pd[0]), free(d->pd[1]), free(d->pg[0]);
@@ -1129,9 +1158,11 @@ int dem_freeze(dem_t *d, const uint8_t *flag, err_t *e)
             d->nactive++;
             continue;
         }
-        DEM_VX(d, p) = DEM_VY(d, p) = DEM_VZ(d, p) = DEM_WX(d, p) = DEM_WY(d, p) = DEM_WZ(d, p) = 0.0;
+        DEM_VX(d, p) = DEM_VY(d, p) = DEM_VZ(d, p) = DEM_WX(d, p) = DEM_WY(d, p) = DEM_WZ(d, p) =
+            0.0;
         memset(d->gv + DEM_GV * p, 0, DEM_GV_NC * sizeof(double)); /* predicted v and w */
-        DEM_FX(d, p) = DEM_FY(d, p) = DEM_FZ(d, p) = DEM_TX(d, p) = DEM_TY(d, p) = DEM_TZ(d, p) = 0.0;
+        DEM_FX(d, p) = DEM_FY(d, p) = DEM_FZ(d, p) = DEM_TX(d, p) = DEM_TY(d, p) = DEM_TZ(d, p) =
+            0.0;
         DEM_XP(d, p) = DEM_X(d, p), DEM_YP(d, p) = DEM_Y(d, p), DEM_ZP(d, p) = DEM_Z(d, p);
     }
     active_rebuild(d);
@@ -1152,8 +1183,10 @@ static void sleep_pass(dem_t *d)
     for (size_t a = 0; a < d->na_list; a++) {
         const int32_t p = d->alist[a];
         if (fz[p]) continue;
-        double v2 = DEM_VX(d, p) * DEM_VX(d, p) + DEM_VY(d, p) * DEM_VY(d, p) + DEM_VZ(d, p) * DEM_VZ(d, p);
-        double w2 = DEM_WX(d, p) * DEM_WX(d, p) + DEM_WY(d, p) * DEM_WY(d, p) + DEM_WZ(d, p) * DEM_WZ(d, p);
+        double v2 =
+            DEM_VX(d, p) * DEM_VX(d, p) + DEM_VY(d, p) * DEM_VY(d, p) + DEM_VZ(d, p) * DEM_VZ(d, p);
+        double w2 =
+            DEM_WX(d, p) * DEM_WX(d, p) + DEM_WY(d, p) * DEM_WY(d, p) + DEM_WZ(d, p) * DEM_WZ(d, p);
         if (v2 >= vs2 || w2 * DEM_R(d, p) * DEM_R(d, p) >= vs2) {
             d->calm[p] = 0.0;
             continue;
@@ -1161,9 +1194,11 @@ static void sleep_pass(dem_t *d)
         d->calm[p] += dt;
         if (d->calm[p] < d->par.sleep_time) continue;
         d->diss[DEM_DISS_SLEEP] += 0.5 * DEM_M(d, p) * v2 + 0.5 * w2 / DEM_INVI(d, p);
-        DEM_VX(d, p) = DEM_VY(d, p) = DEM_VZ(d, p) = DEM_WX(d, p) = DEM_WY(d, p) = DEM_WZ(d, p) = 0.0;
+        DEM_VX(d, p) = DEM_VY(d, p) = DEM_VZ(d, p) = DEM_WX(d, p) = DEM_WY(d, p) = DEM_WZ(d, p) =
+            0.0;
         memset(d->gv + DEM_GV * p, 0, DEM_GV_NC * sizeof(double)); /* predicted v and w */
-        DEM_FX(d, p) = DEM_FY(d, p) = DEM_FZ(d, p) = DEM_TX(d, p) = DEM_TY(d, p) = DEM_TZ(d, p) = 0.0;
+        DEM_FX(d, p) = DEM_FY(d, p) = DEM_FZ(d, p) = DEM_TX(d, p) = DEM_TY(d, p) = DEM_TZ(d, p) =
+            0.0;
         DEM_XP(d, p) = DEM_X(d, p), DEM_YP(d, p) = DEM_Y(d, p), DEM_ZP(d, p) = DEM_Z(d, p);
         d->calm[p] = 0.0;
         fz[p] = DEM_FROZEN;
@@ -1251,8 +1286,10 @@ void dem_diag(const dem_t *d, dem_diag_t *g)
     g->time = d->t;
     const int c = d->cur;
     for (size_t p = 0; p < d->n; p++) {
-        double v2 = DEM_VX(d, p) * DEM_VX(d, p) + DEM_VY(d, p) * DEM_VY(d, p) + DEM_VZ(d, p) * DEM_VZ(d, p);
-        double w2 = DEM_WX(d, p) * DEM_WX(d, p) + DEM_WY(d, p) * DEM_WY(d, p) + DEM_WZ(d, p) * DEM_WZ(d, p);
+        double v2 =
+            DEM_VX(d, p) * DEM_VX(d, p) + DEM_VY(d, p) * DEM_VY(d, p) + DEM_VZ(d, p) * DEM_VZ(d, p);
+        double w2 =
+            DEM_WX(d, p) * DEM_WX(d, p) + DEM_WY(d, p) * DEM_WY(d, p) + DEM_WZ(d, p) * DEM_WZ(d, p);
         g->ekin_trans += 0.5 * DEM_M(d, p) * v2;
         g->ekin_rot += 0.5 * w2 / DEM_INVI(d, p);
         if (sqrt(v2) > g->vmax) g->vmax = sqrt(v2);
@@ -1275,7 +1312,8 @@ void dem_diag(const dem_t *d, dem_diag_t *g)
             g->e_elastic += el;
             g->e_adhesion += adh;
             g->contacts++;
-            if (d->wd[c][p] / rred > g->max_overlap_ratio) g->max_overlap_ratio = d->wd[c][p] / rred;
+            if (d->wd[c][p] / rred > g->max_overlap_ratio)
+                g->max_overlap_ratio = d->wd[c][p] / rred;
         }
     g->total = g->ekin_trans + g->ekin_rot + g->e_elastic + g->e_adhesion;
     for (int a = 0; a < DEM_NDISS; a++) {
@@ -1293,8 +1331,9 @@ double dem_min_contact_time(const dem_t *d, double v)
 int dem_check(dem_t *d, const dem_diag_t *g, err_t *e)
 {
     for (size_t p = 0; p < d->n; p++) {
-        double s = DEM_X(d, p) + DEM_Y(d, p) + DEM_Z(d, p) + DEM_VX(d, p) + DEM_VY(d, p) + DEM_VZ(d, p) + DEM_WX(d, p) +
-                   DEM_WY(d, p) + DEM_WZ(d, p) + DEM_FX(d, p) + DEM_FY(d, p) + DEM_FZ(d, p);
+        double s = DEM_X(d, p) + DEM_Y(d, p) + DEM_Z(d, p) + DEM_VX(d, p) + DEM_VY(d, p) +
+                   DEM_VZ(d, p) + DEM_WX(d, p) + DEM_WY(d, p) + DEM_WZ(d, p) + DEM_FX(d, p) +
+                   DEM_FY(d, p) + DEM_FZ(d, p);
         if (!isfinite(s)) {
             d->fail = DEM_FAIL_NAN;
             return err_set(e, ERR_RUNTIME, "step %ld (t = %.6g s): grain %lld has a non-finite "
@@ -1324,7 +1363,8 @@ int dem_check(dem_t *d, const dem_diag_t *g, err_t *e)
             size_t pm = 0;
             double best = -1;
             for (size_t p = 0; p < d->n; p++) {
-                double v2 = DEM_VX(d, p) * DEM_VX(d, p) + DEM_VY(d, p) * DEM_VY(d, p) + DEM_VZ(d, p) * DEM_VZ(d, p);
+                double v2 = DEM_VX(d, p) * DEM_VX(d, p) + DEM_VY(d, p) * DEM_VY(d, p) +
+                            DEM_VZ(d, p) * DEM_VZ(d, p);
                 if (v2 > best) best = v2, pm = p;
             }
             d->fail = DEM_FAIL_DT;
@@ -1341,16 +1381,21 @@ void dem_state(const dem_t *d, double *pos, double *vel, double *omega)
 {
     for (size_t p = 0; p < d->n; p++) {
         size_t q = (size_t)d->id[p];
-        if (pos) pos[3 * q] = DEM_X(d, p), pos[3 * q + 1] = DEM_Y(d, p), pos[3 * q + 2] = DEM_Z(d, p);
-        if (vel) vel[3 * q] = DEM_VX(d, p), vel[3 * q + 1] = DEM_VY(d, p), vel[3 * q + 2] = DEM_VZ(d, p);
-        if (omega) omega[3 * q] = DEM_WX(d, p), omega[3 * q + 1] = DEM_WY(d, p), omega[3 * q + 2] = DEM_WZ(d, p);
+        if (pos)
+            pos[3 * q] = DEM_X(d, p), pos[3 * q + 1] = DEM_Y(d, p), pos[3 * q + 2] = DEM_Z(d, p);
+        if (vel)
+            vel[3 * q] = DEM_VX(d, p), vel[3 * q + 1] = DEM_VY(d, p), vel[3 * q + 2] = DEM_VZ(d, p);
+        if (omega)
+            omega[3 * q] = DEM_WX(d, p), omega[3 * q + 1] = DEM_WY(d, p),
+                      omega[3 * q + 2] = DEM_WZ(d, p);
     }
 }
 
 void dem_contact_point(const dem_t *d, int64_t k, double *pt)
 {
     int32_t i = d->nl.pi[k], j = d->nl.pj[k];
-    double ex = DEM_X(d, i) - DEM_X(d, j), ey = DEM_Y(d, i) - DEM_Y(d, j), ez = DEM_Z(d, i) - DEM_Z(d, j);
+    double ex = DEM_X(d, i) - DEM_X(d, j), ey = DEM_Y(d, i) - DEM_Y(d, j),
+           ez = DEM_Z(d, i) - DEM_Z(d, j);
     double dist = sqrt(ex * ex + ey * ey + ez * ez);
     double a = DEM_R(d, i) - 0.5 * (DEM_R(d, i) + DEM_R(d, j) - dist);
     pt[0] = DEM_X(d, i) - a * ex / dist;

@@ -130,6 +130,10 @@ typedef struct {
     uint8_t *frozen;         /* 1, DEM_ACTIVE / DEM_FROZEN / DEM_PINNED (NULL: all active) */
     int32_t *wlist;          /* 1, grains to wake, DEM_CHUNK slots per pair chunk */
     int32_t *chunk_nw;       /* 1, used slots per chunk */
+    int32_t *xlist;          /* 1, pairs whose force regime changed (DEM_CHUNK per pair chunk) */
+    int32_t *wxlist;         /* 1, grains whose wall regime changed (DEM_CHUNK per grain chunk) */
+    int32_t *chunk_nx;       /* 1, used slots: of xlist per pair chunk, then of wxlist per grain chunk */
+    size_t sweep_nchp, sweep_nchg; /* 1, pair and grain chunks of the last force sweep */
     /* the active set: only these grains and pairs are visited by a step */
     int32_t *alist;          /* 1, grains that are (or were, until compacted) active, ascending */
     size_t na_list;          /* 1, entries of alist */

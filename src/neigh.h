@@ -42,7 +42,7 @@ typedef struct {
     size_t n;                /* 1, grains the CSR was built for */
     int32_t *start;          /* 1, n + 1 offsets into inc */
     int32_t *inc;            /* 1, 2 np incidences: pair index * 2 + role (0: i, 1: j) */
-    int32_t *slot;           /* 1, 2 np: where pair k's incidences sit in inc (2 k: i, 2 k + 1: j) */
+    int32_t *slot;           /* 1, 2 np: where pair k's incidences sit in inc (2k: i, 2k + 1: j) */
     double cell;             /* m, fine cell edge */
     /* scratch */
     neigh_grid fine, coarse;

@@ -91,7 +91,8 @@ static void test_neigh(void)
     for (size_t k = 0; k < nl.np; k++)
         for (int role = 0; role < 2; role++) {
             int32_t sl = nl.slot[2 * k + role], gr = role ? nl.pj[k] : nl.pi[k];
-            if (nl.inc[sl] != (int32_t)(2 * k + role) || sl < nl.start[gr] || sl >= nl.start[gr + 1])
+            if (nl.inc[sl] != (int32_t)(2 * k + role) || sl < nl.start[gr] ||
+                sl >= nl.start[gr + 1])
                 slots = 0;
         }
     CHECK(slots, "each pair's slots are its incidences, within its grains' ranges");
@@ -127,7 +128,8 @@ static void scalar_contact(const contact_model *cm, const dem_t *d, int32_t i, i
            ez = DEM_Z(d, i) - DEM_Z(d, j);
     double dist = sqrt(ex * ex + ey * ey + ez * ez);
     double ri = DEM_R(d, i), rj = DEM_R(d, j), delta = ri + rj - dist;
-    double rred = ri * rj / (ri + rj), mred = DEM_M(d, i) * DEM_M(d, j) / (DEM_M(d, i) + DEM_M(d, j));
+    double rred = ri * rj / (ri + rj),
+           mred = DEM_M(d, i) * DEM_M(d, j) / (DEM_M(d, i) + DEM_M(d, j));
     double n[3] = {ex / dist, ey / dist, ez / dist};
     double vi[3] = {DEM_VX(d, i), DEM_VY(d, i), DEM_VZ(d, i)};
     double vj[3] = {DEM_VX(d, j), DEM_VY(d, j), DEM_VZ(d, j)};
@@ -182,7 +184,8 @@ static void test_lanes_exact(void)
         for (int c = 0; c < 3; c++) {
             pos[3 * i + c] = 8e-6 * gsl_rng_uniform(g);
             /* speeds from 1 mm/s to 10 m/s, spins up to 1e7 rad/s */
-            vel[3 * i + c] = pow(10.0, -3.0 + 4.0 * gsl_rng_uniform(g)) * (gsl_rng_uniform(g) - 0.5);
+            vel[3 * i + c] =
+                pow(10.0, -3.0 + 4.0 * gsl_rng_uniform(g)) * (gsl_rng_uniform(g) - 0.5);
             om[3 * i + c] = 2e7 * (gsl_rng_uniform(g) - 0.5);
         }
     }
@@ -260,7 +263,8 @@ static void momenta(const dem_t *d, double *p, double *L)
     memset(p, 0, 3 * sizeof *p);
     memset(L, 0, 3 * sizeof *L);
     for (size_t i = 0; i < d->n; i++) {
-        double v[3] = {DEM_VX(d, i), DEM_VY(d, i), DEM_VZ(d, i)}, x[3] = {DEM_X(d, i), DEM_Y(d, i), DEM_Z(d, i)};
+        double v[3] = {DEM_VX(d, i), DEM_VY(d, i), DEM_VZ(d, i)},
+               x[3] = {DEM_X(d, i), DEM_Y(d, i), DEM_Z(d, i)};
         double I = 1.0 / DEM_INVI(d, i), w[3] = {DEM_WX(d, i), DEM_WY(d, i), DEM_WZ(d, i)};
         for (int c = 0; c < 3; c++) p[c] += DEM_M(d, i) * v[c];
         L[0] += DEM_M(d, i) * (x[1] * v[2] - x[2] * v[1]) + I * w[0];
@@ -305,7 +309,8 @@ static void test_oblique(void)
     double om0[6] = {0};
     dem_init(&d, 2, pos, vel, om0, rad, mass, NULL, &cm, &par, &e);
     for (long s = 0; s < (long)(6e-8 / cm.dt); s++) dem_step(&d, &e);
-    double w0 = sqrt(DEM_WX(&d, 0) * DEM_WX(&d, 0) + DEM_WY(&d, 0) * DEM_WY(&d, 0) + DEM_WZ(&d, 0) * DEM_WZ(&d, 0));
+    double w0 = sqrt(DEM_WX(&d, 0) * DEM_WX(&d, 0) + DEM_WY(&d, 0) * DEM_WY(&d, 0) +
+                     DEM_WZ(&d, 0) * DEM_WZ(&d, 0));
     dem_diag_t g;
     dem_diag(&d, &g);
     CHECK(w0 * r1 > 1e-3 * v && g.ekin_rot > 0 && g.diss[DEM_DISS_SLIDE] > 0,
@@ -334,12 +339,16 @@ static void test_wall_and_drag(void)
     double ton = -1, toff = -1, zp = pos[2];
     while (d.t < 3 * tc) {
         dem_step(&d, &e);
-        if (ton < 0 && DEM_Z(&d, 0) < r) ton = d.t - d.par.dt * (r - DEM_Z(&d, 0)) / (zp - DEM_Z(&d, 0));
-        if (ton > 0 && toff < 0 && DEM_Z(&d, 0) > r) toff = d.t - d.par.dt * (DEM_Z(&d, 0) - r) / (DEM_Z(&d, 0) - zp);
+        if (ton < 0 && DEM_Z(&d, 0) < r)
+            ton = d.t - d.par.dt * (r - DEM_Z(&d, 0)) / (zp - DEM_Z(&d, 0));
+        if (ton > 0 && toff < 0 && DEM_Z(&d, 0) > r)
+            toff = d.t - d.par.dt * (DEM_Z(&d, 0) - r) / (DEM_Z(&d, 0) - zp);
         zp = DEM_Z(&d, 0);
     }
-    CHECK_CLOSE(DEM_VZ(&d, 0), v, 1e-4, 0, "elastic grain bounces off the chondrule wall with e = 1 within 1e-4");
-    CHECK_CLOSE(toff - ton, tc, 5e-3, 0, "wall contact time = Hertz with R_red = r R_ch/(r + R_ch), m");
+    CHECK_CLOSE(DEM_VZ(&d, 0), v, 1e-4, 0,
+                "elastic grain bounces off the chondrule wall with e = 1 within 1e-4");
+    CHECK_CLOSE(toff - ton, tc, 5e-3, 0,
+                "wall contact time = Hertz with R_red = r R_ch/(r + R_ch), m");
     dem_free(&d);
     /* drag: F = -m v / tau beyond the drag radius */
     double pos2[3] = {60e-6, 0, 20e-6}, vel2[3] = {1.0, 0, 0};
@@ -379,8 +388,10 @@ static void test_threads_and_extremes(void)
     piles_t pl;
     projectiles_t pr;
     scene(&pl, &pr, 2500);
-    CHECK(pl.npiles == 1 && pl.count[0] == 2500, "BPD test pile of 2500 grains built (porosity %.2f,"
-          " thickness %.2g m)", pl.porosity[0], pl.thickness[0]);
+    CHECK(pl.npiles == 1 && pl.count[0] == 2500,
+          "BPD test pile of 2500 grains built (porosity %.2f,"
+          " thickness %.2g m)",
+          pl.porosity[0], pl.thickness[0]);
     collide_input in = {&pl, 0, &pr, 0, 10.0, 0.3, 1e-6, -0.5e-6, 11, 0};
     P.t_end = 1e-8;
     collide_result r1, r2;
@@ -485,9 +496,8 @@ static void test_nan(void)
  * far more dissipation than the cluster ever held); with eta divided by the
  * coordination number the budget closes.  Then re-freezing puts every grain
  * back to rest, books its kinetic energy, and empties the active set. */
-static double cluster_run(int ecoord, double sleep_speed, long steps, dem_diag_t *g0, dem_diag_t *g1,
-                          double *held, dem_t *keep)
-{
+static double cluster_run(int ecoord, double sleep_speed, long steps, dem_diag_t *g0,
+                          dem_diag_t *g1, double *held, dem_t *keep) {
     reset("paper");
     double r = 1e-6, m = smass(r);
     contact_model cm;
@@ -541,10 +551,12 @@ static void test_packing(void)
     dem_diag_t g0, g1;
     double held, err_paper, err_coord;
     err_paper = cluster_run(0, 0, 4000, &g0, &g1, &held, NULL);
-    double booked_paper = g1.diss[DEM_DISS_SLIDE] + g1.diss[DEM_DISS_ROLL] + g1.diss[DEM_DISS_TWIST];
+    double booked_paper =
+        g1.diss[DEM_DISS_SLIDE] + g1.diss[DEM_DISS_ROLL] + g1.diss[DEM_DISS_TWIST];
     CHECK(err_paper > 1.0 && booked_paper > 2 * held,
           "the paper's eta on all 12 contacts of a packed grain is unstable: friction books "
-          "%.3g x the largest energy held, budget off by %.3g of it", booked_paper / held, err_paper);
+          "%.3g x the largest energy held, budget off by %.3g of it",
+          booked_paper / held, err_paper);
     err_coord = cluster_run(1, 0, 4000, &g0, &g1, &held, NULL);
     double booked = g1.diss[DEM_DISS_SLIDE] + g1.diss[DEM_DISS_ROLL] + g1.diss[DEM_DISS_TWIST];
     CHECK(err_coord < 1e-3 && booked < held,
