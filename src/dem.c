@@ -1,5 +1,5 @@
-/* dem: structure-of-arrays DEM with velocity Verlet (docs/physics.md and
- * docs/engine.md describe the scheme and the data layout). */
+/* dem: DEM with velocity Verlet on packed per-grain rows (docs/physics.md
+ * and docs/engine.md describe the scheme and the data layout). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -44,6 +44,9 @@ static double **grain_arrays(dem_t *d, int *count)
 
 /* neigh_build reads the gx rows as they are: x, y, z, r. */
 _Static_assert(DEM_GX == 4 && DEM_GX_X == 0 && DEM_GX_R == 3, "gx rows are neigh_build's");
+/* spatial_sort's scratch holds the widest row. */
+_Static_assert((int)DEM_GK >= (int)DEM_GX && (int)DEM_GK >= (int)DEM_G0 && (int)DEM_GK >= (int)DEM_GV,
+               "gk is the widest row");
 
 /* The packed rows and their widths (doubles per grain). */
 typedef struct {
@@ -149,7 +152,7 @@ static int spatial_sort(dem_t *d, err_t *e)
 {
     size_t n = d->n;
     sort_key *k = malloc(n * sizeof *k);
-    double *tmp = malloc(n * sizeof *tmp);
+    double *tmp = malloc(DEM_GK * n * sizeof *tmp); /* the widest row */
     int64_t *ti = malloc(n * sizeof *ti);
     uint8_t *tu = malloc(n);
     int na = 0;
@@ -173,14 +176,9 @@ static int spatial_sort(dem_t *d, err_t *e)
     grain_rows(d, rows);
     for (int a = 0; a < 4; a++) {
         const size_t w = rows[a].w;
-        double *g = malloc(w * n * sizeof *g);
-        if (!g) {
-            free(k), free(tmp), free(ti), free(tu), free(arr);
-            return err_set(e, ERR_RUNTIME, "out of memory for the spatial sort");
-        }
-        for (size_t i = 0; i < n; i++) memcpy(g + w * i, *rows[a].a + w * k[i].at, w * sizeof *g);
-        free(*rows[a].a);
-        *rows[a].a = g;
+        double *g = *rows[a].a;
+        for (size_t i = 0; i < n; i++) memcpy(tmp + w * i, g + w * k[i].at, w * sizeof *g);
+        memcpy(g, tmp, w * n * sizeof *g);
     }
     for (size_t i = 0; i < n; i++) ti[i] = d->id[k[i].at];
     memcpy(d->id, ti, n * sizeof *ti);
@@ -403,18 +401,22 @@ one_contact(const contact_model *cm, double delta, double rred, double mred, dou
  * order (states, crossings, wakes), and the forces of the block's active
  * contacts.  For the paper-family laws (contact_law.force_inline) the forces
  * run as straight-line loops over the lanes that the compiler turns into SIMD
- * (target_clones picks AVX-512, AVX2 or SSE2 when the program starts).  Every
- * lane does exactly the operations of one_contact and contact_paper_force, in
- * the same order, and ISO C mode forbids contraction into FMA: the results
- * are those of the scalar law bit for bit, whatever the vector width
- * (docs/engine.md, Performance).  The powers are summed afterwards in pair
+ * (target_clones picks AVX-512, AVX2 or SSE4 when the program starts; plain
+ * x86-64 runs them one lane at a time).  Every lane does exactly the
+ * operations of one_contact and contact_paper_force, in the same order, and
+ * ISO C mode forbids contraction into FMA: the results are those of the
+ * scalar law bit for bit, whatever the vector width (docs/engine.md,
+ * Performance).  The powers are summed afterwards in pair
  * order, so the chunk sums are unchanged too. */
 #define DEM_LANES 64
 /* How many pairs ahead the pair loop prefetches the grains' rows. */
 #define DEM_PREFETCH 8
 /* How many grains ahead the grain loop prefetches their pair forces. */
 #define DEM_GRAIN_AHEAD 4
-#define DEM_SIMD __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#ifndef DEM_SIMD /* (a build may pin one target, e.g. to check it against the scalar law) */
+#define DEM_SIMD                                                                                   \
+    __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "arch=x86-64-v2", "default")))
+#endif
 
 typedef struct {
     int n;                                      /* 1, lanes in use */
@@ -448,6 +450,19 @@ DEM_SIMD static void lanes_distance(int n, const double *ex, const double *ey, c
     }
 }
 
+/* c ? a : b by bit masks: exact, and never turned into a branch, which
+ * would leave floating-point operations under a condition and stop the
+ * vectorizer (they may raise exceptions) on targets without masked SIMD. */
+static inline double lanes_pick(int c, double a, double b)
+{
+    uint64_t ua, ub, m = (uint64_t)0 - (uint64_t)(c != 0);
+    memcpy(&ua, &a, sizeof ua);
+    memcpy(&ub, &b, sizeof ub);
+    ua = (ua & m) | (ub & ~m);
+    memcpy(&a, &ua, sizeof a);
+    return a;
+}
+
 /* contact_reg_friction, lane by lane: both regimes computed, one kept. */
 static inline void lanes_reg(double eta, double vx, double vy, double vz, double cap, double *fx,
                              double *fy, double *fz, double *p)
@@ -455,26 +470,28 @@ static inline void lanes_reg(double eta, double vx, double vy, double vz, double
     double s2 = vx * vx + vy * vy + vz * vz;
     int lin = eta * eta * s2 <= cap * cap;
     double s = sqrt(s2), k = -cap / s;
-    *fx = lin ? -eta * vx : k * vx;
-    *fy = lin ? -eta * vy : k * vy;
-    *fz = lin ? -eta * vz : k * vz;
-    *p = lin ? eta * s2 : cap * s;
+    *fx = lanes_pick(lin, -eta * vx, k * vx);
+    *fy = lanes_pick(lin, -eta * vy, k * vy);
+    *fz = lanes_pick(lin, -eta * vz, k * vz);
+    *p = lanes_pick(lin, eta * s2, cap * s);
 }
 
 /* one_contact with contact_paper_force for every lane (the expressions and
  * their order are those of the scalar functions, see above). */
-DEM_SIMD static void lanes_paper(const contact_model *cm, int ecoord, dem_lanes *b)
+static inline __attribute__((always_inline)) void lanes_paper_law(const contact_model *cm,
+                                                                  int ecoord, dem_lanes *b,
+                                                                  const int fric)
 {
     const double c43M = 4.0 / 3.0 * cm->M, A = cm->A;
     const double gam = cm->gamma_eff, ef = cm->eta_factor, dt = cm->dt, xi = cm->xi;
     const double cslide = 0.5 * cm->G * M_PI, ctwist = cm->G * (1.0 / (3.0 * M_PI));
-    const int fric = cm->friction;
     const int n = b->n;
     for (int l = 0; l < n; l++) {
         const double dist = b->dist[l], delta = b->delta[l], rred = b->rred[l];
         const double nx = b->ex[l] / dist, ny = b->ey[l] / dist, nz = b->ez[l] / dist;
+        /* 1 / nc in every lane, kept where it applies */
         const double nc = b->nc[l];
-        const double share = ecoord && nc > 1.0 ? 1.0 / nc : 1.0;
+        const double share = lanes_pick(ecoord & (nc > 1.0), 1.0 / nc, 1.0);
         /* one_contact: relative velocities at the contact */
         const double vrx = b->vix[l] - b->vjx[l], vry = b->viy[l] - b->vjy[l],
                      vrz = b->viz[l] - b->vjz[l];
@@ -496,7 +513,7 @@ DEM_SIMD static void lanes_paper(const contact_model *cm, int ecoord, dem_lanes 
         /* contact_hertz_normal */
         const double sd = sqrt(rred * delta);
         const double fel = c43M * sd * delta, fd = c43M * sd * A * vn;
-        const double frep = fel + fd > 0.0 ? fel + fd : 0.0;
+        const double frep = lanes_pick(fel + fd > 0.0, fel + fd, 0.0);
         const double fadh = 4.0 * M_PI * rred * gam;
         const double fn = frep - fadh;
         b->fcons[l] = fel - fadh;
@@ -505,15 +522,15 @@ DEM_SIMD static void lanes_paper(const contact_model *cm, int ecoord, dem_lanes 
         double ftx = 0.0, fty = 0.0, ftz = 0.0, frx = 0.0, fry = 0.0, frz = 0.0, ftw = 0.0;
         double ps = 0.0, pr = 0.0, pt = 0.0;
         if (fric) {
-            const double eta = ef * b->mred[l] / dt * (share > 0.0 ? share : 1.0);
+            const double eta = ef * b->mred[l] / dt * lanes_pick(share > 0.0, share, 1.0);
             const double inv_lever = 1.0 / rred;
             const double cap_slide = cslide * sd * sd;
             const double cap_roll = 2.0 * fadh * xi * inv_lever;
             const double cap_twist = ctwist * sd * sd * sd * inv_lever;
             lanes_reg(eta, vtx, vty, vtz, cap_slide, &ftx, &fty, &ftz, &ps);
             lanes_reg(eta, vlx, vly, vlz, cap_roll, &frx, &fry, &frz, &pr);
-            const double s = fabs(vtw), mag = eta * s < cap_twist ? eta * s : cap_twist;
-            ftw = vtw > 0 ? -mag : (vtw < 0 ? mag : 0.0);
+            const double s = fabs(vtw), mag = lanes_pick(eta * s < cap_twist, eta * s, cap_twist);
+            ftw = lanes_pick(vtw > 0, -mag, lanes_pick(vtw < 0, mag, 0.0));
             pt = mag * s;
         }
         b->pslide[l] = ps;
@@ -536,6 +553,14 @@ DEM_SIMD static void lanes_paper(const contact_model *cm, int ecoord, dem_lanes 
         b->tjy[l] = -aj * nxfy - ry - twy;
         b->tjz[l] = -aj * nxfz - rz - twz;
     }
+}
+
+/* The law with friction or without (a constant in each loop, so that no
+ * branch is left in the loop body for the vectorizer). */
+DEM_SIMD static void lanes_paper(const contact_model *cm, int ecoord, dem_lanes *b)
+{
+    if (cm->friction) lanes_paper_law(cm, ecoord, b, 1);
+    else lanes_paper_law(cm, ecoord, b, 0);
 }
 
 /* The forces of every lane: the paper-family laws in SIMD, any other law one
@@ -578,7 +603,7 @@ static inline int regime(const contact_model *cm, int stateful, double delta, do
 }
 
 /* One chunk of the pair loop: forces of the active set's pairs into the
- * per-pair buffers, the chunk's dissipated power, first pile-projectile
+ * grains' incidence slots, the chunk's dissipated power, first pile-projectile
  * contact and grains to wake; in blocks of DEM_LANES pairs (see above). */
 static void pair_chunk(dem_t *d, size_t ch)
 {

@@ -53,7 +53,7 @@ typedef struct {
 } dem_params;
 
 /* The grains are stored in packed rows, one per grain, each holding what
- * one loop reads together (docs/engine.md, "Data layout"):
+ * one loop reads together (docs/engine.md, "Performance"):
  *   gx: position x, y, z (m) and radius r (m): the pair and grain loops;
  *   gk: velocity (m/s), spin (rad/s), force (N), torque (N m), 1/m (1/kg),
  *       1/I (1/(kg m^2)) and m (kg): the drift and the closing kick;
@@ -182,7 +182,9 @@ typedef struct {
 } dem_t;
 
 /* Set up n grains (positions, velocities, spins as n x 3 rows; omega may be
- * NULL for no spin), compute the first forces. */
+ * NULL for no spin), compute the first forces.  par is copied and fixed from
+ * then on: the wall's radius and centre are folded into per-grain data (the
+ * grain-wall reduced radius, the near-wall flags). */
 int dem_init(dem_t *d, size_t n, const double *pos, const double *vel, const double *omega,
              const double *radius, const double *mass, const uint8_t *origin,
              const contact_model *cm, const dem_params *par, err_t *e);

@@ -23,8 +23,10 @@ static inline size_t cell_hash(int64_t ix, int64_t iy, int64_t iz, size_t nb)
 }
 
 /* A cell's coordinates packed into one word, 21 bits each (wrapping): two
- * cells share a key only 2^21 cells apart, never both within one search, so
- * a key match within a search is a cell match. */
+ * cells share a key only when 2^21 cells apart along an axis.  A grain of
+ * such a cell that shares a bucket with a searched cell passes the key test
+ * but fails the exact distance test (it is 2^21 cells away), and no search
+ * spans 2^21 cells, so no pair is found twice: the list stays exact. */
 static inline uint64_t cell_key(int64_t ix, int64_t iy, int64_t iz)
 {
     const uint64_t m = (UINT64_C(1) << 21) - 1;
@@ -80,13 +82,14 @@ static int grid_alloc(neigh_grid *g, size_t n, err_t *e)
 {
     size_t nb = 1;
     while (nb < 2 * n) nb <<= 1;
-    g->nb = nb;
+    g->nb = 0; /* set once every array is there: a failed call leaves none in use */
     ERR_TRY(grow((void **)&g->bstart, nb + 1, sizeof(int32_t), e, "cell buckets"));
     ERR_TRY(grow((void **)&g->border, n, sizeof(int32_t), e, "cell entries"));
     ERR_TRY(grow((void **)&g->cx, n, sizeof(int64_t), e, "cells"));
     ERR_TRY(grow((void **)&g->cy, n, sizeof(int64_t), e, "cells"));
     ERR_TRY(grow((void **)&g->cz, n, sizeof(int64_t), e, "cells"));
     ERR_TRY(grow((void **)&g->ekey, n, sizeof(uint64_t), e, "cell keys"));
+    g->nb = nb;
     return ERR_OK;
 }
 
@@ -147,7 +150,7 @@ static size_t search(const neigh_grid *g, int32_t i, const double *xr, double cu
             double gy = (double)(llabs(dy) > 0 ? llabs(dy) - 1 : 0);
             double rest = reach2 - (gz * gz + gy * gy) * c2;
             if (rest < 0) continue;
-            int64_t kx = k; /* (at k <= 2 the row is never shorter) */
+            int64_t kx = k; /* (at k <= 2 pruning saves nothing: visit the whole row) */
             if (k > 2) {
                 kx = (int64_t)ceil(sqrt(rest) / g->cell) + 1;
                 if (kx > k) kx = k;
@@ -194,6 +197,7 @@ int neigh_build(neigh_t *nl, size_t n, const double *xr, double cell, double cut
     if (!(cell > 0.0)) return err_set(e, ERR_RUNTIME, "neigh: cell size must be positive");
     nl->cell = cell;
     if (n != nl->scratch_n) {
+        nl->scratch_n = 0; /* until every scratch array is there */
         ERR_TRY(grid_alloc(&nl->fine, n, e));
         ERR_TRY(grid_alloc(&nl->coarse, n, e));
         ERR_TRY(grow((void **)&nl->cnt, n + 1, sizeof(int32_t), e, "pair counts"));
@@ -217,7 +221,8 @@ int neigh_build(neigh_t *nl, size_t n, const double *xr, double cell, double cut
     nl->coarse.cell = COARSE_REACH_FRACTION * (2.0 * rmax + cut_extra);
     if (nl->coarse.cell < COARSE_MIN_RATIO * cell) nl->coarse.cell = 0.0;
     {
-        int32_t *cur = malloc(nl->fine.nb * sizeof(int32_t));
+        size_t nbmax = nl->fine.nb > nl->coarse.nb ? nl->fine.nb : nl->coarse.nb;
+        int32_t *cur = malloc(nbmax * sizeof(int32_t));
         if (!cur) return err_set(e, ERR_RUNTIME, "out of memory for bucket cursors");
         grid_fill(&nl->fine, n, xr, cur);
         if (nl->coarse.cell > 0.0) grid_fill(&nl->coarse, n, xr, cur);
@@ -266,6 +271,7 @@ int neigh_build(neigh_t *nl, size_t n, const double *xr, double cell, double cut
 #pragma omp parallel for schedule(dynamic, 64)
     for (size_t i = 0; i < n; i++) {
         size_t c = (size_t)(cnt[i + 1] - cnt[i]);
+        if (!c) continue;
         int32_t *o = nl->pj + cnt[i];
         memcpy(o, nl->tb[nl->owner[i]].j + nl->first[i], c * sizeof *o);
         qsort(o, c, sizeof *o, cmp_i32);

@@ -117,25 +117,17 @@ static void test_neigh(void)
     free(x), free(y), free(z), free(r);
 }
 
-/* The pair force of one contact as the engine's scalar code forms it
- * (dem.c, one_contact with contact_paper_force): force on i, torques on i
+/* One contact as the engine's scalar code forms it (dem.c, one_contact with
+ * contact_paper_force): grain i (velocity vi, spin wi, radius ri) and a
+ * partner (vj, wj, rj; the wall: at rest) along n; force on i, torques on i
  * and j.  The engine evaluates the paper-family laws in SIMD lanes; this is
- * the reference they must reproduce bit for bit. */
-static void scalar_contact(const contact_model *cm, const dem_t *d, int32_t i, int32_t j,
-                           double nci, double ncj, double *f, double *ti, double *tj)
+ * the reference they must reproduce bit for bit.  capped[0..2]: sliding,
+ * rolling, twisting at their caps (regime counters). */
+static void scalar_one(const contact_model *cm, int ecoord, double delta, double rred, double mred,
+                       double nc, const double *n, const double *vi, const double *wi, double ri,
+                       const double *vj, const double *wj, double rj, double *f, double *ti,
+                       double *tj, long *capped)
 {
-    double ex = DEM_X(d, i) - DEM_X(d, j), ey = DEM_Y(d, i) - DEM_Y(d, j),
-           ez = DEM_Z(d, i) - DEM_Z(d, j);
-    double dist = sqrt(ex * ex + ey * ey + ez * ez);
-    double ri = DEM_R(d, i), rj = DEM_R(d, j), delta = ri + rj - dist;
-    double rred = ri * rj / (ri + rj),
-           mred = DEM_M(d, i) * DEM_M(d, j) / (DEM_M(d, i) + DEM_M(d, j));
-    double n[3] = {ex / dist, ey / dist, ez / dist};
-    double vi[3] = {DEM_VX(d, i), DEM_VY(d, i), DEM_VZ(d, i)};
-    double vj[3] = {DEM_VX(d, j), DEM_VY(d, j), DEM_VZ(d, j)};
-    double wi[3] = {DEM_WX(d, i), DEM_WY(d, i), DEM_WZ(d, i)};
-    double wj[3] = {DEM_WX(d, j), DEM_WY(d, j), DEM_WZ(d, j)};
-    double nc = nci > ncj ? nci : ncj;
     contact_in in;
     double vr[3] = {vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]};
     double vrn = vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2];
@@ -152,7 +144,7 @@ static void scalar_contact(const contact_model *cm, const dem_t *d, int32_t i, i
     for (int c = 0; c < 3; c++) in.vt[c] = vc[c] - vcn * n[c], in.vr[c] = rred * oxn[c];
     in.vtw = rred * (om[0] * n[0] + om[1] * n[1] + om[2] * n[2]);
     in.state = 0;
-    in.share = d->par.eta_coordination && nc > 1.0 ? 1.0 / nc : 1.0;
+    in.share = ecoord && nc > 1.0 ? 1.0 / nc : 1.0;
     contact_out o;
     contact_paper_force(cm, &in, &o);
     double nxf[3] = {n[1] * o.ft[2] - n[2] * o.ft[1], n[2] * o.ft[0] - n[0] * o.ft[2],
@@ -165,15 +157,27 @@ static void scalar_contact(const contact_model *cm, const dem_t *d, int32_t i, i
         ti[c] = -ai * nxf[c] + roll + twist;
         tj[c] = -aj * nxf[c] - roll - twist;
     }
+    /* a regime is capped when the force is below eta |v| (docs/physics.md) */
+    double eta = cm->eta_factor * mred / cm->dt * in.share;
+    double vt = sqrt(in.vt[0] * in.vt[0] + in.vt[1] * in.vt[1] + in.vt[2] * in.vt[2]);
+    double vl = sqrt(in.vr[0] * in.vr[0] + in.vr[1] * in.vr[1] + in.vr[2] * in.vr[2]);
+    double ft = sqrt(o.ft[0] * o.ft[0] + o.ft[1] * o.ft[1] + o.ft[2] * o.ft[2]);
+    double fr = sqrt(o.fr[0] * o.fr[0] + o.fr[1] * o.fr[1] + o.fr[2] * o.fr[2]);
+    if (cm->friction) {
+        capped[0] += ft < (1.0 - 1e-9) * eta * vt;
+        capped[1] += fr < (1.0 - 1e-9) * eta * vl;
+        capped[2] += fabs(o.ftw) < (1.0 - 1e-9) * eta * fabs(in.vtw);
+    }
 }
 
 /* The SIMD lanes and the per-grain sums reproduce the scalar law exactly:
- * a compressed polydisperse cluster with random velocities and spins (every
- * friction regime: linear and capped sliding, rolling, twisting), its first
- * forces against the reference summed in incidence order. */
-static void test_lanes_exact(void)
+ * a compressed polydisperse cluster on the chondrule wall, with random
+ * velocities and spins, its first forces (pair contacts in incidence order,
+ * then the wall) against the reference; for the paper law (every friction
+ * regime must occur) and for Hertz + damping (no friction). */
+static void lanes_exact(const char *law)
 {
-    reset("paper");
+    reset(law);
     const size_t n = 150;
     double pos[3 * 150], vel[3 * 150], om[3 * 150], rad[150], mass[150];
     err_t e = {0};
@@ -183,23 +187,30 @@ static void test_lanes_exact(void)
         mass[i] = smass(rad[i]);
         for (int c = 0; c < 3; c++) {
             pos[3 * i + c] = 8e-6 * gsl_rng_uniform(g);
-            /* speeds from 1 mm/s to 10 m/s, spins up to 1e7 rad/s */
-            vel[3 * i + c] =
-                pow(10.0, -3.0 + 4.0 * gsl_rng_uniform(g)) * (gsl_rng_uniform(g) - 0.5);
-            om[3 * i + c] = 2e7 * (gsl_rng_uniform(g) - 0.5);
+            /* half the grains slow (1 mm/s, 0.1 rad/s), half fast (10 km/s,
+             * 1e9 rad/s): slow pairs are below every friction cap, pairs
+             * with a fast grain above them (a test of arithmetic) */
+            const int fast = (int)(i % 2);
+            vel[3 * i + c] = (fast ? 2e4 : 2e-3) * (gsl_rng_uniform(g) - 0.5);
+            om[3 * i + c] = (fast ? 2e9 : 0.2) * (gsl_rng_uniform(g) - 0.5);
         }
     }
     gsl_rng_free(g);
     contact_model cm;
-    contact_setup(&cm, &mat, "paper", P.eta_factor, 1e-11, &e);
+    contact_setup(&cm, &mat, law, P.eta_factor, 1e-11, &e);
     dem_params par = plain_params(1e-11, 0.2e-6);
     par.overlap_max = 10.0; /* a test of arithmetic, not of physics */
     par.eta_coordination = 1;
+    par.wall = 1;
+    par.wall_radius = 500e-6; /* its surface at z = 1 um under the cluster */
+    par.wall_center[0] = par.wall_center[1] = 4e-6;
+    par.wall_center[2] = 1e-6 - 500e-6;
     dem_t d;
     CHECK(dem_init(&d, n, pos, vel, om, rad, mass, NULL, &cm, &par, &e) == ERR_OK,
-          "cluster set up (%s)", e.msg);
+          "%s: cluster set up (%s)", law, e.msg);
+    /* coordination numbers as the first sweep sees them: pair contacts */
     double *nc = calloc(n, sizeof *nc);
-    long active = 0;
+    long active = 0, walls = 0, capped[3] = {0, 0, 0};
     for (size_t k = 0; k < d.nl.np; k++) {
         int32_t i = d.nl.pi[k], j = d.nl.pj[k];
         double ex = DEM_X(&d, i) - DEM_X(&d, j), ey = DEM_Y(&d, i) - DEM_Y(&d, j),
@@ -207,30 +218,65 @@ static void test_lanes_exact(void)
         if (DEM_R(&d, i) + DEM_R(&d, j) - sqrt(ex * ex + ey * ey + ez * ez) > 0.0)
             nc[i] += 1.0, nc[j] += 1.0, active++;
     }
+    static const double zero3[3] = {0.0, 0.0, 0.0};
     size_t bad = 0;
     for (size_t p = 0; p < n; p++) {
-        double F[3] = {0, 0, 0}, T[3] = {0, 0, 0};
+        double F[3] = {0, 0, 0}, T[3] = {0, 0, 0}, f[3], ti[3], tj[3];
         for (int32_t s = d.nl.start[p]; s < d.nl.start[p + 1]; s++) {
             int32_t q = d.nl.inc[s], k = q >> 1, i = d.nl.pi[k], j = d.nl.pj[k];
             double ex = DEM_X(&d, i) - DEM_X(&d, j), ey = DEM_Y(&d, i) - DEM_Y(&d, j),
                    ez = DEM_Z(&d, i) - DEM_Z(&d, j);
-            if (!(DEM_R(&d, i) + DEM_R(&d, j) - sqrt(ex * ex + ey * ey + ez * ez) > 0.0)) continue;
-            double f[3], ti[3], tj[3];
-            scalar_contact(&cm, &d, i, j, nc[i], nc[j], f, ti, tj);
+            double dist = sqrt(ex * ex + ey * ey + ez * ez);
+            double ri = DEM_R(&d, i), rj = DEM_R(&d, j), delta = ri + rj - dist;
+            if (!(delta > 0.0)) continue;
+            double nv[3] = {ex / dist, ey / dist, ez / dist};
+            double vi[3] = {DEM_VX(&d, i), DEM_VY(&d, i), DEM_VZ(&d, i)};
+            double vj[3] = {DEM_VX(&d, j), DEM_VY(&d, j), DEM_VZ(&d, j)};
+            double wi[3] = {DEM_WX(&d, i), DEM_WY(&d, i), DEM_WZ(&d, i)};
+            double wj[3] = {DEM_WX(&d, j), DEM_WY(&d, j), DEM_WZ(&d, j)};
+            double mi = DEM_M(&d, i), mj = DEM_M(&d, j);
+            scalar_one(&cm, 1, delta, ri * rj / (ri + rj), mi * mj / (mi + mj),
+                       nc[i] > nc[j] ? nc[i] : nc[j], nv, vi, wi, ri, vj, wj, rj, f, ti, tj,
+                       (q & 1) ? (long[3]){0, 0, 0} : capped);
             for (int c = 0; c < 3; c++) {
                 F[c] = q & 1 ? F[c] - f[c] : F[c] + f[c];
                 T[c] += q & 1 ? tj[c] : ti[c];
             }
         }
+        const double *wc = par.wall_center, wr = par.wall_radius, rp = DEM_R(&d, p);
+        double ex = DEM_X(&d, p) - wc[0], ey = DEM_Y(&d, p) - wc[1], ez = DEM_Z(&d, p) - wc[2];
+        double dist = sqrt(ex * ex + ey * ey + ez * ez), delta = wr + rp - dist;
+        if (delta > 0.0) {
+            double nv[3] = {ex / dist, ey / dist, ez / dist};
+            double v[3] = {DEM_VX(&d, p), DEM_VY(&d, p), DEM_VZ(&d, p)};
+            double w[3] = {DEM_WX(&d, p), DEM_WY(&d, p), DEM_WZ(&d, p)};
+            scalar_one(&cm, 1, delta, rp * wr / (rp + wr), DEM_M(&d, p), nc[p], nv, v, w, rp,
+                       zero3, zero3, wr, f, ti, tj, capped);
+            for (int c = 0; c < 3; c++) F[c] += f[c], T[c] += ti[c];
+            walls++;
+        }
         if (F[0] != DEM_FX(&d, p) || F[1] != DEM_FY(&d, p) || F[2] != DEM_FZ(&d, p) ||
             T[0] != DEM_TX(&d, p) || T[1] != DEM_TY(&d, p) || T[2] != DEM_TZ(&d, p))
             bad++;
     }
-    CHECK(active > 200 && bad == 0,
-          "SIMD lanes = scalar law bit for bit: %zu of %zu grains differ (%ld contacts)", bad, n,
-          active);
+    CHECK(active > 200 && walls > 5 && bad == 0,
+          "%s: SIMD lanes = scalar law bit for bit: %zu of %zu grains differ (%ld pair and %ld "
+          "wall contacts)",
+          law, bad, n, active, walls);
+    if (cm.friction)
+        CHECK(capped[0] > 0 && capped[1] > 0 && capped[2] > 0 &&
+                  capped[0] < active && capped[1] < active && capped[2] < active,
+              "%s: contacts at and below the sliding, rolling, twisting caps (capped: %ld, %ld, "
+              "%ld of %ld)",
+              law, capped[0], capped[1], capped[2], active + walls);
     free(nc);
     dem_free(&d);
+}
+
+static void test_lanes_exact(void)
+{
+    lanes_exact("paper");
+    lanes_exact("hertz_damped");
 }
 
 static void test_resting_pair(void)
