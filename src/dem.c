@@ -1153,6 +1153,19 @@ void dem_free(dem_t *d)
     memset(d, 0, sizeof *d);
 }
 
+/* Grain p at rest: velocity, spin (and their predictions), force and torque
+ * zero, its position before the drift its position now. */
+static void put_at_rest(dem_t *d, size_t p)
+{
+    double *const k = d->gk + DEM_GK * p, *const g0 = d->g0 + DEM_G0 * p;
+    const double *const q = d->gx + DEM_GX * p;
+    static const int zero[] = {DEM_GK_VX, DEM_GK_VY, DEM_GK_VZ, DEM_GK_WX, DEM_GK_WY, DEM_GK_WZ,
+                               DEM_GK_FX, DEM_GK_FY, DEM_GK_FZ, DEM_GK_TX, DEM_GK_TY, DEM_GK_TZ};
+    for (size_t a = 0; a < sizeof zero / sizeof zero[0]; a++) k[zero[a]] = 0.0;
+    memset(d->gv + DEM_GV * p, 0, DEM_GV_NC * sizeof(double)); /* predicted v and w */
+    g0[DEM_G0_XP] = q[DEM_GX_X], g0[DEM_G0_YP] = q[DEM_GX_Y], g0[DEM_G0_ZP] = q[DEM_GX_Z];
+}
+
 int dem_freeze(dem_t *d, const uint8_t *flag, err_t *e)
 {
     if (!d->frozen) {
@@ -1183,12 +1196,7 @@ int dem_freeze(dem_t *d, const uint8_t *flag, err_t *e)
             d->nactive++;
             continue;
         }
-        DEM_VX(d, p) = DEM_VY(d, p) = DEM_VZ(d, p) = DEM_WX(d, p) = DEM_WY(d, p) = DEM_WZ(d, p) =
-            0.0;
-        memset(d->gv + DEM_GV * p, 0, DEM_GV_NC * sizeof(double)); /* predicted v and w */
-        DEM_FX(d, p) = DEM_FY(d, p) = DEM_FZ(d, p) = DEM_TX(d, p) = DEM_TY(d, p) = DEM_TZ(d, p) =
-            0.0;
-        DEM_XP(d, p) = DEM_X(d, p), DEM_YP(d, p) = DEM_Y(d, p), DEM_ZP(d, p) = DEM_Z(d, p);
+        put_at_rest(d, (size_t)p);
     }
     active_rebuild(d);
     return ERR_OK;
@@ -1219,12 +1227,7 @@ static void sleep_pass(dem_t *d)
         d->calm[p] += dt;
         if (d->calm[p] < d->par.sleep_time) continue;
         d->diss[DEM_DISS_SLEEP] += 0.5 * DEM_M(d, p) * v2 + 0.5 * w2 / DEM_INVI(d, p);
-        DEM_VX(d, p) = DEM_VY(d, p) = DEM_VZ(d, p) = DEM_WX(d, p) = DEM_WY(d, p) = DEM_WZ(d, p) =
-            0.0;
-        memset(d->gv + DEM_GV * p, 0, DEM_GV_NC * sizeof(double)); /* predicted v and w */
-        DEM_FX(d, p) = DEM_FY(d, p) = DEM_FZ(d, p) = DEM_TX(d, p) = DEM_TY(d, p) = DEM_TZ(d, p) =
-            0.0;
-        DEM_XP(d, p) = DEM_X(d, p), DEM_YP(d, p) = DEM_Y(d, p), DEM_ZP(d, p) = DEM_Z(d, p);
+        put_at_rest(d, (size_t)p);
         d->calm[p] = 0.0;
         fz[p] = DEM_FROZEN;
         d->nactive--;
