@@ -118,13 +118,19 @@ pipeline: $(PIPELINE_OUT)
 # ---------------------------------------------------------------------------
 .PHONY: all smoke check bench stress docs clean distclean help
 
-## all: the default run end to end (every stage, every figure)
-all:
-	$(MAKE) RUN=default pipeline
+# The runs use every core unless the caller chose (make -jN): the
+# campaign's shards and the stages after it are independent jobs.  JOBS sets
+# how many run at once when no -j is given (JOBS=1: one at a time).
+JOBS ?= $(shell nproc 2>/dev/null || echo 1)
+RUN_JOBS = $(if $(findstring jobserver,$(MAKEFLAGS)),,-j$(JOBS))
 
-## smoke: the whole pipeline at CI size (minutes)
+## all: the default run end to end (every stage, every figure), on every core
+all:
+	$(MAKE) $(RUN_JOBS) RUN=default pipeline
+
+## smoke: the whole pipeline at CI size (minutes), on every core
 smoke:
-	$(MAKE) RUN=smoke pipeline
+	$(MAKE) $(RUN_JOBS) RUN=smoke pipeline
 
 ## check: build and run every test (unit, physics, error paths, pipeline)
 check: $(PROGS) $(TESTS)
