@@ -45,7 +45,8 @@ static double **grain_arrays(dem_t *d, int *count)
 /* neigh_build reads the gx rows as they are: x, y, z, r. */
 _Static_assert(DEM_GX == 4 && DEM_GX_X == 0 && DEM_GX_R == 3, "gx rows are neigh_build's");
 /* spatial_sort's scratch holds the widest row. */
-_Static_assert((int)DEM_GK >= (int)DEM_GX && (int)DEM_GK >= (int)DEM_G0 && (int)DEM_GK >= (int)DEM_GV,
+_Static_assert((int)DEM_GK >= (int)DEM_GX && (int)DEM_GK >= (int)DEM_G0 &&
+                   (int)DEM_GK >= (int)DEM_GV,
                "gk is the widest row");
 
 /* The packed rows and their widths (doubles per grain). */
@@ -421,7 +422,6 @@ one_contact(const contact_model *cm, double delta, double rred, double mred, dou
 typedef struct {
     int n;                                      /* 1, lanes in use */
     int32_t k[DEM_LANES];                       /* 1, pair index */
-    int32_t i[DEM_LANES], j[DEM_LANES];         /* 1, the pair's grains */
     int s[DEM_LANES];                           /* 1, pair state */
     double ex[DEM_LANES], ey[DEM_LANES], ez[DEM_LANES]; /* m, x_i - x_j */
     double dist[DEM_LANES], delta[DEM_LANES];   /* m */
@@ -686,7 +686,7 @@ static void pair_chunk(dem_t *d, size_t ch)
                 continue;
             }
             const int l = b.n++;
-            b.k[l] = k, b.i[l] = i, b.j[l] = j, b.s[l] = s;
+            b.k[l] = k, b.s[l] = s;
             b.ex[l] = bex[q], b.ey[l] = bey[q], b.ez[l] = bez[q];
             b.dist[l] = bdist[q], b.delta[l] = delta;
             b.rred[l] = rred, b.mred[l] = pmred[k];
@@ -757,7 +757,7 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
     dem_lanes b;
     int32_t bp[DEM_LANES]; /* the block's grains */
     int bl[DEM_LANES];     /* each one's wall lane (-1: no wall contact) */
-    double bF[DEM_LANES][3], bT[DEM_LANES][3];
+    double bF[DEM_LANES][3], bT[DEM_LANES][3], bnc[DEM_LANES]; /* N, N m, 1: pair sums */
     const size_t p0 = ch * DEM_CHUNK;
     const size_t p1 = (ch + 1) * DEM_CHUNK < n ? (ch + 1) * DEM_CHUNK : n;
     for (size_t pb = p0; pb < p1; pb += DEM_LANES) {
@@ -787,23 +787,29 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
             }
             bp[q] = (int32_t)p;
             bl[q] = -1;
-            double *const gvp = gv + DEM_GV * p;
+            bnc[q] = nc;
+            if (!wall) continue;
+            const double *const gvp = gv + DEM_GV * p;
             const double *const gxp = gx + DEM_GX * p;
             const double rp = gxp[DEM_GX_R];
-            double wex = 0.0, wey = 0.0, wez = 0.0, wd2 = 0.0, wfar = 0.0;
-            if (wall && wnear[p]) {
-                wex = gxp[DEM_GX_X] - wc[0], wey = gxp[DEM_GX_Y] - wc[1],
+            double wex = 0.0, wey = 0.0, wez = 0.0, wd2 = 0.0;
+            int far = !wnear[p];
+            if (!far) {
+                const double wfar = wr + rp + wall_margin;
+                wex = gxp[DEM_GX_X] - wc[0];
+                wey = gxp[DEM_GX_Y] - wc[1];
                 wez = gxp[DEM_GX_Z] - wc[2];
-                wd2 = wex * wex + wey * wey + wez * wez, wfar = wr + rp + wall_margin;
+                wd2 = wex * wex + wey * wey + wez * wez;
+                far = wd2 >= wfar * wfar && !wso[p];
             }
-            if (wall && (!wnear[p] || (wd2 >= wfar * wfar && !wso[p]))) {
+            if (far) {
                 /* far from the wall: a sentinel overlap (no crossing can
                  * reach delta = 0 within one step from beyond the skin) */
                 wdc[p] = -wall_margin;
                 wsc[p] = 0;
                 wact[p] = 0;
                 wgc[p] = 0.0;
-            } else if (wall) {
+            } else {
                 double dist = sqrt(wd2);
                 double delta = wr + rp - dist;
                 double rred = d->g0[DEM_G0 * p + DEM_G0_WR];
@@ -828,7 +834,6 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
                     b.vjx[l] = b.vjy[l] = b.vjz[l] = b.wjx[l] = b.wjy[l] = b.wjz[l] = 0.0;
                 }
             }
-            gvp[DEM_GV_NC] = nc; /* the wall's contact is added below */
         }
         lanes_force(cm, ecoord, &b);
         for (int q = 0; q < nq; q++) {
@@ -855,7 +860,7 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
                 for (int a = 0; a < 3; a++) F[a] -= k * v[a];
                 P[DEM_DISS_DRAG] += k * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
             }
-            gvp[DEM_GV_NC] += (double)(wact[p] & 1); /* read by the next sweep */
+            gvp[DEM_GV_NC] = bnc[q] + (double)(wact[p] & 1); /* read by the next sweep */
             g[DEM_GK_FX] = F[0], g[DEM_GK_FY] = F[1], g[DEM_GK_FZ] = F[2];
             g[DEM_GK_TX] = T[0], g[DEM_GK_TY] = T[1], g[DEM_GK_TZ] = T[2];
             if (!init) { /* closing half-kick of velocity Verlet */
@@ -1070,9 +1075,11 @@ int dem_init(dem_t *d, size_t n, const double *pos, const double *vel, const dou
         DEM_Y(d, i) = DEM_YP(d, i) = pos[3 * i + 1];
         DEM_Z(d, i) = DEM_ZP(d, i) = pos[3 * i + 2];
         DEM_VX(d, i) = vel[3 * i], DEM_VY(d, i) = vel[3 * i + 1], DEM_VZ(d, i) = vel[3 * i + 2];
-        if (omega)
-            DEM_WX(d, i) = omega[3 * i], DEM_WY(d, i) = omega[3 * i + 1],
-                      DEM_WZ(d, i) = omega[3 * i + 2];
+        if (omega) {
+            DEM_WX(d, i) = omega[3 * i];
+            DEM_WY(d, i) = omega[3 * i + 1];
+            DEM_WZ(d, i) = omega[3 * i + 2];
+        }
         DEM_R(d, i) = radius[i];
         DEM_WRRED(d, i) = radius[i] * par->wall_radius / (radius[i] + par->wall_radius);
         DEM_M(d, i) = mass[i];
@@ -1413,9 +1420,11 @@ void dem_state(const dem_t *d, double *pos, double *vel, double *omega)
             pos[3 * q] = DEM_X(d, p), pos[3 * q + 1] = DEM_Y(d, p), pos[3 * q + 2] = DEM_Z(d, p);
         if (vel)
             vel[3 * q] = DEM_VX(d, p), vel[3 * q + 1] = DEM_VY(d, p), vel[3 * q + 2] = DEM_VZ(d, p);
-        if (omega)
-            omega[3 * q] = DEM_WX(d, p), omega[3 * q + 1] = DEM_WY(d, p),
-                      omega[3 * q + 2] = DEM_WZ(d, p);
+        if (omega) {
+            omega[3 * q] = DEM_WX(d, p);
+            omega[3 * q + 1] = DEM_WY(d, p);
+            omega[3 * q + 2] = DEM_WZ(d, p);
+        }
     }
 }
 

@@ -121,8 +121,8 @@ static void test_neigh(void)
  * contact_paper_force): grain i (velocity vi, spin wi, radius ri) and a
  * partner (vj, wj, rj; the wall: at rest) along n; force on i, torques on i
  * and j.  The engine evaluates the paper-family laws in SIMD lanes; this is
- * the reference they must reproduce bit for bit.  capped[0..2]: sliding,
- * rolling, twisting at their caps (regime counters). */
+ * the reference they must reproduce bit for bit.  capped[0..2] (NULL: not
+ * counted): sliding, rolling, twisting at their caps (regime counters). */
 static void scalar_one(const contact_model *cm, int ecoord, double delta, double rred, double mred,
                        double nc, const double *n, const double *vi, const double *wi, double ri,
                        const double *vj, const double *wj, double rj, double *f, double *ti,
@@ -163,7 +163,7 @@ static void scalar_one(const contact_model *cm, int ecoord, double delta, double
     double vl = sqrt(in.vr[0] * in.vr[0] + in.vr[1] * in.vr[1] + in.vr[2] * in.vr[2]);
     double ft = sqrt(o.ft[0] * o.ft[0] + o.ft[1] * o.ft[1] + o.ft[2] * o.ft[2]);
     double fr = sqrt(o.fr[0] * o.fr[0] + o.fr[1] * o.fr[1] + o.fr[2] * o.fr[2]);
-    if (cm->friction) {
+    if (capped && cm->friction) {
         capped[0] += ft < (1.0 - 1e-9) * eta * vt;
         capped[1] += fr < (1.0 - 1e-9) * eta * vl;
         capped[2] += fabs(o.ftw) < (1.0 - 1e-9) * eta * fabs(in.vtw);
@@ -237,7 +237,7 @@ static void lanes_exact(const char *law)
             double mi = DEM_M(&d, i), mj = DEM_M(&d, j);
             scalar_one(&cm, 1, delta, ri * rj / (ri + rj), mi * mj / (mi + mj),
                        nc[i] > nc[j] ? nc[i] : nc[j], nv, vi, wi, ri, vj, wj, rj, f, ti, tj,
-                       (q & 1) ? (long[3]){0, 0, 0} : capped);
+                       (q & 1) ? NULL : capped); /* each pair counted once */
             for (int c = 0; c < 3; c++) {
                 F[c] = q & 1 ? F[c] - f[c] : F[c] + f[c];
                 T[c] += q & 1 ? tj[c] : ti[c];
