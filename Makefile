@@ -116,7 +116,7 @@ include $(sort $(wildcard pipeline/[0-9]*.mk))
 pipeline: $(PIPELINE_OUT)
 
 # ---------------------------------------------------------------------------
-.PHONY: all smoke check bench stress docs clean distclean help
+.PHONY: all smoke check check-fresh bench stress docs clean distclean help
 
 # The runs use every core unless the caller chose (make -jN): the
 # campaign's shards and the stages after it are independent jobs.  JOBS sets
@@ -133,8 +133,14 @@ smoke:
 	$(MAKE) $(RUN_JOBS) RUN=smoke pipeline
 
 ## check: build and run every test (unit, physics, error paths, pipeline)
-check: $(PROGS) $(TESTS)
+# The tests build the smoke paper and compile the paper's preamble, so the
+# TeX set is checked (and installed as root) first, as for the paper itself.
+check: $(PROGS) $(TESTS) | $(TEX_STAMP)
 	@tests/run.sh $(TESTS) $(sort $(wildcard tests/test_*.sh))
+
+## check-fresh: make check and make smoke on a bare Debian 12 (debootstrap, root; tests/check_fresh.sh)
+check-fresh:
+	tests/check_fresh.sh $(FRESH_TARGETS)
 
 ## bench: speed and memory benchmarks (tests/bench/bench_*.sh), not timed tests
 bench: $(PROGS) $(TESTS)

@@ -1,17 +1,26 @@
 #!/usr/bin/env bash
 # Check that the Debian packages dustrim builds and runs with are installed.
 # As root, install what is missing with apt-get; otherwise print the one line
-# to run and exit 2.  Usage: pipeline/deps.sh [base|tex|peers] ...
+# to run and exit 2.  Usage: pipeline/deps.sh [--list] [base|tex|peers] ...
+# --list prints the sets' packages, one a line, and checks nothing (the tests
+# and check-fresh read the lists from here, never from a copy).
 set -u
+list=0
+[ "${1:-}" = --list ] && { list=1; shift; }
 declare -A sets
 sets[base]="gcc make libgsl-dev libhdf5-dev hdf5-tools libosmesa6-dev libpng-dev gnuplot-nox fonts-liberation pkg-config"
-sets[tex]="texlive-latex-base texlive-latex-recommended texlive-fonts-recommended poppler-utils"
+# lmodern is only a recommendation of texlive-base, and apt-get below does
+# not install recommendations: the paper's \usepackage{lmodern} needs it named.
+# tests/test_deps_complete.sh maps every \usepackage and pkg-config module to
+# its Debian package and checks that it is listed here.
+sets[tex]="texlive-latex-base texlive-latex-recommended texlive-fonts-recommended lmodern poppler-utils"
 sets[peers]="lammps python3-sklearn hyperfine"
 want=""
 for s in "${@:-base}"; do
   [ -n "${sets[$s]:-}" ] || { echo "deps.sh: unknown package set '$s' (base, tex, peers)" >&2; exit 2; }
   want="$want ${sets[$s]}"
 done
+[ $list = 1 ] && { printf '%s\n' $want; exit 0; }
 # DUSTRIM_DEPS_EXTRA adds packages to the check (tests/test_deps.sh uses it
 # to exercise the path for a missing package).
 want="$want ${DUSTRIM_DEPS_EXTRA:-}"
