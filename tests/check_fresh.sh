@@ -24,7 +24,7 @@ top=$(pwd)
 base=$(readlink -f "${FRESH_ROOT:-build/fresh}")
 root=$base/root
 mirror=${FRESH_MIRROR:-$(sed -n 's/^URIs: *\(http[^ ]*debian\)$/\1/p; s/^deb \(http[^ ]*debian\) bookworm .*/\1/p' \
-  /etc/apt/sources.list.d/*.sources /etc/apt/sources.list 2>/dev/null | head -1)}
+  /etc/apt/sources.list.d/*.sources /etc/apt/sources.list 2>/dev/null | head -1 || true)}
 mirror=${mirror:-http://deb.debian.org/debian}
 
 umount_all() { for m in proc dev/pts dev; do mountpoint -q "$root/$m" && umount -l "$root/$m"; done; return 0; }
