@@ -38,6 +38,13 @@ $(TEX_STAMP): pipeline/deps.sh
 	@pipeline/deps.sh tex
 	@touch $@
 
+# The tests' own tools (pipeline/deps.sh check).
+CHECK_STAMP := $(BUILD)/deps-check.stamp
+$(CHECK_STAMP): pipeline/deps.sh
+	@mkdir -p $(@D)
+	@pipeline/deps.sh check
+	@touch $@
+
 # Stage recipes run through pipeline/stage.sh, which skips a stage whose
 # prerequisites changed in time stamp but not in content.
 STAGE := pipeline/stage.sh
@@ -99,7 +106,7 @@ $(BUILD)/tests/%: $(OBJ)/tests/%.o $(LIB)
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) $< $(LIB) $(LDLIBS) -o $@
 
--include $(shell find $(BUILD) -name '*.d' 2>/dev/null)
+-include $(shell find $(OBJ) -name '*.d' -type f 2>/dev/null)
 
 .PHONY: programs tests
 programs: $(PROGS)
@@ -135,7 +142,7 @@ smoke:
 ## check: build and run every test (unit, physics, error paths, pipeline)
 # The tests build the smoke paper and compile the paper's preamble, so the
 # TeX set is checked (and installed as root) first, as for the paper itself.
-check: $(PROGS) $(TESTS) | $(TEX_STAMP)
+check: $(PROGS) $(TESTS) | $(TEX_STAMP) $(CHECK_STAMP)
 	@tests/run.sh $(TESTS) $(sort $(wildcard tests/test_*.sh))
 
 ## check-fresh: make check and make smoke on a bare Debian 12 (debootstrap, root; tests/check_fresh.sh)

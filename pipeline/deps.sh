@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Check that the Debian packages dustrim builds and runs with are installed.
 # As root, install what is missing with apt-get; otherwise print the one line
-# to run and exit 2.  Usage: pipeline/deps.sh [--list] [base|tex|peers] ...
+# to run and exit 2.  Usage: pipeline/deps.sh [--list] [base|tex|check|peers] ...
 # --list prints the sets' packages, one a line, and checks nothing (the tests
 # and check-fresh read the lists from here, never from a copy).
 set -u
@@ -14,10 +14,13 @@ sets[base]="gcc make libgsl-dev libhdf5-dev hdf5-tools libosmesa6-dev libpng-dev
 # tests/test_deps_complete.sh maps every \usepackage and pkg-config module to
 # its Debian package and checks that it is listed here.
 sets[tex]="texlive-latex-base texlive-latex-recommended texlive-fonts-recommended lmodern poppler-utils"
+# What the tests run beyond the build: pgrep and ps (test_pipeline.sh finds
+# the stage it kills) and git (it checks that make clean keeps tracked files).
+sets[check]="procps git"
 sets[peers]="lammps python3-sklearn hyperfine"
 want=""
 for s in "${@:-base}"; do
-  [ -n "${sets[$s]:-}" ] || { echo "deps.sh: unknown package set '$s' (base, tex, peers)" >&2; exit 2; }
+  [ -n "${sets[$s]:-}" ] || { echo "deps.sh: unknown package set '$s' (base, tex, check, peers)" >&2; exit 2; }
   want="$want ${sets[$s]}"
 done
 [ $list = 1 ] && { printf '%s\n' $want; exit 0; }

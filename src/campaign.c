@@ -13,8 +13,11 @@
 
 #define CAMPAIGN_STAGE "campaign"
 #define CAMPAIGN_PART_MAGIC "dustrim-campaign-part"
-#define CAMPAIGN_PART_VERSION 1
+#define CAMPAIGN_PART_VERSION 2
 #define CAMPAIGN_DEG (M_PI / 180.0)
+/* Expected draws of a stratum's projectile are 1/Z_s; give up after this
+ * many times that (a safety bound, never reached by a sane library). */
+#define CAMPAIGN_MAX_TRIES 1000.0
 
 #define CK(sec, key, type, unit, def, lo, hi, field, doc) \
     {sec, key, type, unit, def, lo, hi, NULL, offsetof(campaign_params, field), doc}
@@ -35,6 +38,13 @@ static const conf_key campaign_own_keys[] = {
        "largest incidence angle from the pile axis; angles are uniform (paper: 0-30 deg)"),
     CK("campaign", "monomer_fraction", CONF_REAL, "1", "0.5", 0, 1, monomer_fraction,
        "probability that a collision's projectile is a single monomer"),
+    {"campaign", "strata_ke", CONF_STR, "J", DESIGN_NONE, 0, 0, NULL,
+     offsetof(campaign_params, strata_ke),
+     "KE edges of the sampling strata, increasing, blank-separated (none: speeds log-uniform "
+     "over the whole range; docs/campaign.md)"},
+    {"campaign", "strata_counts", CONF_STR, "1", DESIGN_NONE, 0, 0, NULL,
+     offsetof(campaign_params, strata_counts),
+     "collisions in each stratum, one fewer than strata_ke's edges, adding up to collisions"},
 };
 #define CAMPAIGN_NOWN (sizeof campaign_own_keys / sizeof campaign_own_keys[0])
 
@@ -64,7 +74,8 @@ int campaign_load(const char *path, const cli_sets *sets, campaign_params *C, er
         return err_set(e, ERR_INPUT, "%s: campaign.shards: %ld shards for %ld collisions",
                        path ? path : "defaults", C->shards, C->collisions);
     C->angle_max = C->angle_max_deg * CAMPAIGN_DEG;
-    return ERR_OK;
+    return design_setup(&C->design, path ? path : "defaults", C->strata_ke, C->strata_counts,
+                        C->collisions, C->speed_min, C->speed_max, e);
 }
 
 /* Count and pick the k-th projectile of a kind class (monomer or not). */
@@ -82,6 +93,61 @@ static long campaign_count_class(const projectiles_t *p, int monomer)
     return c;
 }
 
+/* The projectile of the variates (u_kind, u_pick): a monomer with
+ * probability monomer_fraction (unless a kind is absent), then uniformly
+ * within its kind. */
+static long campaign_pick(const campaign_params *C, const projectiles_t *proj, long nmono,
+                          double u_kind, double u_pick)
+{
+    long nagg = (long)proj->nproj - nmono;
+    int monomer = nagg == 0 || (nmono > 0 && u_kind < C->monomer_fraction);
+    long nclass = monomer ? nmono : nagg;
+    return campaign_nth_of_class(proj, monomer, (long)(u_pick * (double)nclass));
+}
+
+/* P(j), the probability campaign_pick gives projectile j. */
+static double campaign_p_projectile(const campaign_params *C, const projectiles_t *proj,
+                                    long nmono, size_t j)
+{
+    long nagg = (long)proj->nproj - nmono;
+    if (proj->kind[j] == PROJ_MONOMER)
+        return (nagg == 0 ? 1.0 : C->monomer_fraction) / (double)nmono;
+    return (nmono == 0 ? 1.0 : 1.0 - C->monomer_fraction) / (double)nagg;
+}
+
+/* Stratum s of a stratified design: keep drawing projectiles from r until
+ * one can reach the stratum (the first try uses the collision's own
+ * variates), then draw its speed log-uniformly over the speeds that do
+ * (design.h). */
+static int campaign_draw_stratum(const campaign_params *C, const projectiles_t *proj,
+                                 long nmono, long s, gsl_rng *r, double u_kind, double u_pick,
+                                 double u_speed, long *j, double *speed, design_weight *w,
+                                 err_t *e)
+{
+    const design_t *d = &C->design;
+    double z = 0, lo, hi;
+    for (size_t k = 0; k < proj->nproj; k++)
+        if (design_speeds(d, s, proj->mass[k], &lo, &hi))
+            z += campaign_p_projectile(C, proj, nmono, k);
+    if (!(z > 0))
+        return err_set(e, ERR_INPUT, "campaign.strata_ke: no projectile of the library reaches "
+                       "KE %g..%g J at speeds %g..%g m/s", d->ke_edge[s], d->ke_edge[s + 1],
+                       d->speed_min, d->speed_max);
+    for (long tries = 0;; tries++) {
+        *j = campaign_pick(C, proj, nmono, u_kind, u_pick);
+        if (design_speeds(d, s, proj->mass[*j], &lo, &hi)) break;
+        /* z > 0, so this ends; the bound only guards a pathological z. */
+        if (tries > CAMPAIGN_MAX_TRIES / z)
+            return err_set(e, ERR_RUNTIME, "stratum %ld: no projectile after %ld draws", s,
+                           tries);
+        u_kind = gsl_rng_uniform(r);
+        u_pick = gsl_rng_uniform(r);
+    }
+    *speed = design_speed(lo, hi, u_speed);
+    *w = design_weights(d, s, z, *speed, lo, hi);
+    return ERR_OK;
+}
+
 int campaign_draw(const campaign_params *C, const collide_params *P, const piles_t *piles,
                   const projectiles_t *proj, int64_t i, collide_input *in, record_t *rec,
                   err_t *e)
@@ -90,7 +156,7 @@ int campaign_draw(const campaign_params *C, const collide_params *P, const piles
     if (proj->nproj == 0) return err_set(e, ERR_INPUT, "the projectile library is empty");
     gsl_rng *r = rng_stream((uint64_t)C->seed, CAMPAIGN_STAGE, (uint64_t)i, e);
     if (r == NULL) return e->code;
-    long nmono = campaign_count_class(proj, 1), nagg = (long)proj->nproj - nmono;
+    long nmono = campaign_count_class(proj, 1);
     /* Always draw the same number of variates, so that the later draws do not
      * depend on which branch was taken. */
     double u_pile = gsl_rng_uniform(r), u_kind = gsl_rng_uniform(r), u_pick = gsl_rng_uniform(r);
@@ -98,10 +164,22 @@ int campaign_draw(const campaign_params *C, const collide_params *P, const piles
     double u_rho = gsl_rng_uniform(r), u_phi = gsl_rng_uniform(r);
     /* 62 bits, so that dustrim-collide --seed can replay the collision. */
     uint64_t seed = (gsl_rng_get(r) ^ ((uint64_t)gsl_rng_get(r) << 32)) & ((1ULL << 62) - 1);
+    long s = design_stratum(&C->design, i), j = 0;
+    double speed = 0;
+    design_weight w;
+    if (s < 0) {
+        j = campaign_pick(C, proj, nmono, u_kind, u_pick);
+        speed = design_speed(C->speed_min, C->speed_max, u_speed);
+        w = design_weights(&C->design, s, 0, speed, 0, 0);
+    } else {
+        int st = campaign_draw_stratum(C, proj, nmono, s, r, u_kind, u_pick, u_speed, &j, &speed,
+                                       &w, e);
+        if (st) {
+            gsl_rng_free(r);
+            return st;
+        }
+    }
     gsl_rng_free(r);
-    int monomer = nagg == 0 || (nmono > 0 && u_kind < C->monomer_fraction);
-    long nclass = monomer ? nmono : nagg;
-    long j = campaign_nth_of_class(proj, monomer, (long)(u_pick * (double)nclass));
     size_t k = (size_t)(u_pile * (double)piles->npiles);
     if (k >= piles->npiles) k = piles->npiles - 1;
     memset(in, 0, sizeof *in);
@@ -109,7 +187,7 @@ int campaign_draw(const campaign_params *C, const collide_params *P, const piles
     in->pile = k;
     in->proj = proj;
     in->projectile = (size_t)j;
-    in->speed = C->speed_min * pow(C->speed_max / C->speed_min, u_speed);
+    in->speed = speed;
     in->angle = u_angle * C->angle_max;
     double rho = P->impact_radius * sqrt(u_rho), phi = 2 * M_PI * u_phi;
     in->impact_x = rho * cos(phi);
@@ -135,6 +213,9 @@ int campaign_draw(const campaign_params *C, const collide_params *P, const piles
     rec->thickness0 = piles->thickness[k];
     rec->porosity0 = piles->porosity[k];
     rec->mass0 = piles->pmass[k];
+    rec->stratum = s;
+    rec->w_log = w.log;
+    rec->w_uniform = w.uniform;
     return ERR_OK;
 }
 

@@ -26,6 +26,7 @@
 
 #include "collide.h"
 #include "conf.h"
+#include "design.h"
 #include "err.h"
 #include "outcome.h"
 #include "piles.h"
@@ -45,6 +46,9 @@ typedef struct {
     double angle_max_deg;     /* deg, as written in the config */
     double angle_max;         /* rad, derived at setup */
     double monomer_fraction;  /* 1, share of monomer projectiles */
+    char strata_ke[CONF_STR_MAX];     /* J, KE edges of the strata as written, or "none" */
+    char strata_counts[CONF_STR_MAX]; /* 1, collisions per stratum as written, or "none" */
+    design_t design;          /* the sampling design derived from the above (design.h) */
     /* [outcome] */
     outcome_params outcome;
 } campaign_params;

@@ -350,3 +350,22 @@ void conf_doc_markdown(const conf_schema *s, FILE *out)
     }
     fprintf(out, "\n");
 }
+
+int conf_parse_reals(const char *what, const char *text, double *out, size_t max, size_t *n,
+                     err_t *e)
+{
+    *n = 0;
+    const char *p = text;
+    for (;;) {
+        while (*p && isspace((unsigned char)*p)) p++;
+        if (!*p) break;
+        char *end;
+        double v = strtod(p, &end);
+        if (end == p || (*end && !isspace((unsigned char)*end)) || !isfinite(v))
+            return err_set(e, ERR_INPUT, "%s: '%s' is not a list of numbers", what, text);
+        if (*n >= max) return err_set(e, ERR_INPUT, "%s: more than %zu numbers", what, max);
+        out[(*n)++] = v;
+        p = end;
+    }
+    return ERR_OK;
+}

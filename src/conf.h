@@ -80,4 +80,10 @@ void conf_doc_markdown(const conf_schema *s, FILE *out);
 /* Look a key up; NULL if absent. Accepts "section.key" or a unique bare key. */
 const conf_key *conf_find(const conf_schema *s, const char *name);
 
+/* Parse the text value of a list key: finite reals separated by blanks, at
+ * most max of them, into out[0..*n).  what names the key in messages
+ * ("file: section.key"). */
+int conf_parse_reals(const char *what, const char *text, double *out, size_t max, size_t *n,
+                     err_t *e);
+
 #endif

@@ -31,6 +31,9 @@ typedef struct {
     double thickness0;        /* m, rim thickness before */
     double porosity0;         /* 1, rim porosity before */
     double mass0;             /* kg, rim mass before */
+    int64_t stratum;          /* 1, KE stratum of the sampling design, -1 unstratified */
+    double w_log;             /* 1, design weight towards log-uniform speeds (design.h) */
+    double w_uniform;         /* 1, design weight towards uniform speeds */
     /* --- outcome --- */
     int64_t displaced_pile;   /* 1, pile grains displaced but not lost */
     int64_t lost_pile;        /* 1, pile grains lost */

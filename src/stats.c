@@ -45,6 +45,10 @@ static const conf_key stats_keys[] = {
      "KE above which the shares of impacts raising porosity and height are counted (paper: 1e-11 J)"},
     {"claims", "crush_ke", CONF_REAL, "J", "2e-8", 0, 1, NULL, P(crush_ke),
      "KE above which the mean height loss is quoted (paper: 2e-8 J, > 80 %)"},
+    {"population", "law", CONF_STR, "", "log", 0, 0, "log|uniform|design", P(population),
+     "the population every statistic describes: impact speeds log-uniform or uniform over the "
+     "campaign's range (through the records' design weights), or the campaign's draws as they "
+     "are (docs/campaign.md)"},
     {"merge", "expected", CONF_INT, "1", "0", 0, 1e12, NULL, P(expected),
      "campaign size: indices 0 .. expected-1 are expected; 0 = unknown (gaps between the "
      "smallest and largest index are reported)"},
@@ -127,6 +131,7 @@ void stats_moments(double *v, size_t n, stats_moment *m)
     for (size_t i = 0; i < n; i++)
         if (isfinite(v[i])) v[k++] = v[i];
     m->n = k;
+    m->n_eff = (double)k;
     if (k == 0) {
         m->mean = m->sem = m->p16 = m->median = m->p84 = NAN;
         return;
@@ -144,18 +149,73 @@ void stats_moments(double *v, size_t n, stats_moment *m)
     m->p84 = stats_quantile(v, k, 0.84);
 }
 
-int stats_binned(const double *x, const double *y, const unsigned char *mask, size_t n,
-                 const double *edges, size_t nbins, size_t min_count, stats_moment *out,
+static int stats_cmp_vw(const void *a, const void *b)
+{
+    const stats_vw *x = a, *y = b;
+    return (x->v > y->v) - (x->v < y->v);
+}
+
+/* Weighted percentile q of p sorted by value: order statistic i sits at
+ * c_i = w_0 + ... + w_{i-1} on a scale of length W - w_{k-1}, with linear
+ * interpolation between neighbours; with every weight 1 this is
+ * stats_quantile's placement (h = q (k - 1)) operation for operation. */
+static double stats_wquantile(const stats_vw *p, size_t k, double wsum, double q)
+{
+    double h = q * (wsum - p[k - 1].w), c = 0;
+    for (size_t i = 0; i + 1 < k; i++) {
+        if (h < c + p[i].w) return p[i].v + (h - c) / p[i].w * (p[i + 1].v - p[i].v);
+        c += p[i].w;
+    }
+    return p[k - 1].v;
+}
+
+void stats_wmoments(stats_vw *p, size_t n, stats_moment *m)
+{
+    size_t k = 0;
+    for (size_t i = 0; i < n; i++)
+        if (isfinite(p[i].v) && p[i].w > 0) p[k++] = p[i];
+    m->n = k;
+    if (k == 0) {
+        m->n_eff = 0;
+        m->mean = m->sem = m->p16 = m->median = m->p84 = NAN;
+        return;
+    }
+    qsort(p, k, sizeof *p, stats_cmp_vw);
+    double sw = 0, sw2 = 0, swv = 0;
+    for (size_t i = 0; i < k; i++) {
+        sw += p[i].w;
+        sw2 += p[i].w * p[i].w;
+        swv += p[i].w * p[i].v;
+    }
+    m->mean = swv / sw;
+    m->n_eff = sw * sw / sw2;
+    double ss = 0;
+    for (size_t i = 0; i < k; i++) ss += p[i].w * p[i].w * (p[i].v - m->mean) * (p[i].v - m->mean);
+    m->sem = k > 1 && m->n_eff > 1 ? sqrt(ss / (sw * sw) * m->n_eff / (m->n_eff - 1)) : 0;
+    m->p16 = stats_wquantile(p, k, sw, 0.16);
+    m->median = stats_wquantile(p, k, sw, 0.5);
+    m->p84 = stats_wquantile(p, k, sw, 0.84);
+}
+
+int stats_binned(const double *x, const double *y, const double *w, const unsigned char *mask,
+                 size_t n, const double *edges, size_t nbins, size_t min_count, stats_moment *out,
                  err_t *e)
 {
     double *buf = err_malloc(e, n ? n : 1, sizeof *buf, "bin values");
-    if (!buf) return e->code;
+    stats_vw *pw = w ? err_malloc(e, n ? n : 1, sizeof *pw, "bin values") : NULL;
+    if (!buf || (w && !pw)) {
+        free(buf);
+        return e->code;
+    }
     for (size_t k = 0; k < nbins; k++) {
         size_t m = 0;
         for (size_t i = 0; i < n; i++)
-            if ((!mask || mask[i]) && isfinite(y[i]) && stats_bin(edges, nbins, x[i]) == (long)k)
+            if ((!mask || mask[i]) && isfinite(y[i]) && stats_bin(edges, nbins, x[i]) == (long)k) {
+                if (w) pw[m].v = y[i], pw[m].w = w[i];
                 buf[m++] = y[i];
-        stats_moments(buf, m, &out[k]);
+            }
+        if (w) stats_wmoments(pw, m, &out[k]);
+        else stats_moments(buf, m, &out[k]);
         if (out[k].n < min_count) {
             size_t keep = out[k].n;
             stats_moments(buf, 0, &out[k]);
@@ -163,6 +223,7 @@ int stats_binned(const double *x, const double *y, const unsigned char *mask, si
         }
     }
     free(buf);
+    free(pw);
     return ERR_OK;
 }
 
@@ -271,24 +332,56 @@ enum {
 typedef struct {
     size_t n;
     double *q[Q_COUNT];
+    double *w;                /* 1, design weight of each row towards the population; NULL: none */
     unsigned char *ok, *mono, *agg;
 } stats_cols;
 
 static void stats_cols_free(stats_cols *c)
 {
     for (int k = 0; k < Q_COUNT; k++) free(c->q[k]);
+    free(c->w);
     free(c->ok);
     free(c->mono);
     free(c->agg);
 }
 
-static int stats_cols_make(const record_t *rows, size_t n, stats_cols *c, err_t *e)
+void stats_population_text(const stats_params *p, char *buf, size_t n)
+{
+    if (strcmp(p->population, "design") == 0)
+        snprintf(buf, n, "design (the campaign's draws, unweighted)");
+    else
+        snprintf(buf, n, "%s (speeds %s over the campaign's range, through the design weights "
+                 "w_%s)", p->population, strcmp(p->population, "log") ? "uniform" : "log-uniform",
+                 p->population);
+}
+
+/* The design weight of a row towards the population p->population names
+ * (design.h); the "design" population takes the draws as they are. */
+static double stats_weight(const stats_params *p, const record_t *r)
+{
+    return strcmp(p->population, "uniform") == 0 ? r->w_uniform : r->w_log;
+}
+
+static int stats_cols_make(const stats_params *p, const record_t *rows, size_t n, stats_cols *c,
+                           err_t *e)
 {
     memset(c, 0, sizeof *c);
     c->n = n;
     size_t m = n ? n : 1;
     for (int k = 0; k < Q_COUNT; k++)
         if (!(c->q[k] = err_malloc(e, m, sizeof(double), "table column"))) goto fail;
+    if (strcmp(p->population, "design") != 0) {
+        if (!(c->w = err_malloc(e, m, sizeof(double), "weight column"))) goto fail;
+        for (size_t i = 0; i < n; i++) {
+            c->w[i] = stats_weight(p, &rows[i]);
+            if (!(c->w[i] > 0 && isfinite(c->w[i]))) {
+                err_set(e, ERR_INPUT, "collision %lld: design weight w_%s = %g is not positive "
+                        "(population.law = %s needs the campaign's weights)",
+                        (long long)rows[i].index, p->population, c->w[i], p->population);
+                goto fail;
+            }
+        }
+    }
     if (!(c->ok = err_malloc(e, m, 1, "row mask")) || !(c->mono = err_malloc(e, m, 1, "row mask")) ||
         !(c->agg = err_malloc(e, m, 1, "row mask")))
         goto fail;
@@ -377,7 +470,7 @@ typedef struct {
 } stats_series;
 
 static int stats_series_table(const char *dir, const char *file, const char *label,
-                              const char *what, const double *x, const char *xname,
+                              const char *population, const char *what, const double *x, const char *xname,
                               const char *xunits, int logx, const double *edges, size_t nb,
                               const stats_cols *c, const stats_series *s, size_t ns,
                               size_t min_count, err_t *e)
@@ -388,7 +481,8 @@ static int stats_series_table(const char *dir, const char *file, const char *lab
     if (!mom) return e->code;
     int st = ERR_OK;
     for (size_t j = 0; j < ns && st == ERR_OK; j++)
-        st = stats_binned(x, c->q[s[j].q], s[j].mask, c->n, edges, nb, min_count, mom + j * nb, e);
+        st = stats_binned(x, c->q[s[j].q], c->w, s[j].mask, c->n, edges, nb, min_count,
+                          mom + j * nb, e);
     FILE *f = NULL;
     if (st == ERR_OK) st = stats_text_open(path, &f, e);
     if (st != ERR_OK) {
@@ -396,6 +490,7 @@ static int stats_series_table(const char *dir, const char *file, const char *lab
         return st;
     }
     fprintf(f, "# %s\n# %s\n", label, what);
+    fprintf(f, "# population: %s\n", population);
     fprintf(f, "# spread: n, mean, standard error of the mean, 16th/50th/84th percentiles; "
                "NaN: fewer than %zu values\n", min_count);
     fprintf(f, "# 1 %s_lo (%s)  2 %s_hi  3 %s_mid (%s)\n", xname, xunits, xname, xname,
@@ -403,10 +498,13 @@ static int stats_series_table(const char *dir, const char *file, const char *lab
     for (size_t j = 0; j < ns; j++)
         fprintf(f, "# %zu-%zu %s (%s): n mean sem p16 median p84\n", 4 + 6 * j, 9 + 6 * j,
                 s[j].name, s[j].units);
+    fprintf(f, "# %zu-%zu effective sample size (sum w)^2 / sum w^2 of each group above, in "
+               "order\n", 4 + 6 * ns, 3 + 7 * ns);
     for (size_t k = 0; k < nb; k++) {
         double mid = logx ? sqrt(edges[k] * edges[k + 1]) : 0.5 * (edges[k] + edges[k + 1]);
         fprintf(f, "%.6g %.6g %.6g", edges[k], edges[k + 1], mid);
         for (size_t j = 0; j < ns; j++) stats_put_moment(f, &mom[j * nb + k]);
+        for (size_t j = 0; j < ns; j++) stats_put(f, mom[j * nb + k].n_eff);
         fprintf(f, "\n");
     }
     free(mom);
@@ -425,8 +523,8 @@ static int stats_map_table(const stats_params *p, const char *dir, const char *f
     stats_log_edges(p->ke_min, p->ke_max, nx, ex);
     stats_lin_edges(ylo, yhi, ny, ey);
     size_t n = c->n;
-    double *bt = err_malloc(e, n ? n : 1, sizeof *bt, "map values");
-    double *bp = err_malloc(e, n ? n : 1, sizeof *bp, "map values");
+    stats_vw *bt = err_malloc(e, n ? n : 1, sizeof *bt, "map values");
+    stats_vw *bp = err_malloc(e, n ? n : 1, sizeof *bp, "map values");
     FILE *f = NULL;
     char path[4200];
     snprintf(path, sizeof path, "%s/%s", dir, file);
@@ -436,9 +534,11 @@ static int stats_map_table(const stats_params *p, const char *dir, const char *f
         free(bp);
         return st;
     }
+    char pop[CONF_STR_MAX + 96];
+    stats_population_text(p, pop, sizeof pop);
     fprintf(f, "# %s\n# mean change of rim thickness (%%) and porosity per cell of KE (log bins) x "
-               "original %s (linear bins); NaN: fewer than %ld collisions\n",
-            label, yname, p->min_count);
+               "original %s (linear bins); NaN: fewer than %ld collisions\n# population: %s\n",
+            label, yname, p->min_count, pop);
     fprintf(f, "# 1 log10(ke_mid / J)  2 %s_mid (%s)  3 n  4 thickness change mean (%%)  "
                "5 porosity change mean (1)  6 ke_mid (J)  7 ke_lo  8 ke_hi  9 %s_lo  10 %s_hi\n",
             yname, yunits, yname, yname);
@@ -449,12 +549,13 @@ static int stats_map_table(const stats_params *p, const char *dir, const char *f
                 if (!c->ok[i] || stats_bin(ex, nx, c->q[Q_KE][i]) != (long)kx ||
                     stats_bin(ey, ny, c->q[qy][i]) != (long)ky)
                     continue;
-                if (isfinite(c->q[Q_DTHICK][i])) bt[m++] = c->q[Q_DTHICK][i];
-                if (isfinite(c->q[Q_DPOR][i])) bp[mp++] = c->q[Q_DPOR][i];
+                double w = c->w ? c->w[i] : 1.0;
+                if (isfinite(c->q[Q_DTHICK][i])) bt[m].v = c->q[Q_DTHICK][i], bt[m++].w = w;
+                if (isfinite(c->q[Q_DPOR][i])) bp[mp].v = c->q[Q_DPOR][i], bp[mp++].w = w;
             }
             stats_moment mt, mpo;
-            stats_moments(bt, m, &mt);
-            stats_moments(bp, mp, &mpo);
+            stats_wmoments(bt, m, &mt);
+            stats_wmoments(bp, mp, &mpo);
             double kmid = sqrt(ex[kx] * ex[kx + 1]);
             fprintf(f, "%.6g %.6g %zu", log10(kmid), 0.5 * (ey[ky] + ey[ky + 1]), mt.n);
             stats_put(f, mt.n >= (size_t)p->min_count ? mt.mean : NAN);
@@ -512,7 +613,7 @@ static int stats_angle_table(const stats_params *p, const char *dir, const char 
         }
         const int qs[4] = {Q_DTHICK, Q_DTHICK, Q_DPOR, Q_DPOR};
         for (int k = 0; k < 4 && st == ERR_OK; k++)
-            st = stats_binned(c->q[Q_ANGLE], c->q[qs[k]], mask[k], n, ea, na,
+            st = stats_binned(c->q[Q_ANGLE], c->q[qs[k]], c->w, mask[k], n, ea, na,
                               (size_t)p->min_count, mom + k * na, e);
         if (st) break;
         fprintf(f, "# group %zu: original porosity %.4g .. %.4g, %zu impacts\n", g, eg[g],
@@ -571,17 +672,19 @@ int stats_write_tables(const stats_params *p, const record_t *rows, size_t n, co
     if (mkdir(dir, 0777) != 0 && errno != EEXIST)
         return err_set(e, ERR_RUNTIME, "%s: cannot create: %s", dir, strerror(errno));
     stats_cols c;
-    ERR_TRY(stats_cols_make(rows, n, &c, e));
+    ERR_TRY(stats_cols_make(p, rows, n, &c, e));
     size_t nb = (size_t)p->ke_bins, mc = (size_t)p->min_count;
     double ek[STATS_MAX_BINS + 1];
     stats_log_edges(p->ke_min, p->ke_max, nb, ek);
     const double *ke = c.q[Q_KE];
+    char pop[CONF_STR_MAX + 96];
+    stats_population_text(p, pop, sizeof pop);
     int st = ERR_OK;
 #define SERIES(file, what, arr)                                                                  \
     do {                                                                                         \
         if (st == ERR_OK)                                                                        \
-            st = stats_series_table(dir, file, label, what, ke, "ke", "J", 1, ek, nb, &c, arr,  \
-                                    sizeof arr / sizeof arr[0], mc, e);                         \
+            st = stats_series_table(dir, file, label, pop, what, ke, "ke", "J", 1, ek, nb, &c,  \
+                                    arr, sizeof arr / sizeof arr[0], mc, e);                    \
     } while (0)
     const stats_series affected[] = {
         {"displaced fraction of the pile grains", Q_DISP_FRAC, c.ok, "1"},
@@ -640,8 +743,11 @@ int stats_summarise(const stats_params *p, const record_t *rows, size_t n, stats
 {
     memset(s, 0, sizeof *s);
     s->collisions = n;
-    size_t por_up = 0, h_up = 0, nratio = 0;
-    double loss = 0, ratio = 0;
+    /* Shares and means weighted towards the population (population.law);
+     * every weight is 1 for "design". */
+    int weighted = strcmp(p->population, "design") != 0;
+    double por_up = 0, h_up = 0, nratio = 0, loss = 0, ratio = 0;
+    double wh = 0, wh2 = 0, wc = 0, wc2 = 0;
     for (size_t i = 0; i < n; i++) {
         const record_t *r = &rows[i];
         if (r->status != 0) {
@@ -649,27 +755,37 @@ int stats_summarise(const stats_params *p, const record_t *rows, size_t n, stats
             continue;
         }
         s->used++;
+        double w = weighted ? stats_weight(p, r) : 1.0;
+        if (!(w > 0 && isfinite(w)))
+            return err_set(e, ERR_INPUT, "collision %lld: design weight w_%s = %g is not positive",
+                           (long long)r->index, p->population, w);
         if (r->ke > p->high_ke) {
             s->high_count++;
-            por_up += stats_porosity_change(r) > 0;
-            h_up += stats_thickness_change_pct(r) > 0;
+            wh += w;
+            wh2 += w * w;
+            por_up += w * (stats_porosity_change(r) > 0);
+            h_up += w * (stats_thickness_change_pct(r) > 0);
             if (r->lost_pile > 0 && r->mean_r_kept > 0 && isfinite(r->mean_r_lost)) {
-                ratio += r->mean_r_lost / r->mean_r_kept;
-                nratio++;
+                ratio += w * r->mean_r_lost / r->mean_r_kept;
+                nratio += w;
             }
         }
         if (r->ke > p->crush_ke) {
             double d = stats_thickness_change_pct(r);
             if (isfinite(d)) {
                 s->crush_count++;
-                loss += -d;
+                wc += w;
+                wc2 += w * w;
+                loss += -d * w;
             }
         }
     }
-    s->high_porosity_up = s->high_count ? (double)por_up / (double)s->high_count : NAN;
-    s->high_height_up = s->high_count ? (double)h_up / (double)s->high_count : NAN;
-    s->crush_height_loss = s->crush_count ? loss / (double)s->crush_count : NAN;
-    s->lost_over_kept = nratio ? ratio / (double)nratio : NAN;
+    s->high_porosity_up = s->high_count ? por_up / wh : NAN;
+    s->high_height_up = s->high_count ? h_up / wh : NAN;
+    s->high_neff = s->high_count ? wh * wh / wh2 : 0;
+    s->crush_height_loss = s->crush_count ? loss / wc : NAN;
+    s->crush_neff = s->crush_count ? wc * wc / wc2 : 0;
+    s->lost_over_kept = nratio > 0 ? ratio / nratio : NAN;
 
     /* KE where the mean displaced fraction overtakes the mean lost fraction:
      * the lowest populated bin k from which on every populated bin has
@@ -678,14 +794,16 @@ int stats_summarise(const stats_params *p, const record_t *rows, size_t n, stats
      * displaced <= lost, or if displaced > lost in every bin. */
     s->ke_cross = NAN;
     stats_cols c;
-    ERR_TRY(stats_cols_make(rows, n, &c, e));
+    ERR_TRY(stats_cols_make(p, rows, n, &c, e));
     size_t nb = (size_t)p->ke_bins;
     double ek[STATS_MAX_BINS + 1];
     stats_log_edges(p->ke_min, p->ke_max, nb, ek);
     stats_moment md[STATS_MAX_BINS], ml[STATS_MAX_BINS];
-    int st = stats_binned(c.q[Q_KE], c.q[Q_DISP_FRAC], c.ok, n, ek, nb, (size_t)p->min_count, md, e);
+    int st = stats_binned(c.q[Q_KE], c.q[Q_DISP_FRAC], c.w, c.ok, n, ek, nb,
+                          (size_t)p->min_count, md, e);
     if (st == ERR_OK)
-        st = stats_binned(c.q[Q_KE], c.q[Q_LOST_FRAC], c.ok, n, ek, nb, (size_t)p->min_count, ml, e);
+        st = stats_binned(c.q[Q_KE], c.q[Q_LOST_FRAC], c.w, c.ok, n, ek, nb,
+                          (size_t)p->min_count, ml, e);
     stats_cols_free(&c);
     if (st) return st;
     long k = -1, j = -1;
@@ -723,14 +841,17 @@ int stats_write_summary(const stats_params *p, const stats_summary *s,
             s->excluded);
     fprintf(f, "rows_read = %zu\nduplicates = %zu\nconflicts = %zu\nmissing = %zu\n", m->rows_in,
             m->duplicates, m->conflicts, m->missing);
+    fprintf(f, "population = %s\n", p->population);
     stats_kv(f, "high_ke_cut", p->high_ke);
     fprintf(f, "high_ke_count = %zu\n", s->high_count);
+    stats_kv(f, "high_ke_neff", s->high_neff);
     stats_kv(f, "high_ke_porosity_up_fraction", s->high_porosity_up);
     stats_kv(f, "high_ke_height_up_fraction", s->high_height_up);
     stats_kv(f, "high_ke_lost_over_kept_radius", s->lost_over_kept);
     stats_kv(f, "ke_displaced_over_lost", s->ke_cross);
     stats_kv(f, "crush_ke_cut", p->crush_ke);
     fprintf(f, "crush_count = %zu\n", s->crush_count);
+    stats_kv(f, "crush_neff", s->crush_neff);
     stats_kv(f, "crush_height_loss_pct", s->crush_height_loss);
     return stats_text_commit(path, f, e);
 }
@@ -767,6 +888,7 @@ int stats_write_macros(const stats_params *p, const stats_summary *s, int synthe
     fprintf(f, "\\newcommand{\\StatsSynthetic}{%s}\n", synthetic ? "1" : "0");
     fprintf(f, "\\newcommand{\\NCollisions}{%zu}\n", s->used);
     fprintf(f, "\\newcommand{\\NExcluded}{%zu}\n", s->excluded);
+    fprintf(f, "\\newcommand{\\PopulationLaw}{%s}\n", p->population);
     stats_tex_sci(f, "HighKECut", p->high_ke);
     fprintf(f, "\\newcommand{\\NHighKE}{%zu}\n", s->high_count);
     stats_tex_pct(f, "PctHighKEPorosityUp", s->high_porosity_up, 100);

@@ -43,6 +43,8 @@ typedef struct {
     /* [claims] */
     double high_ke;              /* J, the paper's "high-energy" cut (1e-11 J) */
     double crush_ke;             /* J, the cut of the height-loss claim (2e-8 J) */
+    /* [population] */
+    char population[CONF_STR_MAX]; /* "log", "uniform" or "design" (design.h) */
     /* [merge] */
     long expected;               /* 1, campaign size (indices 0..expected-1); 0: unknown */
     /* [synthetic] (read only by dustrim-synth-shards) */
@@ -59,6 +61,7 @@ int stats_check(const stats_params *p, err_t *e);
 /* Moments of one bin. */
 typedef struct {
     size_t n;                    /* 1, values */
+    double n_eff;                /* 1, effective sample size (sum w)^2 / sum w^2; n unweighted */
     double mean, sem;            /* units of the value */
     double p16, median, p84;     /* units of the value */
 } stats_moment;
@@ -74,10 +77,29 @@ long stats_bin(const double *edges, size_t nbins, double x);
 /* Moments of the finite values in v (n values; v is reordered). */
 void stats_moments(double *v, size_t n, stats_moment *m);
 
+/* One line naming the population of p->population, for table headers. */
+void stats_population_text(const stats_params *p, char *buf, size_t n);
+
+/* A value and its design weight (weighted moments). */
+typedef struct {
+    double v;                    /* units of the value */
+    double w;                    /* 1, design weight, > 0 */
+} stats_vw;
+
+/* Weighted moments of the finite values in p (reordered): the ratio
+ * estimator sum w v / sum w, its standard error
+ * sqrt(sum w^2 (v - mean)^2) / sum w times sqrt(n_eff / (n_eff - 1)), and
+ * weighted percentiles (the order statistics placed at their cumulative
+ * weight, linear between).  With every weight 1 these are the moments of
+ * stats_moments. */
+void stats_wmoments(stats_vw *p, size_t n, stats_moment *m);
+
 /* Bin y by x: out[k] for k < nbins gets the moments of the finite y whose x
- * falls in bin k and whose mask is set (mask NULL: all).  Bins with fewer
- * than min_count values are set to n and NaN moments. */
-int stats_binned(const double *x, const double *y, const unsigned char *mask, size_t n,
+ * falls in bin k and whose mask is set (mask NULL: all), weighted by w (NULL:
+ * unweighted).  Bins with fewer than min_count values are set to n and NaN
+ * moments. */
+int stats_binned(const double *x, const double *y, const double *w, const unsigned char *mask,
+                 size_t n,
                  const double *edges, size_t nbins, size_t min_count, stats_moment *out,
                  err_t *e);
 
@@ -108,10 +130,12 @@ typedef struct {
     size_t used;                 /* 1, rows with status 0 */
     size_t excluded;             /* 1, rows with status != 0 */
     size_t high_count;           /* 1, used rows with KE > high_ke */
+    double high_neff;            /* 1, their effective sample size under the population */
     double high_porosity_up;     /* 1, share of those whose porosity rose */
     double high_height_up;       /* 1, share of those whose thickness rose */
     double ke_cross;             /* J, KE where the mean displaced fraction overtakes the lost one (NaN: none) */
     size_t crush_count;          /* 1, used rows with KE > crush_ke */
+    double crush_neff;           /* 1, their effective sample size under the population */
     double crush_height_loss;    /* %, mean thickness loss of those (positive = loss) */
     double lost_over_kept;       /* 1, mean of mean_r_lost / mean_r_kept over high-KE rows with losses */
 } stats_summary;

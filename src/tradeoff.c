@@ -72,20 +72,7 @@ int tradeoff_parse_list(const char *what, const char *text, double *out, size_t 
 {
     *n = 0;
     if (!strcmp(text, TRADEOFF_NONE)) return ERR_OK;
-    const char *p = text;
-    for (;;) {
-        while (*p && isspace((unsigned char)*p)) p++;
-        if (!*p) break;
-        char *end;
-        double v = strtod(p, &end);
-        if (end == p || (*end && !isspace((unsigned char)*end)) || !isfinite(v))
-            return err_set(e, ERR_INPUT, "%s: '%s' is not a list of numbers", what, text);
-        if (*n >= max)
-            return err_set(e, ERR_INPUT, "%s: more than %zu numbers", what, max);
-        out[(*n)++] = v;
-        p = end;
-    }
-    return ERR_OK;
+    return conf_parse_reals(what, text, out, max, n, e);
 }
 
 int tradeoff_load(const char *path, const cli_sets *sets, tradeoff_params *T, err_t *e)
@@ -356,6 +343,10 @@ int tradeoff_run_case(const collide_params *P, const material_t *mat, const outc
     rec->thickness0 = piles->thickness[c->pile];
     rec->porosity0 = piles->porosity[c->pile];
     rec->mass0 = piles->pmass[c->pile];
+    /* A reference case is chosen, not drawn: it belongs to no stratum and
+     * carries no design weight of a population. */
+    rec->stratum = -1;
+    rec->w_log = rec->w_uniform = 1;
     collide_result res;
     memset(&res, 0, sizeof res);
     double t0 = tradeoff_thread_cpu();

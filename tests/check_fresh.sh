@@ -10,7 +10,7 @@
 #
 #   tests/check_fresh.sh [TARGET ...]     e.g. tests/check_fresh.sh check all
 #
-# FRESH_ROOT (default build/fresh) holds the system; FRESH_MIRROR the Debian
+# FRESH_ROOT (default $TMPDIR/dustrim-fresh, outside the tree) holds the system; FRESH_MIRROR the Debian
 # mirror (default: this machine's first bookworm source).  Needs root and
 # debootstrap (installed with apt-get when missing).  Exit 0 when every
 # target passed; the log of each is FRESH_ROOT/TARGET.log.
@@ -21,7 +21,7 @@ targets=("${@:-check}"); [ $# -gt 0 ] || targets=(check smoke)
 command -v debootstrap > /dev/null || { apt-get update -qq && apt-get install -y -qq debootstrap > /dev/null; } \
   || { echo "check-fresh: cannot install debootstrap" >&2; exit 2; }
 top=$(pwd)
-base=$(readlink -f "${FRESH_ROOT:-build/fresh}")
+base=$(readlink -f "${FRESH_ROOT:-${TMPDIR:-/var/tmp}/dustrim-fresh}")
 root=$base/root
 mirror=${FRESH_MIRROR:-$(sed -n 's/^URIs: *\(http[^ ]*debian\)$/\1/p; s/^deb \(http[^ ]*debian\) bookworm .*/\1/p' \
   /etc/apt/sources.list.d/*.sources /etc/apt/sources.list 2>/dev/null | head -1 || true)}

@@ -11,7 +11,7 @@
 set -u
 n=0; fail=0
 ok() { n=$((n+1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fail=1; fi; }
-listed=$(pipeline/deps.sh --list base tex)
+listed=$(pipeline/deps.sh --list base tex check)
 # What the listed packages pull in (hard dependencies only: apt-get runs
 # with --no-install-recommends), plus what Debian marks essential or required.
 closure=$( { echo "$listed"; apt-cache depends --recurse --no-recommends --no-suggests --no-conflicts \
@@ -56,7 +56,10 @@ for l in $libs; do
   ok $? "$(basename "$l") comes from ${p:-no package}, installed by deps.sh's packages"
 done
 # The commands: the pipeline's recipes, the figures' and the tests' scripts.
-for c in gcc make pkg-config gnuplot pdflatex bibtex pdftoppm pdffonts h5dump awk sed cmp diff sha256sum setpriv od; do
+# (the tests' commands: grep -ohw over tests/*.sh lists them; those of
+# coreutils, grep, sed, findutils, diffutils and util-linux are essential)
+for c in gcc make pkg-config gnuplot pdflatex bibtex pdftoppm pdffonts h5dump awk sed cmp diff \
+         sha256sum setpriv od mountpoint pgrep ps git xargs find; do
   f=$(command -v "$c") || { ok 1 "command $c is installed"; continue; }
   p=$(owner "$f"); [ -n "$p" ] && covered "$p"
   ok $? "command $c comes from ${p:-no package}, installed by deps.sh's packages"

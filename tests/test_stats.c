@@ -27,6 +27,9 @@ static record_t row(int64_t index, double ke, long npile, long disp, long lost)
     r.mean_r_kept = 1e-6;
     r.mean_r_lost = lost ? 2e-6 : NAN;
     r.r_sigma = 1e-6;
+    r.stratum = -1;
+    r.w_log = 1;
+    r.w_uniform = 1;
     return r;
 }
 
@@ -90,13 +93,42 @@ int main(void)
     double y[7] = {1, 3, 10, 20, 60, 5, 99};
     unsigned char mask[7] = {1, 1, 1, 1, 0, 1, 1};
     stats_moment bm[9];
-    CHECK(stats_binned(x, y, mask, 7, ed, 9, 2, bm, &e) == ERR_OK, "binned call");
+    CHECK(stats_binned(x, y, NULL, mask, 7, ed, 9, 2, bm, &e) == ERR_OK, "binned call");
     CHECK(bm[0].n == 2 && bm[0].mean == 2, "bin 0: mean of 1 and 3 = 2 (got %g)", bm[0].mean);
     CHECK(bm[1].n == 2 && bm[1].mean == 15, "bin 1: masked row left out, mean 15 (got %g)",
           bm[1].mean);
     CHECK_CLOSE(bm[1].sem, 5, 1e-14, 0, "bin 1: sem of 10, 20 = 5");
     CHECK(bm[6].n == 1 && isnan(bm[6].mean), "bin 6: 1 value < min_count 2 -> NaN, n kept");
     CHECK(bm[3].n == 0 && isnan(bm[3].mean), "empty bin -> NaN");
+
+    /* Weighted moments: every weight 1 gives the unweighted moments. */
+    {
+        double u[6] = {4, -1, 2.5, 9, 3, 7};
+        stats_vw pw[6];
+        for (int i = 0; i < 6; i++) pw[i].v = u[i], pw[i].w = 1;
+        stats_moment mu, mw;
+        stats_moments(u, 6, &mu);
+        stats_wmoments(pw, 6, &mw);
+        CHECK(mw.n == 6 && mw.n_eff == 6 && mw.mean == mu.mean && mw.p16 == mu.p16 &&
+                  mw.median == mu.median && mw.p84 == mu.p84,
+              "weights 1: n, n_eff, mean and percentiles are the unweighted ones");
+        CHECK_CLOSE(mw.sem, mu.sem, 1e-14, 0, "weights 1: the unweighted standard error");
+        /* Known answers: weights 3 and 1 on values 0 and 4: mean 1, n_eff 16/10;
+         * a weight of 2 is the value written twice. */
+        stats_vw a[2] = {{0, 3}, {4, 1}};
+        stats_wmoments(a, 2, &mw);
+        CHECK(mw.mean == 1 && fabs(mw.n_eff - 1.6) < 1e-15, "weights 3:1 on 0, 4: mean 1, n_eff 1.6");
+        stats_vw b[3] = {{1, 2}, {5, 1}, {NAN, 4}};
+        double c[3] = {1, 1, 5};
+        stats_wmoments(b, 3, &mw);
+        stats_moments(c, 3, &mu);
+        CHECK(mw.n == 2 && fabs(mw.mean - mu.mean) < 1e-15,
+              "weight 2 = the value twice for the mean (%g); NaN left out", mw.mean);
+        double yw[7] = {1, 3, 10, 20, 60, 5, 99}, ww[7] = {1, 3, 1, 1, 1, 1, 1};
+        CHECK(stats_binned(x, yw, ww, mask, 7, ed, 9, 2, bm, &e) == ERR_OK &&
+                  bm[0].mean == 2.5 && fabs(bm[0].n_eff - 1.6) < 1e-15,
+              "weighted bins: bin 0 mean (1 + 9) / 4 = 2.5 (got %g), n_eff 1.6", bm[0].mean);
+    }
 
     /* Merging: duplicates (one conflicting), gaps. */
     record_t rows[6] = {row(3, 1, 10, 1, 1), row(1, 1, 10, 1, 1), row(2, 1, 10, 1, 1),
@@ -167,11 +199,11 @@ int main(void)
     double vals[64];
     snprintf(path, sizeof path, "%s/affected.dat", tdir);
     int nv = table_line(path, 5, vals, 64);
-    CHECK(nv == 27, "affected.dat: 3 + 4 x 6 columns (got %d)", nv);
-    CHECK(nv == 27 && vals[3] == 2 && fabs(vals[4] - 0.1) < 1e-12 && fabs(vals[10] - 0.2) < 1e-12,
+    CHECK(nv == 31, "affected.dat: 3 + 4 x 6 columns + 4 effective sizes (got %d)", nv);
+    CHECK(nv == 31 && vals[30] == 2 && vals[3] == 2 && fabs(vals[4] - 0.1) < 1e-12 && fabs(vals[10] - 0.2) < 1e-12,
           "affected.dat bin 5: n 2, displaced 0.1, lost 0.2");
     nv = table_line(path, 6, vals, 64);
-    CHECK(nv == 27 && vals[3] == 2 && fabs(vals[4] - 0.4) < 1e-12,
+    CHECK(nv == 31 && vals[3] == 2 && fabs(vals[4] - 0.4) < 1e-12,
           "affected.dat bin 6: the failed row is excluded (n 2, displaced 0.4)");
     snprintf(path, sizeof path, "%s/rim-points.dat", tdir);
     nv = table_line(path, 17, vals, 64);

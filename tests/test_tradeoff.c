@@ -243,6 +243,7 @@ int main(void)
     rt.index = rc.index;
     rt.impact_x = rc.impact_x;
     rt.impact_y = rc.impact_y;
+    rt.w_uniform = rc.w_uniform;  /* a chosen case has no design weight */
     rt.cpu_s = rc.cpu_s = 0;
     CHECK(rc.status == 0 && rc.steps > 0 && memcmp(&rc, &rt, sizeof rc) == 0,
           "the record equals the campaign's (same reference frame and analysis)");

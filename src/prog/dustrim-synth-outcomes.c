@@ -92,6 +92,9 @@ static void synth_row(const synth_conf *c, long k, gsl_rng *r, record_t *o)
 {
     memset(o, 0, sizeof *o);
     o->index = k;
+    /* An unstratified draw: each row stands for itself in every population. */
+    o->stratum = -1;
+    o->w_log = o->w_uniform = 1;
     o->pile = (int64_t)gsl_rng_uniform_int(r, 100);
     o->projectile = (int64_t)gsl_rng_uniform_int(r, 1000);
     o->seed = (int64_t)(rng_stream_seed((uint64_t)c->seed, "synth-outcomes", (uint64_t)k) >> 1);

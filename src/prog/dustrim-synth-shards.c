@@ -82,6 +82,9 @@ static void synth_row(const stats_params *p, const outcome_params *op, int64_t k
 {
     memset(r, 0, sizeof *r);
     r->index = k;
+    /* An unstratified draw: each row stands for itself in every population. */
+    r->stratum = -1;
+    r->w_log = r->w_uniform = 1;
     r->seed = (int64_t)(rng_stream_seed((uint64_t)p->synth_seed, "synthetic", (uint64_t)k) >> 1);
     double s = M.lg_ke_lo + (M.lg_ke_hi - M.lg_ke_lo) * gsl_rng_uniform(g);
     r->ke = pow(10, s);
