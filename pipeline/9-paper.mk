@@ -10,13 +10,15 @@
 # paper/RUN/numbers.tex; pdflatex and bibtex then build paper/RUN/paper.pdf in
 # a scratch folder, which is renamed into place only when the build succeeded.
 
-# The macros no single stage owns: read from the libraries, the outcome table
-# and the collide-stage configs.
+# The macros no single stage owns: read from the libraries, the outcome table,
+# the collide-stage configs and stats.conf (its high-energy cut, for the share
+# of impacts above it under each speed law).
 $(DATA)/summary-macros.tex: $(BIN)/dustrim-summary $(DATA)/piles.h5 $(DATA)/projectiles.h5 \
-                            $(DATA)/outcomes.h5 $(COLLIDE_CONF) $(CAMPAIGN_CONF) $(COLLIDE_MATERIAL)
+                            $(DATA)/outcomes.h5 $(COLLIDE_CONF) $(CAMPAIGN_CONF) $(COLLIDE_MATERIAL) \
+                            $(CONF)/stats.conf
 	$(STAGE) "$^" "$@" -- $(BIN)/dustrim-summary --run $(RUN) --piles $(DATA)/piles.h5 \
 	  --projectiles $(DATA)/projectiles.h5 --outcomes $(DATA)/outcomes.h5 \
-	  --config $(COLLIDE_CONF) --campaign $(CAMPAIGN_CONF) -o $@
+	  --config $(COLLIDE_CONF) --campaign $(CAMPAIGN_CONF) --stats $(CONF)/stats.conf -o $@
 
 # Every number of the paper, in one file.
 PAPER_DIR ?= paper/$(RUN)

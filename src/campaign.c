@@ -115,6 +115,22 @@ static double campaign_p_projectile(const campaign_params *C, const projectiles_
     return (nmono == 0 ? 1.0 : 1.0 - C->monomer_fraction) / (double)nagg;
 }
 
+double campaign_share_above(const campaign_params *C, const projectiles_t *proj, double ke,
+                            int uniform)
+{
+    long nmono = campaign_count_class(proj, 1);
+    double vmin = C->speed_min, vmax = C->speed_max, share = 0;
+    for (size_t j = 0; j < proj->nproj; j++) {
+        /* KE = m v^2 / 2 > ke for v above vc (paper's KE). */
+        double vc = sqrt(2 * ke / proj->mass[j]), f;
+        if (vc <= vmin) f = 1;
+        else if (vc >= vmax) f = 0;
+        else f = uniform ? (vmax - vc) / (vmax - vmin) : log(vmax / vc) / log(vmax / vmin);
+        share += campaign_p_projectile(C, proj, nmono, j) * f;
+    }
+    return share;
+}
+
 /* Stratum s of a stratified design: keep drawing projectiles from r until
  * one can reach the stratum (the first try uses the collision's own
  * variates), then draw its speed log-uniformly over the speeds that do

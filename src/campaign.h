@@ -71,6 +71,13 @@ int campaign_draw(const campaign_params *C, const collide_params *P, const piles
                   const projectiles_t *proj, int64_t i, collide_input *in, record_t *rec,
                   err_t *e);
 
+/* The share of a population's impacts with KE above ke (J), exactly (an
+ * integral over the speed law, summed over the library with the campaign's
+ * projectile probabilities): uniform 0 for log-uniform speeds over the
+ * campaign's range, 1 for uniform speeds (design.h). */
+double campaign_share_above(const campaign_params *C, const projectiles_t *proj, double ke,
+                            int uniform);
+
 /* Fill the cost, status and outcome fields of rec from a finished run: the
  * outcome is analysed against the first-contact frame (the initial state
  * when the projectile never touched); a run stopped by a safety check keeps

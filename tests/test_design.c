@@ -252,6 +252,26 @@ int main(void)
           "share above 1e-11 J at uniform speeds: %.3f +- %.3f (stratified) vs %.3f +- %.3f",
           fs, es, fu, eu);
 
+    /* The exact shares above 1e-11 J (an integral over the speed laws)
+     * against the draws: log-uniform directly, uniform through w_uniform. */
+    {
+        cli_sets sets = {{"collisions=10"}, 1};
+        campaign_params C;
+        campaign_load(NULL, &sets, &C, &e);
+        double sl_ = campaign_share_above(&C, &proj, 1e-11, 0);
+        double sx = campaign_share_above(&C, &proj, 1e-11, 1);
+        long above = 0;
+        for (long i = 0; i < NDRAW; i++) above += un[i].ke > 1e-11;
+        double f = (double)above / NDRAW, sf = sqrt(f * (1 - f) / NDRAW);
+        CHECK(fabs(f - sl_) < 4 * sf, "share above 1e-11 J, log speeds: exact %.4f, drawn %.4f",
+              sl_, f);
+        CHECK(fabs(fu - sx) < 4 * eu, "share above 1e-11 J, uniform speeds: exact %.4f, "
+              "reweighted %.4f +- %.4f", sx, fu, eu);
+        CHECK(fabs(campaign_share_above(&C, &proj, 1e-30, 1) - 1) < 1e-12 &&
+                  campaign_share_above(&C, &proj, 1, 0) == 0,
+              "every impact above 1e-30 J, none above 1 J");
+    }
+
     /* The draws are reproducible and the unstratified ones are those of a
      * campaign without the strata keys (same variates, same order). */
     record_t again[3];

@@ -53,7 +53,7 @@ grow      | 5-grow.mk     | grow.conf      | dustrim-grow      | growth-collisio
 testscene | 6-render.mk   | testscene.conf | dustrim-testscene | -                  | -     | -
 render    | 6-render.mk   | render.conf    | dustrim-render dustrim-collide | snapshots fates | testscene stats pile agg | collide.conf campaign.conf material
 figures   | 7-figures.mk  | -              | -                 | affected-fraction affected-range monomer-vs-aggregate range-normalised rim-pre-post rim-change thickness-change-map porosity-change-map lost-kept-size incidence-angle | stats | -
-summary   | 9-paper.mk    | -              | dustrim-summary   | -                  | pile agg stats | collide.conf campaign.conf material
+summary   | 9-paper.mk    | -              | dustrim-summary   | -                  | pile agg stats | collide.conf campaign.conf material stats.conf
 tradeoff  | 8-tradeoff.mk | tradeoff.conf  | dustrim-tradeoff  | tradeoff           | pile agg | collide.conf campaign.conf material
 numbers   | 9-paper.mk    | -              | -                 | numbers.tex        | summary stats forest tradeoff | -
 paper     | 9-paper.mk    | -              | -                 | pdflatex           | numbers grow render figures tradeoff | -

@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "campaign.h"
+#include "stats.h"
 #include "cli.h"
 #include "collide.h"
 #include "h5io.h"
@@ -27,7 +28,7 @@ static void usage(void)
 {
     printf("usage: %s --run NAME --piles piles.h5 --projectiles projectiles.h5\n"
            "          --outcomes outcomes.h5 --config collide.conf --campaign campaign.conf\n"
-           "          -o macros.tex\n"
+           "          --stats stats.conf -o macros.tex\n"
            "       %s --help\n\n"
            "Writes the paper's macros for the libraries, material, engine settings and the\n"
            "campaign's size and cost (docs/paper.md lists them).\n"
@@ -36,7 +37,7 @@ static void usage(void)
 }
 
 typedef struct {
-    const char *run, *piles, *projs, *outcomes, *config, *campaign, *out;
+    const char *run, *piles, *projs, *outcomes, *config, *campaign, *stats, *out;
 } opts;
 
 static int parse(int argc, char **argv, opts *o, int *done, err_t *e)
@@ -53,6 +54,7 @@ static int parse(int argc, char **argv, opts *o, int *done, err_t *e)
         {"--outcomes", CLI_STR, &o->outcomes, .required = CLI_REQUIRED},
         {"--config", CLI_STR, &o->config, .required = CLI_REQUIRED},
         {"--campaign", CLI_STR, &o->campaign, .required = CLI_REQUIRED},
+        {"--stats", CLI_STR, &o->stats, .required = CLI_REQUIRED},
         {"-o", CLI_STR, &o->out, .required = CLI_REQUIRED},
         CLI_END,
     };
@@ -100,6 +102,8 @@ static int write_macros(const opts *o, FILE *f, err_t *e)
     campaign_params C;
     ERR_TRY(collide_load(o->config, NULL, &P, &mat, e));
     ERR_TRY(campaign_load(o->campaign, NULL, &C, e));
+    stats_params sp;
+    ERR_TRY(cli_config(&stats_schema, o->stats, NULL, &sp, e));
     ERR_TRY(piles_read(&pl, o->piles, e));
     int st = projectiles_read(&pj, o->projs, e);
     if (st) {
@@ -170,6 +174,11 @@ static int write_macros(const opts *o, FILE *f, err_t *e)
     num(f, "SpeedMin", C.speed_min);
     num(f, "SpeedMax", C.speed_max);
     fprintf(f, "\\newcommand{\\AngleMaxDeg}{%.0f}\n", C.angle_max_deg);
+    /* Which population the paper's fractions describe (docs/campaign.md):
+     * the share of impacts above the high-energy cut under each speed law,
+     * exact for this library, and that of the campaign as drawn. */
+    num(f, "PctAboveHighKELog", 100 * campaign_share_above(&C, &pj, sp.high_ke, 0));
+    num(f, "PctAboveHighKEUniform", 100 * campaign_share_above(&C, &pj, sp.high_ke, 1));
     /* Cost of the campaign: CPU time and particle-steps of the finished rows. */
     double *cpu = err_malloc(e, nrows, sizeof *cpu, "cost column");
     if (cpu == NULL) {
