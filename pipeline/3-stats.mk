@@ -14,7 +14,8 @@
 SHARDS ?=
 STATS_SYNTHETIC ?= $(if $(strip $(SHARDS)),0,1)
 STATS_TABLE_NAMES := affected range monomer-aggregate range-normalised rim-change \
-                     lost-kept-size rim-points map-ke-porosity map-ke-thickness incidence-angle
+                     lost-kept-size rim-points map-ke-porosity map-ke-thickness incidence-angle \
+                     claims
 STATS_TABLES := $(patsubst %,$(DATA)/tables/%.dat,$(STATS_TABLE_NAMES))
 STATS_OUT := $(DATA)/outcomes.h5 $(STATS_TABLES) $(DATA)/stats-summary.txt \
              $(DATA)/stats-macros.tex

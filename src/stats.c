@@ -49,6 +49,12 @@ static const conf_key stats_keys[] = {
      "the population every statistic describes: impact speeds log-uniform or uniform over the "
      "campaign's range (through the records' design weights), or the campaign's draws as they "
      "are (docs/campaign.md)"},
+    {"claims", "bootstrap", CONF_INT, "1", "1000", 10, 1e6, NULL, P(claims_bootstrap),
+     "bootstrap resamples behind each claim's 95 % interval (tables/claims.dat)"},
+    {"claims", "seed", CONF_INT, "1", "20261219", 0, 9e18, NULL, P(claims_seed),
+     "run seed of the claims' bootstrap streams"},
+    {"claims", "min_n", CONF_INT, "1", "10", 1, 1e6, NULL, P(claims_min_n),
+     "a claim whose KE range holds fewer collisions is untestable"},
     {"merge", "expected", CONF_INT, "1", "0", 0, 1e12, NULL, P(expected),
      "campaign size: indices 0 .. expected-1 are expected; 0 = unknown (gaps between the "
      "smallest and largest index are reported)"},
@@ -360,6 +366,11 @@ void stats_population_text(const stats_params *p, char *buf, size_t n)
 static double stats_weight(const stats_params *p, const record_t *r)
 {
     return strcmp(p->population, "uniform") == 0 ? r->w_uniform : r->w_log;
+}
+
+double stats_row_weight(const stats_params *p, const record_t *r)
+{
+    return strcmp(p->population, "design") == 0 ? 1.0 : stats_weight(p, r);
 }
 
 static int stats_cols_make(const stats_params *p, const record_t *rows, size_t n, stats_cols *c,
@@ -787,25 +798,28 @@ int stats_summarise(const stats_params *p, const record_t *rows, size_t n, stats
     s->crush_neff = s->crush_count ? wc * wc / wc2 : 0;
     s->lost_over_kept = nratio > 0 ? ratio / nratio : NAN;
 
-    /* KE where the mean displaced fraction overtakes the mean lost fraction:
-     * the lowest populated bin k from which on every populated bin has
+    stats_cols c;
+    ERR_TRY(stats_cols_make(p, rows, n, &c, e));
+    s->ke_cross = stats_crossover(p, c.q[Q_KE], c.q[Q_DISP_FRAC], c.q[Q_LOST_FRAC], c.w, n);
+    stats_cols_free(&c);
+    return ERR_OK;
+}
+
+double stats_crossover(const stats_params *p, const double *ke, const double *disp,
+                       const double *lost, const double *w, size_t n)
+{
+    /* The lowest populated bin k from which on every populated bin has
      * displaced > lost, interpolated in log KE between the populated bin j
      * below it (displaced <= lost) and k.  NaN if the top bin has
      * displaced <= lost, or if displaced > lost in every bin. */
-    s->ke_cross = NAN;
-    stats_cols c;
-    ERR_TRY(stats_cols_make(p, rows, n, &c, e));
     size_t nb = (size_t)p->ke_bins;
     double ek[STATS_MAX_BINS + 1];
     stats_log_edges(p->ke_min, p->ke_max, nb, ek);
     stats_moment md[STATS_MAX_BINS], ml[STATS_MAX_BINS];
-    int st = stats_binned(c.q[Q_KE], c.q[Q_DISP_FRAC], c.w, c.ok, n, ek, nb,
-                          (size_t)p->min_count, md, e);
-    if (st == ERR_OK)
-        st = stats_binned(c.q[Q_KE], c.q[Q_LOST_FRAC], c.w, c.ok, n, ek, nb,
-                          (size_t)p->min_count, ml, e);
-    stats_cols_free(&c);
-    if (st) return st;
+    err_t e = {0};
+    if (stats_binned(ke, disp, w, NULL, n, ek, nb, (size_t)p->min_count, md, &e) ||
+        stats_binned(ke, lost, w, NULL, n, ek, nb, (size_t)p->min_count, ml, &e))
+        return NAN;
     long k = -1, j = -1;
     for (long b = (long)nb - 1; b >= 0; b--) {
         if (!isfinite(md[b].mean) || !isfinite(ml[b].mean)) continue;
@@ -815,12 +829,10 @@ int stats_summarise(const stats_params *p, const record_t *rows, size_t n, stats
             break;
         }
     }
-    if (k >= 0 && j >= 0) {
-        double dj = md[j].mean - ml[j].mean, dk = md[k].mean - ml[k].mean;
-        double xj = log10(sqrt(ek[j] * ek[j + 1])), xk = log10(sqrt(ek[k] * ek[k + 1]));
-        s->ke_cross = pow(10, xj + (xk - xj) * (-dj) / (dk - dj));
-    }
-    return ERR_OK;
+    if (k < 0 || j < 0) return NAN;
+    double dj = md[j].mean - ml[j].mean, dk = md[k].mean - ml[k].mean;
+    double xj = log10(sqrt(ek[j] * ek[j + 1])), xk = log10(sqrt(ek[k] * ek[k + 1]));
+    return pow(10, xj + (xk - xj) * (-dj) / (dk - dj));
 }
 
 static void stats_kv(FILE *f, const char *key, double v)
@@ -879,7 +891,7 @@ static void stats_tex_pct(FILE *f, const char *name, double frac_or_pct, double 
 }
 
 int stats_write_macros(const stats_params *p, const stats_summary *s, int synthetic,
-                       const char *path, err_t *e)
+                       stats_macro_hook extra, void *ctx, const char *path, err_t *e)
 {
     FILE *f;
     ERR_TRY(stats_text_open(path, &f, e));
@@ -901,6 +913,7 @@ int stats_write_macros(const stats_params *p, const stats_summary *s, int synthe
         fprintf(f, "\\newcommand{\\LostOverKeptRadius}{%.2f}\n", s->lost_over_kept);
     else
         fprintf(f, "\\newcommand{\\LostOverKeptRadius}{n/a}\n");
+    if (extra) extra(ctx, f);
     return stats_text_commit(path, f, e);
 }
 

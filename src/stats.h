@@ -43,6 +43,9 @@ typedef struct {
     /* [claims] */
     double high_ke;              /* J, the paper's "high-energy" cut (1e-11 J) */
     double crush_ke;             /* J, the cut of the height-loss claim (2e-8 J) */
+    long claims_bootstrap;       /* 1, bootstrap resamples per claim */
+    long claims_seed;            /* 1, seed of the bootstrap streams */
+    long claims_min_n;           /* 1, fewer collisions in a claim's range: untestable */
     /* [population] */
     char population[CONF_STR_MAX]; /* "log", "uniform" or "design" (design.h) */
     /* [merge] */
@@ -76,6 +79,14 @@ long stats_bin(const double *edges, size_t nbins, double x);
 
 /* Moments of the finite values in v (n values; v is reordered). */
 void stats_moments(double *v, size_t n, stats_moment *m);
+
+/* The design weight of a row towards p->population (1 for "design"). */
+double stats_row_weight(const stats_params *p, const record_t *r);
+
+/* The KE (J) where the binned mean displaced fraction overtakes the lost
+ * one (w: design weights or NULL; NaN where there is no such crossing). */
+double stats_crossover(const stats_params *p, const double *ke, const double *disp,
+                       const double *lost, const double *w, size_t n);
 
 /* One line naming the population of p->population, for table headers. */
 void stats_population_text(const stats_params *p, char *buf, size_t n);
@@ -157,8 +168,10 @@ int stats_write_tables(const stats_params *p, const record_t *rows, size_t n, co
 /* Summary as "key = value" lines and as LaTeX macros, each via tmp+rename. */
 int stats_write_summary(const stats_params *p, const stats_summary *s,
                         const stats_merge_report *m, int synthetic, const char *path, err_t *e);
+/* extra (NULL: none) appends further macros to the same file, with ctx. */
+typedef void (*stats_macro_hook)(void *ctx, FILE *f);
 int stats_write_macros(const stats_params *p, const stats_summary *s, int synthetic,
-                       const char *path, err_t *e);
+                       stats_macro_hook extra, void *ctx, const char *path, err_t *e);
 
 /* Text output helpers: open "<path>.tmp"; close, check and rename. */
 int stats_text_open(const char *path, FILE **f, err_t *e);

@@ -221,7 +221,7 @@ int main(void)
     }
     CHECK(all, "every table written, no .tmp left");
     snprintf(path, sizeof path, "%s/macros.tex", dir);
-    CHECK(stats_write_macros(&p, &s, 0, path, &e) == ERR_OK, "write macros");
+    CHECK(stats_write_macros(&p, &s, 0, NULL, NULL, path, &e) == ERR_OK, "write macros");
     {
         FILE *f = fopen(path, "r");
         char buf[4096] = {0};

@@ -12,6 +12,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "claims.h"
 #include "cli.h"
 #include "h5io.h"
 #include "record.h"
@@ -41,6 +42,17 @@ static int cmp_str(const void *a, const void *b)
 
 /* Expand the command-line inputs: files as given, folders to their
  * shard-*.h5 in name order. */
+typedef struct {
+    const claims_row *rows;
+    size_t n;
+} claims_out;
+
+static void claims_hook(void *ctx, FILE *f)
+{
+    const claims_out *c = ctx;
+    claims_write_macros(c->rows, c->n, f);
+}
+
 static int expand(const char **args, int nargs, char ***paths, size_t *np, err_t *e)
 {
     char **out = calloc(MAX_INPUTS, sizeof *out);
@@ -236,7 +248,16 @@ int main(int argc, char **argv)
              h5io_version(), h5io_git(), hash, nrows, sum.excluded, np);
     if (st == ERR_OK) st = stats_write_tables(&p, all, nrows, tables, label, &e);
     if (st == ERR_OK) st = stats_write_summary(&p, &sum, &rep, synthetic, summary, &e);
-    if (st == ERR_OK) st = stats_write_macros(&p, &sum, synthetic, macros, &e);
+    /* The paper's claims, tested: tables/claims.dat and their macros. */
+    claims_row claims[CLAIMS_MAX];
+    claims_out co = {claims, claims_ndefs};
+    if (st == ERR_OK) st = claims_evaluate(&p, all, nrows, claims, &e);
+    if (st == ERR_OK) {
+        char cpath[H5IO_PATH_MAX + 16];
+        snprintf(cpath, sizeof cpath, "%s/claims.dat", tables);
+        st = claims_write_table(claims, claims_ndefs, label, cpath, &e);
+    }
+    if (st == ERR_OK) st = stats_write_macros(&p, &sum, synthetic, claims_hook, &co, macros, &e);
     free(text);
     free(all);
     free(inlist);
