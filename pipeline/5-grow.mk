@@ -11,7 +11,7 @@
 # It reads the projectile library (the dust population), the trained
 # forests of the forest stage (the outcome of each collision: predictor.name
 # = forest in grow.conf), its own config and the binary.
-GROW_TABLES := $(addprefix $(DATA)/tables/growth-,mass.dat rate.dat velocity.dat time.dat)
+GROW_TABLES := $(addprefix $(DATA)/tables/growth-,mass.dat rate.dat velocity.dat time.dat domain.dat)
 
 $(DATA)/growth.h5 $(GROW_TABLES) &: $(DATA)/projectiles.h5 $(DATA)/forest.h5 $(CONF)/grow.conf \
                                    $(BIN)/dustrim-grow

@@ -51,7 +51,17 @@ void forest_free(forest_model *m)
         for (long t = 0; t < m->p.n_trees; t++) tree_free(&m->trees[t]);
     free(m->trees);
     free(m->importance);
+    free(m->x_min);
+    free(m->x_max);
     forest_init(m);
+}
+
+uint64_t forest_outside(const forest_model *m, const double *x)
+{
+    uint64_t out = 0;
+    for (size_t k = 0; k < m->n_features; k++)
+        if (!(x[k] >= m->x_min[k] && x[k] <= m->x_max[k])) out |= 1ULL << (k < 63 ? k : 63);
+    return out;
 }
 
 int forest_check_params(const forest_params *p, size_t F, err_t *e)
@@ -418,6 +428,17 @@ int forest_train(forest_model *m, const char *name, const forest_params *p, cons
     m->n_out = p->task == FOREST_CLASSIFIER ? (size_t)p->n_classes : 1;
     m->seed = seed;
     m->n_train = n;
+    /* The training domain: where the model has seen data (forest_outside). */
+    m->x_min = malloc(F * sizeof *m->x_min);
+    m->x_max = malloc(F * sizeof *m->x_max);
+    if (!m->x_min || !m->x_max) return err_set(e, ERR_RUNTIME, "out of memory for model %s", name);
+    for (size_t k = 0; k < F; k++) {
+        m->x_min[k] = m->x_max[k] = X[k];
+        for (size_t i = 1; i < n; i++) {
+            m->x_min[k] = fmin(m->x_min[k], X[i * F + k]);
+            m->x_max[k] = fmax(m->x_max[k], X[i * F + k]);
+        }
+    }
 
     int st = ERR_OK;
     const long T = p->n_trees;
@@ -608,6 +629,14 @@ int forest_write(h5io_file *f, const forest_model *m, err_t *e)
     ERR_TRY_GOTO(st, h5io_write(f, path, H5IO_F64, 1, df, m->importance, "1",
                                 "mean impurity decrease per feature, normalised to sum 1", e),
                  done);
+    snprintf(path, sizeof path, "%s/x_min", g);
+    ERR_TRY_GOTO(st, h5io_write(f, path, H5IO_F64, 1, df, m->x_min, "feature_units",
+                                "smallest value of each feature over the training rows", e),
+                 done);
+    snprintf(path, sizeof path, "%s/x_max", g);
+    ERR_TRY_GOTO(st, h5io_write(f, path, H5IO_F64, 1, df, m->x_max, "feature_units",
+                                "largest value of each feature over the training rows", e),
+                 done);
 done:
     free(off);
     free(cnt);
@@ -710,6 +739,10 @@ int forest_read(h5io_file *f, const char *name, forest_model *m, err_t *e)
     NEED(d[0] == N && d[1] == K, "%s: %s: value is not %zu x %zu", f->path, g, N, K);
     RD("importance", H5IO_F64, 1, imp, "1");
     NEED(d[0] == m->n_features, "%s: %s: importance has %zu rows", f->path, g, d[0]);
+    RD("x_min", H5IO_F64, 1, m->x_min, "feature_units");
+    NEED(d[0] == m->n_features, "%s: %s: x_min has %zu rows", f->path, g, d[0]);
+    RD("x_max", H5IO_F64, 1, m->x_max, "feature_units");
+    NEED(d[0] == m->n_features, "%s: %s: x_max has %zu rows", f->path, g, d[0]);
     m->trees = calloc(T, sizeof *m->trees);
     NEED(m->trees != NULL, "out of memory reading %s", name);
     m->importance = imp;

@@ -36,7 +36,7 @@
 #include "h5io.h"
 
 #define FOREST_SCHEMA "dustrim-forest"
-#define FOREST_SCHEMA_VERSION 1
+#define FOREST_SCHEMA_VERSION 2
 #define FOREST_NAME_MAX 64
 #define FOREST_TEXT_MAX 1024
 /* Classes a classifier may have: the pipeline uses 2 (loss, gain); the split
@@ -75,6 +75,7 @@ typedef struct {
     size_t n_train;                      /* 1, rows the model was trained on */
     forest_tree *trees;                  /* p.n_trees trees */
     double *importance;                  /* 1, n_features: mean impurity decrease, sums to 1 */
+    double *x_min, *x_max;               /* feature units, n_features: the training rows' range */
     /* Metadata the caller sets (saved and loaded; not used by the trees). */
     char features[FOREST_TEXT_MAX];      /* comma-separated feature names, in column order */
     char feature_units[FOREST_TEXT_MAX]; /* comma-separated units of the features */
@@ -102,6 +103,11 @@ int forest_train(forest_model *m, const char *name, const forest_params *p, cons
  * trees' leaf values.  Classifier: the class with the largest mean fraction
  * (lowest index on a tie), as a double. */
 double forest_predict(const forest_model *m, const double *x);
+
+/* Whether x lies inside the training rows' range in every feature: 0 when
+ * it does, else a bit mask of the features outside (bit k: feature k, for
+ * k < 63; bit 63 stands for any feature beyond). */
+uint64_t forest_outside(const forest_model *m, const double *x);
 
 /* Classifier: the mean class fractions over the trees into proba[n_out]
  * (regressor: proba[0] = the prediction). */

@@ -70,6 +70,10 @@ static const conf_key grow_keys[] = {
       "upper clip of the rim porosity (paper's most porous pile)"),
     K("rim", "pile_radius", CONF_REAL, "m", "5e-5", 1e-7, 1e-2, NULL, pile_radius,
       "radius of the pile one collision acts on (paper: 50 um)"),
+    K("rim", "model", CONF_STR, "", "paper", 0, 0, "paper|shell", rim_model,
+      "how a pile's predicted porosity change maps onto the rim: paper = the whole change "
+      "(the rim answers as the pile did), shell = its share of the surface, "
+      "pile_radius^2 / (4 R_ch^2) (docs/growth.md)"),
     K("rim", "angle_min", CONF_REAL, "rad", "0", 0, 1.5707963267948966, NULL, angle_min,
       "smallest incidence angle from the normal"),
     K("rim", "angle_max", CONF_REAL, "rad", "0.5235987755982988", 0, 1.5707963267948966, NULL,
@@ -93,8 +97,40 @@ const conf_schema grow_schema = {
     "grow", "dustrim-grow: the rim-growth Monte Carlo (grow.conf).", grow_keys,
     sizeof grow_keys / sizeof grow_keys[0]};
 
+/* The paper's reading: the rim state that the next impact meets is the
+ * state the pile was left in, so the rim takes the whole predicted change
+ * (the paper ties its growth pattern to "the reduced porosity of the rimmed
+ * chondrule", which a 1/400 share could not produce). */
+static double grow_share_paper(const grow_params *p)
+{
+    (void)p;
+    return 1.0;
+}
+
+/* The area-averaged reading: one impact changes its pile's patch, a share
+ * r_pile^2 / (4 R_ch^2) of the surface; the rim's mean porosity moves by that
+ * share of the pile's change. */
+static double grow_share_shell(const grow_params *p)
+{
+    return p->pile_radius * p->pile_radius / (4.0 * p->ch_radius * p->ch_radius);
+}
+
+const grow_rim_model grow_rim_models[] = {
+    {"paper", "the rim takes the pile's whole predicted porosity change (the paper's reading)",
+     grow_share_paper},
+    {"shell", "the rim's mean porosity takes the pile's share of the surface, "
+              "r_pile^2 / (4 R_ch^2), of the change", grow_share_shell},
+};
+const size_t grow_rim_nmodels = sizeof grow_rim_models / sizeof grow_rim_models[0];
+
 int grow_setup(grow_params *p, err_t *e)
 {
+    p->porosity_share = NAN;
+    for (size_t k = 0; k < grow_rim_nmodels; k++)
+        if (strcmp(p->rim_model, grow_rim_models[k].name) == 0)
+            p->porosity_share = grow_rim_models[k].porosity_share(p);
+    if (!(p->porosity_share >= 0))
+        return err_set(e, ERR_INPUT, "rim.model: unknown model '%s'", p->rim_model);
     char buf[CONF_STR_MAX];
     snprintf(buf, sizeof buf, "%s", p->alphas);
     p->nalpha = 0;
@@ -264,6 +300,7 @@ void grow_series_free(grow_series *s)
     free(s->projectile);
     free(s->gain);
     free(s->clip);
+    free(s->outside_mask);
     memset(s, 0, sizeof *s);
 }
 
@@ -276,7 +313,8 @@ static int grow_series_alloc(grow_series *s, size_t cap, err_t *e)
             return ERR_RUNTIME;
     if ((s->projectile = err_malloc(e, cap, sizeof(int64_t), "growth series")) == NULL ||
         (s->gain = err_malloc(e, cap, sizeof(int32_t), "growth series")) == NULL ||
-        (s->clip = err_malloc(e, cap, sizeof(int32_t), "growth series")) == NULL)
+        (s->clip = err_malloc(e, cap, sizeof(int32_t), "growth series")) == NULL ||
+        (s->outside_mask = err_malloc(e, cap, sizeof(int64_t), "growth series")) == NULL)
         return ERR_RUNTIME;
     s->cap = cap;
     return ERR_OK;
@@ -357,7 +395,8 @@ int grow_run(const grow_ctx *c, size_t ia, long k, grow_series *s, err_t *e)
             s->clipped++;
         }
         m_rim = (m_rim + dm > 0) ? m_rim + dm : 0.0;
-        phi = fmin(fmax(phi + f_patch * o.dporosity, p->porosity_min), p->porosity_max);
+        /* The rim model's share of the pile's porosity change (rim.model). */
+        phi = fmin(fmax(phi + p->porosity_share * o.dporosity, p->porosity_min), p->porosity_max);
         R = grow_radius(p, m_rim, phi);
         if (o.gain && per[j] > 0) per[j]--;  /* a particle that sticks leaves the population */
         size_t n = s->n++;
@@ -375,6 +414,8 @@ int grow_run(const grow_ctx *c, size_t ia, long k, grow_series *s, err_t *e)
         s->projectile[n] = L->index[j];
         s->gain[n] = o.gain;
         s->clip[n] = clip;
+        s->outside_mask[n] = (int64_t)o.outside;
+        s->outside += o.outside != 0;
     }
 done:
     free(per);
@@ -444,6 +485,9 @@ static const grow_column grow_columns[] = {
     {"gain", H5IO_I32, offsetof(grow_series, gain), "1", "1 if the predictor said gain"},
     {"clipped", H5IO_I32, offsetof(grow_series, clip), "1",
      "1 if the predicted loss exceeded the rim mass and was clipped"},
+    {"outside", H5IO_I64, offsetof(grow_series, outside_mask), "1",
+     "features outside the forest's training range: bit k for feature k of the classifier's "
+     "features attribute, 0 inside"},
 };
 #define GROW_NCOL (sizeof grow_columns / sizeof grow_columns[0])
 
@@ -492,6 +536,7 @@ int grow_write(const char *path, const grow_ctx *c, const grow_series *runs, siz
         {"count", "collisions done"},
         {"stop", "why it stopped: 0 collision count reached, 1 time limit, 2 no dust left"},
         {"clipped", "collisions whose predicted loss was clipped at zero rim mass"},
+        {"outside", "collisions whose features left the forest's training range"},
     };
     size_t off = 0;
     for (size_t q = 0; q < sizeof ic / sizeof ic[0]; q++) {
@@ -500,7 +545,7 @@ int grow_write(const char *path, const grow_ctx *c, const grow_series *runs, siz
             const grow_series *s = &runs[i];
             int64_t v = q == 0 ? s->realisation : q == 1 ? (int64_t)s->seed
                       : q == 2 ? (int64_t)off : q == 3 ? (int64_t)s->n
-                      : q == 4 ? s->stop : s->clipped;
+                      : q == 4 ? s->stop : q == 5 ? s->clipped : s->outside;
             iv[i] = v;
             off += s->n;
         }
@@ -715,6 +760,25 @@ vout:
             fprintf(t.f, "%g %ld %zu %.8g %.8g %.6g %.6g\n", s->alpha, s->realisation, n + 1,
                     s->time[n], s->rim_mass[n] * GROW_NG, s->thickness[n] * GROW_UM,
                     s->porosity[n]);
+    }
+    ERR_TRY_GOTO(st, grow_table_close(&t, e), out);
+
+    /* growth-domain.dat: how often the predictor was asked outside the
+     * range it was trained on (rim thickness and mass of a thin rim, most
+     * often), per alpha over all realisations. */
+    ERR_TRY_GOTO(st, grow_table_open(&t, dir, "growth-domain.dat", e), out);
+    fprintf(t.f, "# dustrim-grow: forest queries outside the training range (any feature), per "
+                 "alpha over all realisations; rim model %s\n"
+                 "alpha collisions outside share_outside\n", p->rim_model);
+    for (size_t ia = 0; ia < na; ia++) {
+        size_t nc = 0, no = 0;
+        for (size_t k = 0; k < R; k++) {
+            nc += runs[ia * R + k].n;
+            no += (size_t)runs[ia * R + k].outside;
+        }
+        fprintf(t.f, "%g %zu %zu", p->alpha[ia], nc, no);
+        grow_put(t.f, nc ? (double)no / (double)nc : NAN);
+        fprintf(t.f, "\n");
     }
     ERR_TRY_GOTO(st, grow_table_close(&t, e), out);
 out:

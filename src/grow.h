@@ -81,6 +81,8 @@ typedef struct {
     double porosity0;             /* 1, porosity the first grains build */
     double porosity_min, porosity_max; /* 1, porosity clip */
     double pile_radius;           /* m, radius of the DEM pile a collision acts on */
+    char rim_model[CONF_STR_MAX]; /* how a pile's change maps onto the rim (grow_rim_models) */
+    double porosity_share;        /* 1, share of the pile's porosity change the rim takes (derived) */
     double angle_min, angle_max;  /* rad, incidence-angle range */
     /* [predictor] */
     char predictor[CONF_STR_MAX]; /* predictor row name */
@@ -133,6 +135,7 @@ typedef struct {
     size_t n, cap;                /* 1, collisions done / allocated */
     int stop;                     /* 1, GROW_STOP_* */
     long clipped;                 /* 1, collisions whose loss was clipped at zero rim mass */
+    long outside;                 /* 1, collisions whose features left the forest's training range */
     double *time;                 /* s, time of the collision */
     double *rim_mass;             /* kg, rim mass after */
     double *thickness;            /* m, rim thickness after */
@@ -147,7 +150,19 @@ typedef struct {
     int64_t *projectile;          /* 1, library row of the partner */
     int32_t *gain;                /* 1, predictor said gain */
     int32_t *clip;                /* 1, 1 if the loss was clipped */
+    int64_t *outside_mask;        /* 1, features outside the training range (forest_outside bits) */
 } grow_series;
+
+/* How the predicted change of a 50 um pile maps onto the whole rim
+ * (docs/growth.md, "Rim update"): a row per reading, chosen by rim.model. */
+typedef struct {
+    const char *name;
+    const char *doc;
+    /* share of the pile's porosity change that the rim's porosity takes */
+    double (*porosity_share)(const grow_params *p);
+} grow_rim_model;
+extern const grow_rim_model grow_rim_models[];
+extern const size_t grow_rim_nmodels;
 
 void grow_series_free(grow_series *s);
 

@@ -46,7 +46,8 @@ static int predict_forest_open(predict_model *m, const predict_params *p, err_t 
 }
 
 /* Evaluate one model on the features of f, given as a record row. */
-static int predict_forest_one(const forest_model *fm, const record_t *r, double *out, err_t *e)
+static int predict_forest_one(const forest_model *fm, const record_t *r, double *out,
+                              uint64_t *outside, err_t *e)
 {
     double x[64];
     if (fm->n_features > sizeof x / sizeof x[0])
@@ -54,6 +55,7 @@ static int predict_forest_one(const forest_model *fm, const record_t *r, double 
                        fm->n_features);
     ERR_TRY(learn_x_from_record(fm, r, x, e));
     *out = forest_predict(fm, x);
+    if (outside) *outside = forest_outside(fm, x);
     return ERR_OK;
 }
 
@@ -74,14 +76,15 @@ static int predict_forest_eval(const predict_model *m, const predict_features *f
     r.angle = f->angle;
     r.ke = f->ke;
     double cls = 0, dm = 0;
-    ERR_TRY(predict_forest_one(&s->m[PF_CLASS], &r, &cls, e));
+    /* The classifier saw every training row: its range is the domain. */
+    ERR_TRY(predict_forest_one(&s->m[PF_CLASS], &r, &cls, &o->outside, e));
     o->gain = cls == PREDICT_GAIN_CLASS;
-    ERR_TRY(predict_forest_one(&s->m[o->gain ? PF_GAIN : PF_LOSS], &r, &dm, e));
+    ERR_TRY(predict_forest_one(&s->m[o->gain ? PF_GAIN : PF_LOSS], &r, &dm, NULL, e));
     /* Each class's regressor was trained on its own class only; keep the
      * sign the classifier chose. */
     o->dmass = o->gain ? fabs(dm) : -fabs(dm);
-    ERR_TRY(predict_forest_one(&s->m[PF_THICK], &r, &o->dthickness, e));
-    ERR_TRY(predict_forest_one(&s->m[PF_PORO], &r, &o->dporosity, e));
+    ERR_TRY(predict_forest_one(&s->m[PF_THICK], &r, &o->dthickness, NULL, e));
+    ERR_TRY(predict_forest_one(&s->m[PF_PORO], &r, &o->dporosity, NULL, e));
     return ERR_OK;
 }
 
@@ -102,6 +105,7 @@ static int predict_constant_eval(const predict_model *m, const predict_features 
     o->gain = o->dmass >= 0;
     o->dthickness = m->params.const_dthickness;
     o->dporosity = m->params.const_dporosity;
+    o->outside = 0;  /* no training domain */
     return ERR_OK;
 }
 

@@ -53,6 +53,8 @@ typedef struct {
     double dmass;         /* kg, rim mass after minus before */
     double dthickness;    /* m, thickness after minus before (of the pile) */
     double dporosity;     /* 1, porosity after minus before (of the pile) */
+    uint64_t outside;     /* 1, bit mask of the features outside the model's training range
+                           * (forest_outside; 0: inside, or a model without a domain) */
 } predict_outcome;
 
 typedef struct {

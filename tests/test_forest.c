@@ -245,6 +245,24 @@ int main(void)
             same &= forest_predict(&back, Xt + i * F2) == forest_predict(&m1, Xt + i * F2);
         for (int f = 0; f < F2; f++) same &= back.importance[f] == m1.importance[f];
         CHECK(same, "round trip: parameters, importances and %d predictions identical", NT);
+        /* The training domain: each feature's range over the rows, saved and
+         * read back, and forest_outside flags a row beyond it by feature. */
+        int dom = 1;
+        for (int f = 0; f < F2; f++) {
+            double lo = X[f], hi = X[f];
+            for (int i = 1; i < NT; i++) lo = fmin(lo, X[i * F2 + f]), hi = fmax(hi, X[i * F2 + f]);
+            dom &= back.x_min[f] == lo && back.x_max[f] == hi && m1.x_min[f] == lo;
+        }
+        CHECK(dom, "x_min / x_max: the training rows' range of every feature, after the round trip");
+        double xo[F2];
+        memcpy(xo, X, sizeof xo);
+        CHECK(forest_outside(&back, xo) == 0, "a training row is inside the domain");
+        xo[2] = back.x_max[2] + 1;
+        xo[0] = back.x_min[0] - 1;
+        CHECK(forest_outside(&back, xo) == ((1u << 2) | 1u), "beyond the range in features 0 and 2: "
+              "bits 0 and 2 (got %#llx)", (unsigned long long)forest_outside(&back, xo));
+        xo[1] = NAN;
+        CHECK(forest_outside(&back, xo) & (1u << 1), "a NaN feature is outside");
         CHECK(forest_feature_index(&back, "d") == 3 && forest_feature_index(&back, "x") == -1 &&
               forest_feature_index(&back, "") == -1, "feature lookup by name");
         forest_free(&back);

@@ -259,19 +259,36 @@ int main(int argc, char **argv)
         grow_series_free(&s);
     }
 
-    /* Porosity: a collision moves the rim porosity by the pile's share of the surface. */
+    /* Porosity: rim.model = shell moves the rim porosity by the pile's share of
+     * the surface, rim.model = paper by the pile's whole change. */
     {
         grow_params q = p;
         q.collisions = 1;
         q.const_dporosity = -0.2;
+        snprintf(q.rim_model, sizeof q.rim_model, "shell");
+        CHECK(grow_setup(&q, &e) == ERR_OK, "rim.model = shell");
         grow_series s;
         run_one(&q, &L, &d, &s, &e);
         double f = q.pile_radius * q.pile_radius / (4 * q.ch_radius * q.ch_radius);
-        CHECK_CLOSE(s.porosity[0], q.porosity0 - 0.2 * f, 1e-14, 0, "porosity += f_patch dporosity");
+        CHECK_CLOSE(s.porosity[0], q.porosity0 - 0.2 * f, 1e-14, 0, "shell: porosity += f_patch dporosity");
         grow_series_free(&s);
+        snprintf(q.rim_model, sizeof q.rim_model, "paper");
+        CHECK(grow_setup(&q, &e) == ERR_OK && q.porosity_share == 1, "rim.model = paper");
+        run_one(&q, &L, &d, &s, &e);
+        CHECK_CLOSE(s.porosity[0], q.porosity0 - 0.2, 1e-14, 0, "paper: porosity += dporosity");
+        CHECK(s.outside == 0 && s.outside_mask[0] == 0,
+              "the constant predictor has no training domain: nothing flagged");
+        grow_series_free(&s);
+        snprintf(q.rim_model, sizeof q.rim_model, "patchwork");
+        err_clear(&e);
+        CHECK(grow_setup(&q, &e) == ERR_INPUT && strstr(e.msg, "rim.model") &&
+                  strstr(e.msg, "patchwork"), "an unknown rim model is refused (%s)", e.msg);
+        snprintf(q.rim_model, sizeof q.rim_model, "shell");
+        grow_setup(&q, &e);
         q.collisions = 50;
         q.const_dporosity = -1.0;
         q.pile_radius = 2 * q.ch_radius;  /* f_patch = 1: clip at porosity_min */
+        grow_setup(&q, &e);
         run_one(&q, &L, &d, &s, &e);
         CHECK(s.porosity[s.n - 1] == q.porosity_min, "porosity clipped at porosity_min");
         grow_series_free(&s);
