@@ -10,15 +10,28 @@
 # One run writes the models (forest.h5, read by the growth stage), the
 # metrics and feature importances as a text table for gnuplot, and the
 # numbers as LaTeX macros for the paper: a grouped target.  It depends on
-# its program, its own config and outcomes.h5 only.
-FOREST_OUT := $(DATA)/forest.h5 $(DATA)/tables/forest-metrics.dat $(DATA)/forest-macros.tex
+# its program, its own config and outcomes.h5 only.  The same run draws the
+# learning curve (the classifier's accuracy and the mass regressors' errors
+# against the number of training collisions, with its extrapolation and the
+# balance and feature checks): its table and its macros.
+FOREST_OUT := $(DATA)/forest.h5 $(DATA)/tables/forest-metrics.dat $(DATA)/forest-macros.tex \
+              $(DATA)/tables/forest-learning.dat $(DATA)/learning-macros.tex
 
 $(FOREST_OUT) &: $(BIN)/dustrim-forest $(CONF)/forest.conf $(DATA)/outcomes.h5
 	@mkdir -p $(DATA)/tables
 	$(if $(STAGE),$(STAGE) "$^" "$(FOREST_OUT)" --) \
 	  $(BIN)/dustrim-forest --config $(CONF)/forest.conf --outcomes $(DATA)/outcomes.h5 \
 	    -o $(DATA)/forest.h5 --metrics $(DATA)/tables/forest-metrics.dat \
-	    --macros $(DATA)/forest-macros.tex
+	    --macros $(DATA)/forest-macros.tex --learning $(DATA)/tables/forest-learning.dat \
+	    --learning-macros $(DATA)/learning-macros.tex
+
+# The learning curve's figure: accuracy against training collisions, with
+# the extrapolation, and the mass regressors' errors.
+$(FIG)/learning-curve.png $(FIG)/learning-curve.pdf &: $(DATA)/tables/forest-learning.dat \
+    figures/learning-curve.gp figures/style.gp
+	@mkdir -p $(FIG)
+	for fmt in png pdf; do gnuplot -e "in='$<'; out='$(FIG)/learning-curve'; fmt='$$fmt'" \
+	  figures/learning-curve.gp || exit 1; done
 
 # Input.  outcomes.h5 is made by the stats stage (pipeline/3-stats.mk, read
 # before this file; it defines STATS_OUT).  On a checkout without that
@@ -38,4 +51,4 @@ endif
 ## forest: train the outcome forests, write forest.h5, metrics and macros
 forest: $(FOREST_OUT)
 
-PIPELINE_OUT += $(FOREST_OUT)
+PIPELINE_OUT += $(FOREST_OUT) $(FIG)/learning-curve.png $(FIG)/learning-curve.pdf

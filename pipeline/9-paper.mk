@@ -23,6 +23,7 @@ $(DATA)/summary-macros.tex: $(BIN)/dustrim-summary $(DATA)/piles.h5 $(DATA)/proj
 # Every number of the paper, in one file.
 PAPER_DIR ?= paper/$(RUN)
 PAPER_MACROS := $(DATA)/summary-macros.tex $(DATA)/stats-macros.tex $(DATA)/forest-macros.tex \
+                $(DATA)/learning-macros.tex \
                 $(DATA)/tradeoff-macros.tex
 $(PAPER_DIR)/numbers.tex: $(PAPER_MACROS)
 	@mkdir -p $(@D)
@@ -32,7 +33,7 @@ $(PAPER_DIR)/numbers.tex: $(PAPER_MACROS)
 PAPER_FIGS := $(addprefix $(FIG)/,$(addsuffix .pdf,snapshot-collision snapshot-fates \
   affected-fraction affected-range monomer-vs-aggregate range-normalised rim-pre-post \
   rim-change thickness-change-map porosity-change-map lost-kept-size incidence-angle \
-  relative-velocity growth-collisions growth-rate tradeoff))
+  relative-velocity growth-collisions growth-rate learning-curve tradeoff))
 PAPER_SRC := paper/paper.tex paper/intro-method.tex paper/cost.tex paper/refs.bib
 
 # The PDF.  pdflatex runs three times around bibtex so that citations and

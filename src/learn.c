@@ -50,6 +50,13 @@ static const conf_key learn_keys[] = {
      "comma list of minimum rows per leaf to try"},
     {"grid", "max_features", CONF_STR, "", "3,0", 0, 0, NULL, OFF(grid_max_features),
      "comma list of features tried per split (0 = all)"},
+    {"learning", "sizes", CONF_STR, "", "10,20,40,60,80,100", 0, 0, NULL, OFF(learning_sizes),
+     "comma list of training-set sizes of the learning curve, in % of the training rows"},
+    {"learning", "repeats", CONF_INT, "1", "5", 0, 1000, NULL, OFF(learning_repeats),
+     "random subsets per size (0: no learning curve); each its own stream"},
+    {"learning", "target_accuracy", CONF_REAL, "1", "0.88", 0.5, 1, NULL,
+     OFF(learning_target),
+     "the accuracy the extrapolated curve is asked to reach (the paper's classifier: 88 %)"},
 };
 #undef OFF
 
@@ -153,6 +160,7 @@ int learn_setup_make(const learn_conf *c, const char *src, learn_setup *s, err_t
         {"grid.max_depth", c->grid_max_depth, 0, GRID_MAX_DEPTH, &s->grid.max_depth},
         {"grid.min_leaf", c->grid_min_leaf, 1, GRID_MAX_LEAF, &s->grid.min_leaf},
         {"grid.max_features", c->grid_max_features, 0, (long)s->fs.F, &s->grid.max_features},
+        {"learning.sizes", c->learning_sizes, 1, 100, &s->sizes},
     };
     for (size_t i = 0; i < sizeof lists / sizeof lists[0]; i++)
         if ((st = learn_parse_list(lists[i].text, lists[i].min, lists[i].max, lists[i].l, e))) {

@@ -48,6 +48,9 @@ typedef struct {
     char grid_max_depth[CONF_STR_MAX];  /* comma list, 1 (0 = unlimited) */
     char grid_min_leaf[CONF_STR_MAX];   /* comma list, 1 */
     char grid_max_features[CONF_STR_MAX]; /* comma list, 1 (0 = all) */
+    char learning_sizes[CONF_STR_MAX];  /* comma list, % of the training rows */
+    long learning_repeats;              /* 1, subsets per size (0: no curve) */
+    double learning_target;             /* 1, accuracy the extrapolation is asked about */
 } learn_conf;
 
 extern const conf_schema learn_schema;
@@ -71,6 +74,7 @@ typedef struct {
     learn_conf c;
     learn_featset fs;
     learn_grid grid;
+    learn_list sizes;  /* % of the training rows, the learning curve's sizes */
     int criterion;  /* forest_criterion of the classifier */
     int balance;    /* 1 undersample, 0 none */
 } learn_setup;

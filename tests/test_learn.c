@@ -11,6 +11,7 @@
 #include <gsl/gsl_rng.h>
 
 #include "check.h"
+#include "lcurve.h"
 #include "learn.h"
 #include "rng.h"
 
@@ -314,6 +315,32 @@ int main(void)
         if (f) fclose(f);
         CHECK(real, "records without a synthetic label: \\ForestSynthetic is 0");
         CHECK(access(tmp_path(dir, "m.dat.tmp"), F_OK) != 0, "no temporary file left");
+
+        /* The learning curve on the sharp rule: accuracy rises with the
+         * training rows and ends near the full model's; removing KE, the
+         * rule's only feature besides speed and mass, costs accuracy; the
+         * curve is reproducible and written out. */
+        lcurve_result lc, lc2;
+        CHECK(lcurve_run(&s, &d, &rep, &lc, &e) == ERR_OK && lc.n == 6, "learning curve (%s)",
+              e.msg);
+        CHECK(lc.pt[0].pct == 10 && lc.pt[5].pct == 100 && lc.pt[5].n_rows == rep.n_train &&
+                  lc.pt[0].n_rows < lc.pt[1].n_rows,
+              "sizes 10 .. 100 %% of the %zu training rows", rep.n_train);
+        CHECK(lc.pt[5].acc_mean > lc.pt[0].acc_mean && lc.pt[5].acc_mean > 0.85,
+              "accuracy %.3f at 10 %% -> %.3f at 100 %%", lc.pt[0].acc_mean, lc.pt[5].acc_mean);
+        CHECK(isfinite(lc.a) && lc.a > 0.85 && lc.a <= 1.1 && lc.b > 0,
+              "fit a - b / sqrt(n): a %.3f, b %.3f", lc.a, lc.b);
+        int diag = lc.acc_unbalanced >= 0 && lc.acc_unbalanced <= 1;
+        for (size_t k = 0; k < s.fs.F; k++) diag &= lc.acc_without[k] >= 0 && lc.acc_without[k] <= 1;
+        CHECK(diag && lc.acc_without[0] > 0.85,
+              "diagnostics: unbalanced %.3f; without porosity0 (not in the rule) still %.3f",
+              lc.acc_unbalanced, lc.acc_without[0]);
+        CHECK(lcurve_run(&s, &d, &rep, &lc2, &e) == ERR_OK &&
+                  memcmp(&lc, &lc2, sizeof lc) == 0, "the curve twice: bit for bit");
+        CHECK(lcurve_write_table(tmp_path(dir, "l.dat"), &s, &lc, &e) == ERR_OK &&
+                  lcurve_write_macros(tmp_path(dir, "l.tex"), &s, &lc, &e) == ERR_OK &&
+                  access(tmp_path(dir, "l.dat.tmp"), F_OK) != 0,
+              "table and macros written, no temporary left");
         learn_report_free(&rep);
 
         /* errors: too few rows for a model; a folder that does not exist */

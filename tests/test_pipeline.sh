@@ -48,7 +48,7 @@ pile      | 1-pile.mk     | pile.conf      | dustrim-pile      | pile-library   
 collide   | 2-collide.mk  | collide.conf campaign.conf material | dustrim-campaign | - | pile agg | -
 synth     | 3-stats.mk    | stats.conf     | dustrim-synth-shards | -               | -     | -
 stats     | 3-stats.mk    | stats.conf     | dustrim-stats     | -                  | synth collide | -
-forest    | 4-forest.mk   | forest.conf    | dustrim-forest    | -                  | stats | -
+forest    | 4-forest.mk   | forest.conf    | dustrim-forest    | learning-curve     | stats | -
 grow      | 5-grow.mk     | grow.conf      | dustrim-grow      | growth-collisions growth-rate relative-velocity | agg forest | -
 testscene | 6-render.mk   | testscene.conf | dustrim-testscene | -                  | -     | -
 render    | 6-render.mk   | render.conf    | dustrim-render dustrim-collide | snapshots fates | testscene stats pile agg | collide.conf campaign.conf material
@@ -56,7 +56,7 @@ figures   | 7-figures.mk  | -              | -                 | affected-fracti
 summary   | 9-paper.mk    | -              | dustrim-summary   | -                  | pile agg stats | collide.conf campaign.conf material stats.conf
 tradeoff  | 8-tradeoff.mk | tradeoff.conf  | dustrim-tradeoff  | tradeoff           | pile agg | collide.conf campaign.conf material
 numbers   | 9-paper.mk    | -              | -                 | numbers.tex        | summary stats forest tradeoff | -
-paper     | 9-paper.mk    | -              | -                 | pdflatex           | numbers grow render figures tradeoff | -
+paper     | 9-paper.mk    | -              | -                 | pdflatex           | numbers forest grow render figures tradeoff | -
 '
 # The make variable that stands for a config in a mk file, besides $(CONF)/NAME.
 conf_var() { case $1 in collide.conf) echo COLLIDE_CONF;; campaign.conf) echo CAMPAIGN_CONF;;

@@ -13,6 +13,7 @@
 #include "err.h"
 #include "forest.h"
 #include "h5io.h"
+#include "lcurve.h"
 #include "learn.h"
 
 #define PROG "dustrim-forest"
@@ -38,7 +39,7 @@ static void usage(const cli_opt *opts, FILE *f)
 int main(int argc, char **argv)
 {
     const char *config = NULL, *outcomes = NULL, *out = NULL, *metrics = NULL, *macros = NULL;
-    const char *export = NULL;
+    const char *export = NULL, *learning = NULL, *lmacros = NULL;
     cli_sets sets = {0};
     err_t e = {0};
     int act = CLI_RUN;
@@ -53,6 +54,10 @@ int main(int argc, char **argv)
         {"--macros", CLI_STR, &macros, .help = "FILE\talso write the numbers as LaTeX macros"},
         {"--export", CLI_STR, &export, .help = "FILE\talso write the data set, split and folds as CSV\n"
                                                "(tests/bench/forest_sklearn.py reads it)"},
+        {"--learning", CLI_STR, &learning,
+         .help = "FILE\talso run the learning curve and write its table (docs/forest.md)"},
+        {"--learning-macros", CLI_STR, &lmacros,
+         .help = "FILE\tthe learning curve's LaTeX macros (needs --learning)"},
         {"--set", CLI_SET, &sets, .help = "key=value\toverride a config key (repeatable)"},
         {"--config-doc", CLI_ACTION, &act, .min = CLI_DOC, .help = "\tprint the config keys as markdown"},
         {"--help", CLI_ACTION, &act, .min = CLI_HELP, .help = "\tthis text"},
@@ -90,6 +95,17 @@ int main(int argc, char **argv)
     if (st == ERR_OK && metrics) st = learn_write_metrics(metrics, &s, &d, &rep, &e);
     if (st == ERR_OK && macros) st = learn_write_macros(macros, &s, &d, &rep, &e);
     if (st == ERR_OK && export) st = learn_write_csv(export, &s, &d, &rep, &e);
+    if (st == ERR_OK && lmacros && !learning)
+        st = err_set(&e, ERR_INPUT, "--learning-macros needs --learning");
+    if (st == ERR_OK && learning) {
+        lcurve_result lc;
+        st = lcurve_run(&s, &d, &rep, &lc, &e);
+        if (st == ERR_OK) st = lcurve_write_table(learning, &s, &lc, &e);
+        if (st == ERR_OK && lmacros) st = lcurve_write_macros(lmacros, &s, &lc, &e);
+        if (st == ERR_OK)
+            printf("%s: learning curve: acc(n) = %.4f - %.4f / sqrt(n); %.3g rows for %.0f %%\n",
+                   PROG, lc.a, lc.b, lc.n_target, 100 * s.c.learning_target);
+    }
     if (st == ERR_OK) {
         printf("%s: %zu rows (%zu read), %zu train, %zu test, %zu balanced classifier rows\n",
                PROG, d.n, d.n_read, rep.n_train, rep.n_test, rep.n_balanced);
