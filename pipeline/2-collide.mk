@@ -19,23 +19,51 @@
 # an array.  An interrupted shard keeps its finished collisions in
 # shard-K.h5.part and resumes from there when make runs again.
 #
-# The number of shards is read from campaign.conf (campaign.shards), so it is
-# written in one place only.  Each shard runs single-threaded (parallelism
-# comes from running shards side by side; the results do not depend on it).
+# Make reads no config itself: the number of shards, the material file and
+# the cost model come from dustrim-campaign --print-make, which parses
+# collide.conf and campaign.conf with the project's own parser (so
+# `shards = 010` is the decimal 10, `0x64` is an error, and a missing line
+# is the documented default, never a silent switch).  Its output is the
+# makefile $(DATA)/collisions/collide.mk, remade whenever either config or
+# the program changes (make then restarts with the new values).  Goals that
+# run no stage (check, programs, clean, ...) do not read it, so they neither
+# build nor write anything for a run.
 COLLIDE_CONF := $(CONF)/collide.conf
 CAMPAIGN_CONF := $(CONF)/campaign.conf
-conf_value = $(shell sed -n 's/^[[:space:]]*$(2)[[:space:]]*=[[:space:]]*\([^[:space:]#]*\).*/\1/p' $(1) 2>/dev/null | head -1)
-NSHARDS := $(call conf_value,$(CAMPAIGN_CONF),shards)
-# The material file named by model.material (none when "builtin").
-COLLIDE_MATERIAL := $(filter-out builtin,$(call conf_value,$(COLLIDE_CONF),material))
-SHARDS := $(if $(NSHARDS),$(foreach k,$(shell seq 0 $$(( $(NSHARDS) - 1 ))),$(DATA)/collisions/shard-$(k).h5))
+COLLIDE_MK := $(DATA)/collisions/collide.mk
+COLLIDE_NO_RUN_GOALS := all smoke check programs tests clean distclean help docs bench stress check-cluster
+ifneq ($(filter-out $(COLLIDE_NO_RUN_GOALS),$(or $(MAKECMDGOALS),all)),)
+include $(COLLIDE_MK)
+endif
+$(COLLIDE_MK): $(BIN)/dustrim-campaign $(COLLIDE_CONF) $(CAMPAIGN_CONF)
+	@mkdir -p $(@D)
+	@$(BIN)/dustrim-campaign --config $(COLLIDE_CONF) --campaign $(CAMPAIGN_CONF) --print-make \
+	  > $@.tmp && mv $@.tmp $@
+SHARDS := $(foreach k,$(SHARD_IDS),$(DATA)/collisions/shard-$(k).h5)
+COLLIDE_PLAN := $(DATA)/collisions/plan.txt
 
+# The plan: every collision priced by the cost model (src/cost.h, the file
+# campaign.cost_model names) and given to a shard, longest predicted first
+# onto the least loaded shard (campaign.balance = cost), so that the shards
+# end together and the campaign's wall time on P cores approaches its CPU
+# time / P.  Which shard runs a collision changes no outcome: collision i
+# depends only on the configuration, the seed and i.
+$(COLLIDE_PLAN): $(BIN)/dustrim-campaign $(COLLIDE_CONF) $(CAMPAIGN_CONF) $(COLLIDE_MATERIAL) \
+                 $(COST_MODEL) $(DATA)/piles.h5 $(DATA)/projectiles.h5
+	@mkdir -p $(@D)
+	$(STAGE) "$^" "$@" -- $(BIN)/dustrim-campaign --make-plan --config $(COLLIDE_CONF) \
+	  --campaign $(CAMPAIGN_CONF) --piles $(DATA)/piles.h5 --projectiles $(DATA)/projectiles.h5 \
+	  -o $@
+
+# Each shard runs single-threaded (parallelism comes from running shards
+# side by side; the results do not depend on it).
 $(DATA)/collisions/shard-%.h5: $(BIN)/dustrim-campaign $(COLLIDE_CONF) $(CAMPAIGN_CONF) \
-                               $(COLLIDE_MATERIAL) $(DATA)/piles.h5 $(DATA)/projectiles.h5
+                               $(COLLIDE_MATERIAL) $(DATA)/piles.h5 $(DATA)/projectiles.h5 \
+                               $(COLLIDE_PLAN)
 	@mkdir -p $(@D)
 	OMP_NUM_THREADS=1 $(STAGE) "$^" "$@" -- $(BIN)/dustrim-campaign --config $(COLLIDE_CONF) \
 	  --campaign $(CAMPAIGN_CONF) --piles $(DATA)/piles.h5 --projectiles $(DATA)/projectiles.h5 \
-	  --shard $* -o $@
+	  --plan $(COLLIDE_PLAN) --shard $* -o $@
 
 .PHONY: collide
 ## collide: run (or resume) every shard of the collision campaign

@@ -8,6 +8,7 @@
 #include <gsl/gsl_rng.h>
 
 #include "campaign.h"
+#include "cost.h"
 #include "progress.h"
 #include "rng.h"
 
@@ -35,6 +36,13 @@ static const conf_key campaign_own_keys[] = {
        "largest incidence angle from the pile axis; angles are uniform (paper: 0-30 deg)"),
     CK("campaign", "monomer_fraction", CONF_REAL, "1", "0.5", 0, 1, monomer_fraction,
        "probability that a collision's projectile is a single monomer"),
+    {"campaign", "balance", CONF_STR, "", "cost", 0, 0, "cost|interleave",
+     offsetof(campaign_params, balance),
+     "how collisions are split into shards: cost = longest predicted CPU first onto the least "
+     "loaded shard (the cost model), interleave = collision i in shard i mod shards"},
+    {"campaign", "cost_model", CONF_STR, "", "pipeline/config/cost.conf", 0, 0, NULL,
+     offsetof(campaign_params, cost_model),
+     "the cost model file (written by dustrim-cost --fit) that prices each collision"},
 };
 #define CAMPAIGN_NOWN (sizeof campaign_own_keys / sizeof campaign_own_keys[0])
 
@@ -226,7 +234,7 @@ static int campaign_part_open(const campaign_shard_run *R, const char *part, FIL
             long k = 0;
             for (; k < nrows; k++) {
                 if (fread(&rows[k], sizeof(record_t), 1, f) != 1) break;
-                if (rows[k].index != R->shard + k * R->C->shards) break;
+                if (rows[k].index != campaign_member(R, k)) break;
             }
             *nkept = k;
             /* Drop a torn last row and anything after a mismatch. */
@@ -257,6 +265,11 @@ static int campaign_part_open(const campaign_shard_run *R, const char *part, FIL
     return ERR_OK;
 }
 
+int64_t campaign_member(const campaign_shard_run *R, long k)
+{
+    return R->members ? R->members[k] : R->shard + (int64_t)k * R->C->shards;
+}
+
 int campaign_shard(const campaign_shard_run *R, int *finished, err_t *e)
 {
     const campaign_params *C = R->C;
@@ -264,7 +277,9 @@ int campaign_shard(const campaign_shard_run *R, int *finished, err_t *e)
     if (R->shard < 0 || R->shard >= C->shards)
         return err_set(e, ERR_INPUT, "--shard %ld: outside 0..%ld (campaign.shards)", R->shard,
                        C->shards - 1);
-    long n = (C->collisions - R->shard + C->shards - 1) / C->shards;
+    long n = R->members ? R->nmembers : (C->collisions - R->shard + C->shards - 1) / C->shards;
+    if (n == 0) return err_set(e, ERR_INPUT, "--shard %ld: the plan gives it no collision",
+                               R->shard);
     record_t *rows = err_malloc(e, (size_t)n, sizeof *rows, "shard records");
     if (rows == NULL) return e->code;
     char part[H5IO_PATH_MAX + 8];
@@ -277,11 +292,12 @@ int campaign_shard(const campaign_shard_run *R, int *finished, err_t *e)
     char label[H5IO_PATH_MAX + 32];
     snprintf(label, sizeof label, "dustrim-campaign: %s", R->out);
     progress_start(&pg, label, n);
+    progress_weights(&pg, R->pred);
     progress_resume(&pg, done);
     long fresh = 0;
     for (long k = done; k < n; k++) {
         if (R->stop_after > 0 && fresh >= R->stop_after) break;
-        int64_t i = R->shard + k * C->shards;
+        int64_t i = campaign_member(R, k);
         ERR_TRY_GOTO(st, campaign_collision(C, R->P, R->mat, R->piles, R->proj, i, &rows[k], e),
                      out);
         if (fwrite(&rows[k], sizeof rows[k], 1, f) != 1 || fflush(f) != 0 ||
@@ -313,5 +329,187 @@ int campaign_shard(const campaign_shard_run *R, int *finished, err_t *e)
 out:
     if (f) fclose(f);
     free(rows);
+    return st;
+}
+
+/* --- the plan -------------------------------------------------------------- */
+
+int campaign_config_hash(const collide_params *P, const material_t *mat, const campaign_params *C,
+                         char out[17], err_t *e)
+{
+    campaign_keyset ks;
+    conf_schema cs = campaign_schema(&ks);
+    char *a = collide_canonical(P, mat), *b = conf_canonical(&cs, C), *all = NULL;
+    if (a && b && (all = malloc(strlen(a) + strlen(b) + 1))) {
+        sprintf(all, "%s%s", a, b);
+        conf_hash_text_hex(all, out);
+    }
+    free(a);
+    free(b);
+    int ok = all != NULL;
+    free(all);
+    return ok ? ERR_OK : err_set(e, ERR_RUNTIME, "out of memory for the configuration text");
+}
+
+int campaign_plan_write(const char *path, const char *hash, const campaign_params *C,
+                        const long *shard_of, const double *mean, const double *sd, err_t *e)
+{
+    char tmp[H5IO_PATH_MAX + 8];
+    snprintf(tmp, sizeof tmp, "%s.tmp", path);
+    FILE *f = fopen(tmp, "w");
+    if (f == NULL) return err_set(e, ERR_INPUT, "%s: cannot create: %s", tmp, strerror(errno));
+    int ok = fprintf(f, "%s %d %s %ld %ld %s\n", CAMPAIGN_PLAN_MAGIC, CAMPAIGN_PLAN_VERSION, hash,
+                     C->collisions, C->shards, C->balance) > 0;
+    for (long i = 0; ok && i < C->collisions; i++)
+        ok = fprintf(f, "%ld %ld %.6e %.6e\n", i, shard_of[i], mean[i], sd[i]) > 0;
+    ok = (fclose(f) == 0) && ok;
+    if (!ok || rename(tmp, path) != 0) {
+        remove(tmp);
+        return err_set(e, ERR_RUNTIME, "%s: cannot write the plan", path);
+    }
+    return ERR_OK;
+}
+
+void campaign_plan_free(campaign_plan *pl)
+{
+    free(pl->shard_of);
+    free(pl->mean);
+    free(pl->sd);
+    memset(pl, 0, sizeof *pl);
+}
+
+int campaign_plan_read(const char *path, const char *hash, const campaign_params *C,
+                       campaign_plan *pl, err_t *e)
+{
+    memset(pl, 0, sizeof *pl);
+    FILE *f = fopen(path, "r");
+    if (f == NULL) return err_set(e, ERR_INPUT, "%s: cannot open the plan: %s", path,
+                                  strerror(errno));
+    char magic[32], h[32], bal[CONF_STR_MAX];
+    int ver;
+    long n, k;
+    int st = ERR_OK;
+    if (fscanf(f, "%31s %d %31s %ld %ld %255s", magic, &ver, h, &n, &k, bal) != 6 ||
+        strcmp(magic, CAMPAIGN_PLAN_MAGIC) != 0 || ver != CAMPAIGN_PLAN_VERSION) {
+        st = err_set(e, ERR_INPUT, "%s: not a %s %d file", path, CAMPAIGN_PLAN_MAGIC,
+                     CAMPAIGN_PLAN_VERSION);
+        goto out;
+    }
+    if (hash && strcmp(h, hash) != 0) {
+        st = err_set(e, ERR_INPUT, "%s: made for another configuration (hash %s, this run %s); "
+                     "remake it", path, h, hash);
+        goto out;
+    }
+    if (n != C->collisions || k != C->shards) {
+        st = err_set(e, ERR_INPUT, "%s: %ld collisions in %ld shards, the campaign has %ld in %ld",
+                     path, n, k, C->collisions, C->shards);
+        goto out;
+    }
+    pl->n = n;
+    pl->shards = k;
+    pl->shard_of = err_malloc(e, (size_t)n, sizeof(long), "plan");
+    pl->mean = err_malloc(e, (size_t)n, sizeof(double), "plan");
+    pl->sd = err_malloc(e, (size_t)n, sizeof(double), "plan");
+    if (!pl->shard_of || !pl->mean || !pl->sd) {
+        st = e->code;
+        goto out;
+    }
+    for (long i = 0; i < n; i++) {
+        long ix, s;
+        if (fscanf(f, "%ld %ld %lf %lf", &ix, &s, &pl->mean[i], &pl->sd[i]) != 4 || ix != i ||
+            s < 0 || s >= k) {
+            st = err_set(e, ERR_INPUT, "%s: line %ld: expected collision %ld with a shard in 0..%ld",
+                         path, i + 2, i, k - 1);
+            goto out;
+        }
+        pl->shard_of[i] = s;
+    }
+out:
+    fclose(f);
+    if (st) campaign_plan_free(pl);
+    return st;
+}
+
+int campaign_plan_members(const campaign_plan *pl, long k, int64_t **members, double **pred,
+                          long *n, err_t *e)
+{
+    long m = 0;
+    for (long i = 0; i < pl->n; i++) m += pl->shard_of[i] == k;
+    *members = err_malloc(e, (size_t)(m ? m : 1), sizeof **members, "shard members");
+    *pred = err_malloc(e, (size_t)(m ? m : 1), sizeof **pred, "shard costs");
+    if (*members == NULL || *pred == NULL) {
+        free(*members);
+        free(*pred);
+        *members = NULL;
+        *pred = NULL;
+        return e->code;
+    }
+    m = 0;
+    for (long i = 0; i < pl->n; i++)
+        if (pl->shard_of[i] == k) {
+            (*members)[m] = i;
+            (*pred)[m++] = pl->mean[i];
+        }
+    *n = m;
+    return ERR_OK;
+}
+
+int campaign_price(const campaign_params *C, const collide_params *P, const material_t *mat,
+                   const piles_t *piles, const projectiles_t *proj, const void *model,
+                   double *mean, double *sd, double *wmin, double *wmax, err_t *e)
+{
+    const cost_model *M = model;
+    *wmin = INFINITY;
+    *wmax = -INFINITY;
+    for (long i = 0; i < C->collisions; i++) {
+        collide_input in;
+        record_t rec;
+        cost_features f;
+        ERR_TRY(campaign_draw(C, P, piles, proj, i, &in, &rec, e));
+        ERR_TRY(cost_features_of(P, mat, piles, proj, &rec, &f, e));
+        double var;
+        cost_predict(M, &f, &mean[i], &var);
+        sd[i] = sqrt(var);
+        if (f.log_w0 < *wmin) *wmin = f.log_w0;
+        if (f.log_w0 > *wmax) *wmax = f.log_w0;
+    }
+    return ERR_OK;
+}
+
+int campaign_make_plan(const campaign_params *C, const collide_params *P, const material_t *mat,
+                       const piles_t *piles, const projectiles_t *proj, const char *model_path,
+                       const char *out, err_t *e)
+{
+    cost_model M;
+    ERR_TRY(cost_load(model_path, &M, e));
+    size_t n = (size_t)C->collisions;
+    double *mean = err_malloc(e, n, sizeof *mean, "plan"), *sd = err_malloc(e, n, sizeof *sd, "plan");
+    double *load = err_malloc(e, (size_t)C->shards, sizeof *load, "plan");
+    long *shard_of = err_malloc(e, n, sizeof *shard_of, "plan");
+    int st = ERR_OK;
+    double wmin, wmax;
+    char hash[17];
+    if (!mean || !sd || !load || !shard_of) {
+        st = e->code;
+        goto out;
+    }
+    ERR_TRY_GOTO(st, campaign_price(C, P, mat, piles, proj, &M, mean, sd, &wmin, &wmax, e), out);
+    if (!strcmp(C->balance, "cost")) ERR_TRY_GOTO(st, cost_lpt(mean, n, C->shards, shard_of, load, e), out);
+    else cost_interleave(mean, n, C->shards, shard_of, load);
+    ERR_TRY_GOTO(st, campaign_config_hash(P, mat, C, hash, e), out);
+    ERR_TRY_GOTO(st, campaign_plan_write(out, hash, C, shard_of, mean, sd, e), out);
+    double tot = 0, mx = 0;
+    for (long k = 0; k < C->shards; k++) {
+        tot += load[k];
+        if (load[k] > mx) mx = load[k];
+    }
+    fprintf(stderr, "dustrim-campaign: %ld collisions in %ld shards (balance %s): predicted %.3g "
+            "CPU s, costliest shard %.3g s (mean %.3g s) -> %s\n", C->collisions, C->shards,
+            C->balance, tot, mx, tot / (double)C->shards, out);
+out:
+    free(mean);
+    free(sd);
+    free(load);
+    free(shard_of);
     return st;
 }

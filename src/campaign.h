@@ -45,6 +45,8 @@ typedef struct {
     double angle_max_deg;     /* deg, as written in the config */
     double angle_max;         /* rad, derived at setup */
     double monomer_fraction;  /* 1, share of monomer projectiles */
+    char balance[CONF_STR_MAX];    /* "cost" (LPT on predicted costs) or "interleave" */
+    char cost_model[CONF_STR_MAX]; /* path of the cost model file (src/cost.h) */
     /* [outcome] */
     outcome_params outcome;
 } campaign_params;
@@ -92,7 +94,58 @@ typedef struct {
     const h5io_prov *prov;    /* provenance of the shard file */
     const char *config_hash;  /* 16 hex digits over every configuration read */
     long stop_after;          /* 1, stop (resumably) after this many new collisions; 0 = never */
+    const int64_t *members;   /* 1, the shard's collision indices, ascending (NULL: interleaved) */
+    long nmembers;            /* 1, entries of members */
+    const double *pred;       /* s, predicted CPU of each member (NULL: ETA by count) */
 } campaign_shard_run;
+
+/* The collision index of the k-th row of a shard. */
+int64_t campaign_member(const campaign_shard_run *R, long k);
+
+/* --- the plan: which collision runs in which shard (issue 17) -------------
+ * A text file made once per campaign by `dustrim-cost --plan` and read by
+ * every shard:
+ *   dustrim-plan 1 <config hash> <collisions> <shards> <balance>
+ *   <index> <shard> <predicted cpu s> <predicted sd s>     (one line per collision)
+ * The config hash is that of the collide and campaign configurations
+ * (campaign_config_hash); a shard refuses a plan made for another one. */
+#define CAMPAIGN_PLAN_MAGIC "dustrim-plan"
+#define CAMPAIGN_PLAN_VERSION 1
+
+/* 16 hex digits over the canonical collide + campaign configuration texts. */
+int campaign_config_hash(const collide_params *P, const material_t *mat, const campaign_params *C,
+                         char out[17], err_t *e);
+
+int campaign_plan_write(const char *path, const char *hash, const campaign_params *C,
+                        const long *shard_of, const double *mean, const double *sd, err_t *e);
+
+/* The plan, whole: shard_of, mean and sd (each C->collisions long, malloc'd). */
+typedef struct {
+    long *shard_of;           /* 1 */
+    double *mean, *sd;        /* s */
+    long n;                   /* 1, collisions */
+    long shards;              /* 1 */
+} campaign_plan;
+int campaign_plan_read(const char *path, const char *hash, const campaign_params *C,
+                       campaign_plan *pl, err_t *e);
+void campaign_plan_free(campaign_plan *pl);
+
+/* Price every collision of the campaign with the cost model M
+ * (src/cost.h): mean[i] and sd[i] in s, and the range of log10 nominal
+ * work met (wmin, wmax; for the extrapolation warning). */
+int campaign_price(const campaign_params *C, const collide_params *P, const material_t *mat,
+                   const piles_t *piles, const projectiles_t *proj, const void *model,
+                   double *mean, double *sd, double *wmin, double *wmax, err_t *e);
+
+/* Split by campaign.balance (cost: LPT on mean; interleave) and write the
+ * plan: the whole --make-plan of dustrim-campaign. */
+int campaign_make_plan(const campaign_params *C, const collide_params *P, const material_t *mat,
+                       const piles_t *piles, const projectiles_t *proj, const char *model_path,
+                       const char *out, err_t *e);
+
+/* The members of shard k of a plan, ascending, and their predicted costs. */
+int campaign_plan_members(const campaign_plan *pl, long k, int64_t **members, double **pred,
+                          long *n, err_t *e);
 
 /* Run (or resume) one shard.  *finished is 1 when the HDF5 shard was written. */
 int campaign_shard(const campaign_shard_run *R, int *finished, err_t *e);

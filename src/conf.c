@@ -64,6 +64,30 @@ static void conf_name(const conf_key *k, char *buf, size_t n)
     else snprintf(buf, n, "%s", k->key);
 }
 
+/* Numbers are decimal only (docs/config.md, "Format"): a hexadecimal
+ * "0x64" would be 100 to strtod and 0 followed by junk to strtol, so it is
+ * refused by name; leading zeros are decimal ("010" is ten, never octal). */
+static int conf_is_hex(const char *v)
+{
+    if (*v == '+' || *v == '-') v++;
+    return v[0] == '0' && (v[1] == 'x' || v[1] == 'X');
+}
+
+int conf_list_check(const char *text, const char *name, err_t *e)
+{
+    const char *p = text;
+    while (1) {
+        const char *q = p;
+        while (*q == ' ' || *q == '\t') q++;
+        if (*q == ',' || *q == '\0')
+            return err_set(e, ERR_INPUT, "%s%s'%s': empty entry in the comma list",
+                           name ? name : "", name ? ": " : "", text);
+        p = strchr(p, ',');
+        if (p == NULL) return ERR_OK;
+        p++;
+    }
+}
+
 /* Parse text v into the field for k; where names the place for messages. */
 static int conf_store(const conf_key *k, const char *v, void *target, const char *where, err_t *e)
 {
@@ -72,6 +96,9 @@ static int conf_store(const conf_key *k, const char *v, void *target, const char
     char *field = (char *)target + k->offset;
     if (v[0] == '\0')
         return err_set(e, ERR_INPUT, "%s: %s: empty value", where, name);
+    if ((k->type == CONF_REAL || k->type == CONF_INT) && conf_is_hex(v))
+        return err_set(e, ERR_INPUT, "%s: %s: '%s': numbers are decimal (no hexadecimal)", where,
+                       name, v);
     switch (k->type) {
     case CONF_REAL: {
         char *end;

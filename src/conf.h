@@ -74,6 +74,12 @@ void conf_hash_text_hex(const char *text, char out[17]);
  * frees the returned string; NULL on allocation failure. */
 char *conf_canonical(const conf_schema *s, const void *target);
 
+/* A comma list in a text value (e.g. grow's run.alphas, forest's grid
+ * lists): ERR_INPUT "NAME: 'TEXT': empty entry in the comma list" when an
+ * entry is empty or blank ("1,,2", "1,", ",1", ""), so that no entry is
+ * silently dropped (name NULL: no "NAME: ").  The entries are the caller's to parse. */
+int conf_list_check(const char *text, const char *name, err_t *e);
+
 /* Markdown table of the schema for docs/config.md. */
 void conf_doc_markdown(const conf_schema *s, FILE *out);
 

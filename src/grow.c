@@ -97,6 +97,7 @@ int grow_setup(grow_params *p, err_t *e)
 {
     char buf[CONF_STR_MAX];
     snprintf(buf, sizeof buf, "%s", p->alphas);
+    ERR_TRY(conf_list_check(p->alphas, "run.alphas", e));
     p->nalpha = 0;
     char *save = NULL;
     for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
@@ -105,7 +106,8 @@ int grow_setup(grow_params *p, err_t *e)
         errno = 0;
         double a = strtod(tok, &end);
         while (*end == ' ' || *end == '\t') end++;
-        if (end == tok || *end || errno == ERANGE || !isfinite(a) || a <= 0 || a > 1)
+        if (end == tok || *end || errno == ERANGE || !isfinite(a) || a <= 0 || a > 1 ||
+            strpbrk(tok, "xX"))  /* decimal only, as every number of a config */
             return err_set(e, ERR_INPUT, "run.alphas: '%s' is not a number in (0, 1]", tok);
         if (p->nalpha == GROW_MAX_ALPHA)
             return err_set(e, ERR_INPUT, "run.alphas: more than %d values", GROW_MAX_ALPHA);

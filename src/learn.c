@@ -72,6 +72,7 @@ static const char *const input_columns[] = {"porosity0", "thickness0", "mass0", 
 int learn_parse_features(const char *list, learn_featset *fs, err_t *e)
 {
     fs->F = 0;
+    ERR_TRY(conf_list_check(list, NULL, e));
     char buf[CONF_STR_MAX];
     snprintf(buf, sizeof buf, "%s", list);
     char *save = NULL;
@@ -105,6 +106,7 @@ int learn_parse_features(const char *list, learn_featset *fs, err_t *e)
 int learn_parse_list(const char *text, long min, long max, learn_list *l, err_t *e)
 {
     l->n = 0;
+    ERR_TRY(conf_list_check(text, NULL, e));
     const char *p = text;
     while (1) {
         while (*p == ' ') p++;

@@ -22,6 +22,14 @@ and exit status 2, before anything is written.  Any key can be overridden on
 the command line with `--set section.key=value` (or the bare key when it is
 unique).  Values are in SI units unless the unit column says otherwise.
 
+Numbers are decimal: `1e-3`, `.5`, `-2` and `010` (ten: leading zeros are
+never octal) are numbers; `0x64` and `0x1p3` (hexadecimal) are refused by
+name, as are `inf` and `nan`; an integer key takes no exponent or fraction
+(`1e2` is refused).  A comma list (e.g. `run.alphas`, `grid.n_trees`) may
+not have an empty or blank entry: `1,,2`, `1,` and `,1` are refused rather
+than read as shorter lists.  Make reads no config itself: it asks the
+programs (`dustrim-campaign --print-make`), so these rules hold everywhere.
+
 HEAD
 for p in build/bin/dustrim-*; do
   [ -x "$p" ] || continue

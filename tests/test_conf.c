@@ -72,6 +72,13 @@ int main(void)
         {"count = 1\n[run]\nlaw = jkr\n", "'jkr' is not one of paper|hertz"},
         {"count = 1\n[run]\nfrozen = maybe\n", "is not true/false"},
         {"count =\n", ":1: count: empty value"},
+        /* numbers are decimal: hexadecimal refused by name (strtod would
+         * read 0x64 as 100, strtol as 0 and junk) */
+        {"count = 0x64\n", ":1: count: '0x64': numbers are decimal (no hexadecimal)"},
+        {"count = 1\n[run]\nspeed = 0x1p3\n", ":3: run.speed: '0x1p3': numbers are decimal"},
+        {"count = 1\n[run]\nspeed = -0X2\n", "numbers are decimal"},
+        {"count = 1\n[run]\nspeed = inf\n", "is not a finite number"},
+        {"count = 1e2\n", "'1e2' is not an integer"},
     };
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         st = load(bad[i].text, &c, msg);
@@ -112,5 +119,23 @@ int main(void)
     free(canon);
     err_clear(&e);
     CHECK(conf_defaults(&demo, &c, &e) == ERR_INPUT, "defaults refuse a required key");
+
+    /* Leading zeros are decimal, never octal (make's and bash's 010 is 8). */
+    st = load("count = 010\n[run]\nspeed = 010.5\n", &c, msg);
+    CHECK(st == ERR_OK && c.count == 10 && c.speed == 10.5, "010 is ten (%s)", msg);
+
+    /* Comma lists: an empty or blank entry is an error, never dropped. */
+    const char *lists_ok[] = {"1", "1,2", " 1 , 2 ", "a,b,c"};
+    for (size_t i = 0; i < sizeof lists_ok / sizeof lists_ok[0]; i++) {
+        err_clear(&e);
+        CHECK(conf_list_check(lists_ok[i], "k", &e) == ERR_OK, "list '%s' accepted", lists_ok[i]);
+    }
+    const char *lists_bad[] = {"", "1,,2", "1,", ",1", "1, ,2", " "};
+    for (size_t i = 0; i < sizeof lists_bad / sizeof lists_bad[0]; i++) {
+        err_clear(&e);
+        CHECK(conf_list_check(lists_bad[i], "grid.n_trees", &e) == ERR_INPUT &&
+                  strstr(e.msg, "grid.n_trees: '") && strstr(e.msg, "empty entry in the comma list"),
+              "list '%s' refused: %s", lists_bad[i], e.msg);
+    }
     CHECK_DONE();
 }

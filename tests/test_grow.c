@@ -343,9 +343,11 @@ int main(int argc, char **argv)
 
     /* Setup errors. */
     {
+        /* an empty entry was dropped by strtok, 0x1p-10 read as hex: both refused now */
         const char *bad[][2] = {{"run.alphas", "1e-6,x"}, {"run.alphas", "0"}, {"run.alphas", ""},
-                                {"predictor.name", "nope"}, {"dust.r_min", "1e-4"}};
-        for (int i = 0; i < 5; i++) {
+                                {"predictor.name", "nope"}, {"dust.r_min", "1e-4"},
+                                {"run.alphas", "1e-6,,1e-3"}, {"run.alphas", "1e-6,0x1p-10"}};
+        for (int i = 0; i < 7; i++) {
             grow_params q;
             defaults(&q);
             char as[300];

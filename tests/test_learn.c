@@ -169,8 +169,10 @@ int main(void)
         const char *bad[][2] = {{"porosity0,dmass", "'dmass' is not an input column"},
                                 {"speed, speed", "'speed' appears twice"},
                                 {"nonsense", "'nonsense' is not an input column"},
-                                {"", "no features"}};
-        for (size_t i = 0; i < 4; i++) {
+                                /* an empty entry was dropped by strtok; now refused */
+                                {"", "empty entry in the comma list"},
+                                {"porosity0,,ke", "empty entry in the comma list"}};
+        for (size_t i = 0; i < 5; i++) {
             err_clear(&e);
             CHECK(learn_parse_features(bad[i][0], &fs, &e) == ERR_INPUT &&
                   strstr(e.msg, bad[i][1]), "features '%s': %s", bad[i][0], e.msg);
@@ -178,9 +180,9 @@ int main(void)
         learn_list l;
         CHECK(learn_parse_list("0, 12,3", 0, 20, &l, &e) == ERR_OK && l.n == 3 && l.v[1] == 12,
               "list '0, 12,3'");
-        const char *badl[][2] = {{"1,x", "not a comma list"}, {"1,,2", "not a comma list"},
+        const char *badl[][2] = {{"1,x", "not a comma list"}, {"1,,2", "empty entry"},
                                  {"50", "outside the allowed range"}, {"2,2", "appears twice"},
-                                 {"", "not a comma list"}};
+                                 {"", "empty entry"}};
         for (size_t i = 0; i < 5; i++) {
             err_clear(&e);
             CHECK(learn_parse_list(badl[i][0], 0, 20, &l, &e) == ERR_INPUT &&

@@ -13,7 +13,8 @@ set -e
 $b/dustrim-pile --config $c/pile.conf --set library.count=2 -o "$tmp/piles.h5" 2> /dev/null
 $b/dustrim-agg --config $c/agg.conf -o "$tmp/proj.h5" 2> /dev/null
 S=(--set run.t_end=3e-7)
-K=(--set collisions=2 --set shards=2 --set speed_min=60 --set speed_max=100 --set monomer_fraction=0)
+K=(--set collisions=2 --set shards=2 --set speed_min=60 --set speed_max=100 --set monomer_fraction=0
+   --set balance=interleave)
 $b/dustrim-campaign --config $c/collide.conf --campaign $c/campaign.conf "${S[@]}" "${K[@]}" \
   --piles "$tmp/piles.h5" --projectiles "$tmp/proj.h5" --shard 0 -o "$tmp/shard.h5" 2> /dev/null
 args=$($b/dustrim-campaign --config $c/collide.conf --campaign $c/campaign.conf "${K[@]}" \

@@ -18,11 +18,20 @@ static void usage(void)
 {
     printf("usage: %s --config collide.conf --campaign campaign.conf --piles piles.h5\n"
            "          --projectiles projectiles.h5 --shard K -o shard-K.h5\n"
-           "          [--set key=value ...] [--stop-after N]\n"
+           "          [--plan plan.txt] [--set key=value ...] [--stop-after N]\n"
+           "       %s --config collide.conf --campaign campaign.conf --piles piles.h5\n"
+           "          --projectiles projectiles.h5 --make-plan -o plan.txt [--model cost.conf]\n"
+           "       %s --config collide.conf --campaign campaign.conf --print-make\n"
            "       %s --config collide.conf --campaign campaign.conf --piles piles.h5\n"
            "          --projectiles projectiles.h5 --print-args I\n"
            "       %s --config-doc | --help\n\n"
-           "Runs shard K of the campaign (collisions K, K + shards, K + 2 shards, ...).\n"
+           "Runs shard K of the campaign: the collisions the plan (dustrim-cost --plan) gives\n"
+           "it; without --plan (only with campaign.balance = interleave) collisions K,\n"
+           "K + shards, K + 2 shards, ...\n"
+           "--make-plan prices every collision with the cost model (campaign.cost_model,\n"
+           "or --model) and splits the campaign into shards by campaign.balance.\n"
+           "--print-make prints the make variables of the collide stage (NSHARDS, SHARD_IDS,\n"
+           "COLLIDE_MATERIAL, COST_MODEL), so that make never reads a config itself.\n"
            "After every collision its record is appended to OUT.part; an interrupted shard\n"
            "resumes from there, and OUT is written only when the shard is complete.\n"
            "--set goes to campaign.conf when the key is one of its keys, else to the collide\n"
@@ -30,13 +39,13 @@ static void usage(void)
            "--print-args I prints the dustrim-collide options that replay collision I.\n"
            "Threads: OMP_NUM_THREADS (results do not depend on it).\n"
            "Exit status: 0 ok (or stopped on request), 1 runtime failure, 2 bad input.\n",
-           PROG, PROG, PROG);
+           PROG, PROG, PROG, PROG, PROG);
 }
 
 typedef struct {
-    const char *config, *campaign, *piles, *projs, *out;
+    const char *config, *campaign, *piles, *projs, *out, *plan, *model;
     long shard, stop_after, print_args;
-    int have_shard, have_print;
+    int have_shard, have_print, print_make, make_plan;
     cli_sets camp_sets, coll_sets;
 } opts;
 
@@ -77,6 +86,10 @@ static int parse(int argc, char **argv, opts *o, int *done, err_t *e)
         {"--stop-after", CLI_LONG, &o->stop_after, .min = 1, .max = 1L << 40},
         {"--print-args", CLI_LONG, &o->print_args, .min = 0, .max = 1L << 40, .seen = &o->have_print},
         {"--set", CLI_CALL, &route, .call = route_set},
+        {"--plan", CLI_STR, .target = &o->plan},
+        {"--print-make", CLI_FLAG, .target = &o->print_make},
+        {"--make-plan", CLI_FLAG, .target = &o->make_plan},
+        {"--model", CLI_STR, .target = &o->model},
         CLI_END,
     };
     ERR_TRY(cli_parse(table, argc, argv, NULL, e));
@@ -87,10 +100,10 @@ static int parse(int argc, char **argv, opts *o, int *done, err_t *e)
         return ERR_OK;
     }
     /* -o and --shard are not needed to print a collision's arguments */
-    const char *miss = !o->campaign ? "--campaign" : !o->piles ? "--piles"
+    const char *miss = !o->campaign ? "--campaign" : o->print_make ? NULL : !o->piles ? "--piles"
                      : !o->projs ? "--projectiles"
                      : o->have_print ? NULL
-                     : !o->out ? "-o" : !o->have_shard ? "--shard" : NULL;
+                     : !o->out ? "-o" : o->make_plan ? NULL : !o->have_shard ? "--shard" : NULL;
     if (miss) return err_set(e, ERR_INPUT, "%s is required (see --help)", miss);
     return ERR_OK;
 }
@@ -102,12 +115,53 @@ static int run(const opts *o, err_t *e)
     material_t mat;
     ERR_TRY(campaign_load(o->campaign, &o->camp_sets, &C, e));
     ERR_TRY(collide_load(o->config, &o->coll_sets, &P, &mat, e));
+    if (o->print_make) {
+        /* Everything make needs from the configs, as make assignments. */
+        printf("# made by %s --print-make from %s and %s\n", PROG, o->config ? o->config : "defaults",
+               o->campaign);
+        printf("NSHARDS := %ld\nSHARD_IDS :=", C.shards);
+        for (long k = 0; k < C.shards; k++) printf(" %ld", k);
+        printf("\nCOLLIDE_MATERIAL := %s\nCOST_MODEL := %s\nCAMPAIGN_BALANCE := %s\n",
+               strcmp(P.material, "builtin") ? P.material : "", C.cost_model, C.balance);
+        return ferror(stdout) ? err_set(e, ERR_RUNTIME, "cannot write to stdout") : ERR_OK;
+    }
+    campaign_plan plan = {0};
+    int64_t *members = NULL;
+    double *pred = NULL;
+    long nmembers = 0;
+    if (!o->have_print && !o->make_plan) {
+        char chash[17];
+        ERR_TRY(campaign_config_hash(&P, &mat, &C, chash, e));
+        if (o->plan) {
+            ERR_TRY(campaign_plan_read(o->plan, chash, &C, &plan, e));
+            int pst = campaign_plan_members(&plan, o->shard, &members, &pred, &nmembers, e);
+            campaign_plan_free(&plan);
+            if (pst) return pst;
+        } else if (strcmp(C.balance, "interleave") != 0) {
+            return err_set(e, ERR_INPUT, "%s: campaign.balance = %s needs the campaign's plan "
+                           "(--plan, made by --make-plan)", o->campaign, C.balance);
+        }
+    }
     piles_t piles;
     projectiles_t proj;
-    ERR_TRY(piles_read(&piles, o->piles, e));
-    int st = projectiles_read(&proj, o->projs, e);
+    int st = piles_read(&piles, o->piles, e);
+    if (st) {
+        free(members);
+        free(pred);
+        return st;
+    }
+    st = projectiles_read(&proj, o->projs, e);
     if (st) {
         piles_free(&piles);
+        free(members);
+        free(pred);
+        return st;
+    }
+    if (o->make_plan) {
+        st = campaign_make_plan(&C, &P, &mat, &piles, &proj, o->model ? o->model : C.cost_model,
+                                o->out, e);
+        piles_free(&piles);
+        projectiles_free(&proj);
         return st;
     }
     if (o->have_print) {
@@ -148,7 +202,7 @@ static int run(const opts *o, err_t *e)
         snprintf(inputs, sizeof inputs, "%s %s; %s %s", o->piles, ph, o->projs, qh);
         h5io_prov prov = {PROG, hash, all, (uint64_t)C.seed, inputs};
         campaign_shard_run R = {&C, &P, &mat, &piles, &proj, o->shard, o->out, &prov, hash,
-                                o->stop_after};
+                                o->stop_after, members, nmembers, pred};
         int finished;
         st = campaign_shard(&R, &finished, e);
         if (st == ERR_OK && !finished)
@@ -160,6 +214,8 @@ static int run(const opts *o, err_t *e)
     free(all);
     free(ccanon);
     free(kcanon);
+    free(members);
+    free(pred);
     piles_free(&piles);
     projectiles_free(&proj);
     return st;
