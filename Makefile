@@ -111,12 +111,13 @@ CONF := pipeline/config/$(RUN)
 DATA := data/$(RUN)
 FIG := figures/$(RUN)
 include $(sort $(wildcard pipeline/[0-9]*.mk))
+include pipeline/cluster.mk
 
 .PHONY: pipeline
 pipeline: $(PIPELINE_OUT)
 
 # ---------------------------------------------------------------------------
-.PHONY: all smoke check bench stress docs clean distclean help
+.PHONY: all smoke check check-cluster bench stress docs clean distclean help
 
 # The runs use every core unless the caller chose (make -jN): the
 # campaign's shards and the stages after it are independent jobs.  JOBS sets
@@ -135,6 +136,10 @@ smoke:
 ## check: build and run every test (unit, physics, error paths, pipeline)
 check: $(PROGS) $(TESTS)
 	@tests/run.sh $(TESTS) $(sort $(wildcard tests/test_*.sh))
+
+## check-cluster: the smoke campaign through a real single-node Slurm (installs slurm-wlm, munge; root)
+check-cluster: $(PROGS)
+	@bash tests/cluster/check_cluster.sh
 
 ## bench: speed and memory benchmarks (tests/bench/bench_*.sh), not timed tests
 bench: $(PROGS) $(TESTS)

@@ -36,13 +36,14 @@ typedef struct {
     double time_factor;           /* 1, task time limit = this x the costliest shard's prediction */
     double time_min;              /* s, smallest task time limit */
     long nodes;                   /* 1, nodes of the one-allocation (srun) variant */
+    double final_time;            /* s, time limit of the job after the array (stats onwards) */
 } cluster_params;
 
 static const conf_key cluster_keys[] = {
-    {"cluster", "partition", CONF_STR, "", "", 0, 0, NULL, offsetof(cluster_params, partition),
-     "Slurm partition of the job array and the final job (empty: the site's default)"},
-    {"cluster", "account", CONF_STR, "", "", 0, 0, NULL, offsetof(cluster_params, account),
-     "Slurm account to charge (empty: none given)"},
+    {"cluster", "partition", CONF_STR, "", "-", 0, 0, NULL, offsetof(cluster_params, partition),
+     "Slurm partition of the job array and the final job (-: the site's default)"},
+    {"cluster", "account", CONF_STR, "", "-", 0, 0, NULL, offsetof(cluster_params, account),
+     "Slurm account to charge (-: none given)"},
     {"cluster", "memory", CONF_STR, "", "2G", 0, 0, NULL, offsetof(cluster_params, memory),
      "memory per array task, in Slurm's syntax (a shard holds one collision's scene)"},
     {"cluster", "cpus", CONF_INT, "1", "1", 1, 256, NULL, offsetof(cluster_params, cpus),
@@ -55,6 +56,9 @@ static const conf_key cluster_keys[] = {
      "smallest task time limit"},
     {"cluster", "nodes", CONF_INT, "1", "1", 1, 100000, NULL, offsetof(cluster_params, nodes),
      "nodes of the one-allocation variant (srun: one make per node over disjoint shard sets)"},
+    {"cluster", "final_time", CONF_REAL, "s", "3600", 60, 1e7, NULL,
+     offsetof(cluster_params, final_time),
+     "time limit of the job that runs stats and every later stage after the array"},
 };
 
 static conf_schema cluster_schema(void)
@@ -550,6 +554,14 @@ static int do_status(const opts *o, err_t *e)
 
 /* --- Slurm resources -------------------------------------------------------- */
 
+/* Slurm's H:MM:SS of max(s, min_s) seconds, rounded up to whole minutes. */
+static void slurm_time(double s, double min_s, char out[32])
+{
+    if (s < min_s) s = min_s;
+    long minutes = (long)ceil(s / 60.0);
+    snprintf(out, 32, "%ld:%02ld:00", minutes / 60, minutes % 60);
+}
+
 static int do_print_slurm(const opts *o, err_t *e)
 {
     campaign_params C;
@@ -568,20 +580,25 @@ static int do_print_slurm(const opts *o, err_t *e)
         campaign_plan_free(&pl);
         return err_set(e, ERR_RUNTIME, "out of memory");
     }
+    /* Each shard priced at its mean + 1 sd of the scatter (conservative). */
     for (long i = 0; i < pl.n; i++) load[pl.shard_of[i]] += pl.mean[i] + pl.sd[i];
     for (long k = 0; k < C.shards; k++)
         if (load[k] > mx) mx = load[k];
+    double alloc = cost_makespan(load, C.shards, K.nodes * K.cpus);
     free(load);
     campaign_plan_free(&pl);
-    double lim = K.time_factor * mx;
-    if (lim < K.time_min) lim = K.time_min;
-    long s = (long)ceil(lim), minutes = (s + 59) / 60;
     /* Values as single-quoted shell words (a quote in a value is refused). */
     if (strchr(K.partition, '\'') || strchr(K.account, '\'') || strchr(K.memory, '\''))
         return err_set(e, ERR_INPUT, "%s: a cluster value holds a quote", o->cluster);
+    char t_task[32], t_final[32], t_alloc[32];
+    slurm_time(K.time_factor * mx, K.time_min, t_task);
+    slurm_time(K.final_time, K.time_min, t_final);
+    slurm_time(K.time_factor * alloc + K.final_time, K.time_min, t_alloc);
     printf("SLURM_PARTITION='%s'\nSLURM_ACCOUNT='%s'\nSLURM_MEM='%s'\nSLURM_CPUS=%ld\n"
-           "SLURM_TIME=%ld:%02ld:00\nSLURM_NODES=%ld\nNSHARDS=%ld\n", K.partition, K.account,
-           K.memory, K.cpus, minutes / 60, minutes % 60, K.nodes, C.shards);
+           "SLURM_TIME=%s\nSLURM_FINAL_TIME=%s\nSLURM_ALLOC_TIME=%s\nSLURM_NODES=%ld\n"
+           "NSHARDS=%ld\n", strcmp(K.partition, "-") ? K.partition : "",
+           strcmp(K.account, "-") ? K.account : "", K.memory, K.cpus, t_task, t_final, t_alloc,
+           K.nodes, C.shards);
     return ERR_OK;
 }
 
