@@ -17,15 +17,41 @@ estimate: $(BIN)/dustrim-cost $(COLLIDE_CONF) $(CAMPAIGN_CONF) $(DATA)/piles.h5 
 	@$(BIN)/dustrim-cost --estimate --config $(COLLIDE_CONF) --campaign $(CAMPAIGN_CONF) \
 	  --piles $(DATA)/piles.h5 --projectiles $(DATA)/projectiles.h5 --cores $(ESTIMATE_CORES)
 
-# Refit the shipped cost model to the records of finished runs (COST_TRAIN:
-# run names whose data/RUN/collisions/shard-*.h5 exist).  The model file is
+# Refit the shipped cost model to the records of earlier runs (COST_TRAIN:
+# CONFDIR:DATADIR pairs; the finished shards and the checkpoints of
+# DATADIR/collisions are read).  The model file is
 # committed, so that a campaign's plan depends on it and the configs only,
 # never on whatever records happen to lie in data/.
-COST_TRAIN ?= smoke
-## fit-cost: refit pipeline/config/cost.conf to the records of COST_TRAIN runs (default smoke)
+COST_TRAIN ?= pipeline/config/smoke:data/smoke pipeline/config/default:data/calib-default
+## fit-cost: refit pipeline/config/cost.conf to the records of COST_TRAIN (CONFDIR:DATADIR pairs)
 fit-cost: $(BIN)/dustrim-cost
-	$(BIN)/dustrim-cost --fit $(foreach r,$(COST_TRAIN),--train pipeline/config/$(r):data/$(r)) \
-	  -o pipeline/config/cost.conf
+	$(BIN)/dustrim-cost --fit $(foreach r,$(COST_TRAIN),--train $(r)) -o pipeline/config/cost.conf
+
+# A calibration sample of a run, for fit-cost: of the run's collisions
+# predicted to take at most CALIB_MAX_S CPU seconds, every CALIB_EVERY-th by
+# predicted cost (so cheap and dear ones alike), run as shard 0 of a copy of
+# the run's plan into data/calib-RUN/ (the libraries are linked, not copied).
+# The shipped model was fitted on the smoke run and `make RUN=default
+# calibrate` (30 collisions; docs/pipeline.md lists them): make fit-cost.
+CALIB_EVERY ?= 8
+CALIB_MAX_S ?= 30
+CALIB_DIR := data/calib-$(RUN)
+.PHONY: calibrate
+## calibrate: run a cost-stratified sample of the run's collisions into data/calib-RUN (for fit-cost)
+calibrate: $(BIN)/dustrim-campaign $(COLLIDE_PLAN)
+	@mkdir -p $(CALIB_DIR)/collisions
+	ln -sf $(abspath $(DATA)/piles.h5) $(CALIB_DIR)/piles.h5
+	ln -sf $(abspath $(DATA)/projectiles.h5) $(CALIB_DIR)/projectiles.h5
+	head -1 $(COLLIDE_PLAN) > $(CALIB_DIR)/plan.txt.tmp
+	tail -n +2 $(COLLIDE_PLAN) | sort -g -k3 | \
+	  awk -v m=$(CALIB_MAX_S) -v e=$(CALIB_EVERY) '$$3 <= m && (n++ % e) == 0 {print $$1}' | \
+	  sort -n > $(CALIB_DIR)/selected.txt
+	awk 'NR == FNR {s[$$1] = 1; next} FNR > 1 {print $$1, ($$1 in s) ? 0 : 1, $$3, $$4}' \
+	  $(CALIB_DIR)/selected.txt $(COLLIDE_PLAN) >> $(CALIB_DIR)/plan.txt.tmp
+	mv $(CALIB_DIR)/plan.txt.tmp $(CALIB_DIR)/plan.txt
+	OMP_NUM_THREADS=1 $(BIN)/dustrim-campaign --config $(COLLIDE_CONF) --campaign $(CAMPAIGN_CONF) \
+	  --piles $(DATA)/piles.h5 --projectiles $(DATA)/projectiles.h5 --plan $(CALIB_DIR)/plan.txt \
+	  --shard 0 -o $(CALIB_DIR)/collisions/shard-0.h5
 
 # One line for the whole campaign: finished shards and checkpoints, the
 # share of the predicted CPU done and a cost-weighted ETA on JOBS cores.

@@ -20,6 +20,8 @@ static const conf_key cost_keys[] = {
     MK("beta1", beta[1], "reach factor: coefficient of log10 KE"),
     MK("beta2", beta[2], "reach factor: coefficient of (log10 KE)^2"),
     MK("beta3", beta[3], "reach factor: coefficient of log10 projectile monomers"),
+    MK("beta4", beta[4], "reach factor: coefficient of log10 pile grains"),
+    MK("beta5", beta[5], "reach factor: coefficient of log10(run.t_end / 1 s)"),
     MK("s_reach", s_reach, "dex, residual scatter of the reach factor"),
     {"cost", "nfit", CONF_INT, "1", NULL, 0, 1e12, NULL, offsetof(cost_model, nfit),
      "records fitted"},
@@ -106,6 +108,8 @@ int cost_features_of(const collide_params *P, const material_t *mat, const piles
                        (long long)rec->index);
     f->log_ke = log10(rec->ke);
     f->log_nproj = log10((double)proj->count[j]);
+    f->log_npile = log10((double)piles->count[k]);
+    f->log_tend = log10(P->t_end);
     f->log_w0 = log10(n * P->t_end / dt);
     f->active = cost_active(P);
     return ERR_OK;
@@ -117,6 +121,8 @@ static void cost_reach_row(const cost_features *f, double *x)
     x[1] = f->log_ke;
     x[2] = f->log_ke * f->log_ke;
     x[3] = f->log_nproj;
+    x[4] = f->log_npile;
+    x[5] = f->log_tend;
 }
 
 /* log10 of the predicted work and the scatter of the reach (dex). */
@@ -205,7 +211,7 @@ int cost_fit(const cost_sample *s, size_t n, cost_model *M, err_t *e)
         m++;
     }
     M->nfit = (long)m;
-    double ab[2];
+    double ab[2] = {0.0, 0.0};
     ERR_TRY_GOTO(st, cost_lsq(m, 2, X, y, ab, &M->s_work, "work factor", e), out);
     M->a = ab[0];
     M->b = ab[1];

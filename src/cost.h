@@ -5,7 +5,8 @@
  *
  *   work:  log10 cpu_s = a + b log10 W, W the particle-steps the engine
  *          integrated (record column particle_steps);
- *   reach: log10 (W / W0) = beta . (1, L, L^2, log10 n_proj) when the run's
+ *   reach: log10 (W / W0) = beta . (1, L, L^2, log10 n_proj, log10 n_pile,
+ *          log10 (t_end / 1 s)) when the run's
  *          active-set knobs are on (speed.freeze, speed.drop_radius,
  *          speed.quiet_ke), else 0: every grain integrated every step.
  *
@@ -33,12 +34,14 @@
 #include "projectiles.h"
 #include "record.h"
 
-#define COST_NB 4   /* reach terms: 1, L, L^2, log10 n_proj */
+#define COST_NB 6   /* reach terms: 1, L, L^2, log10 n_proj, log10 n_pile, log10 t_end */
 #define COST_HOLD 4 /* every 4th record (by index) is held out */
 
 typedef struct {
     double log_ke;     /* 1, log10(KE / 1 J) */
     double log_nproj;  /* 1, log10 projectile monomers */
+    double log_npile;  /* 1, log10 pile grains */
+    double log_tend;   /* 1, log10(run.t_end / 1 s) */
     double log_w0;     /* 1, log10 nominal particle-steps */
     int active;        /* 1, the run's active-set knobs are on */
 } cost_features;

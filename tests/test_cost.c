@@ -18,16 +18,18 @@ int main(void)
     /* Synthetic records: W = W0 10^(beta.x), cpu = 10^(a) W^b exactly. */
     enum { N = 200 };
     cost_sample s[N];
-    const double a = -6.5, b = 0.9, beta[COST_NB] = {-4.0, -0.2, -0.01, 0.5};
+    const double a = -6.5, b = 0.9, beta[COST_NB] = {-4.0, -0.2, -0.01, 0.5, -0.7, 0.3};
     for (int i = 0; i < N; i++) {
         cost_sample *c = &s[i];
         c->index = i;
         c->f.log_ke = -14.0 + 8.0 * (double)((i * 37) % N) / N;
         c->f.log_nproj = log10(1.0 + (double)((i * 11) % 50));
         c->f.log_w0 = 7.0 + 0.01 * (double)(i % 13);
+        c->f.log_npile = 3.0 + 0.1 * (double)((i * 17) % 23);
+        c->f.log_tend = -6.0 - 0.5 * (double)(i % 3);
         c->f.active = 1;
         double r = beta[0] + beta[1] * c->f.log_ke + beta[2] * c->f.log_ke * c->f.log_ke +
-                   beta[3] * c->f.log_nproj;
+                   beta[3] * c->f.log_nproj + beta[4] * c->f.log_npile + beta[5] * c->f.log_tend;
         c->particle_steps = pow(10.0, c->f.log_w0 + r);
         c->cpu_s = pow(10.0, a + b * log10(c->particle_steps));
     }
@@ -46,7 +48,7 @@ int main(void)
     P.s_work = 0.2;
     P.s_reach = 0.0;
     double mean, var;
-    cost_features f = {-10.0, 0.0, 7.0, 0};  /* every-grain run: W = W0 */
+    cost_features f = {-10.0, 0.0, 3.0, -6.0, 7.0, 0};  /* every-grain run: W = W0 */
     cost_predict(&P, &f, &mean, &var);
     double mu = a + b * 7.0, sn = 0.2 * log(10.0);
     CHECK_CLOSE(mean, pow(10.0, mu) * exp(0.5 * sn * sn), 1e-12, 0, "lognormal mean");

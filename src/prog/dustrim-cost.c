@@ -196,6 +196,35 @@ static int parse_cores(const char *text, long *cores, int *n, err_t *e)
 
 /* --- fit ------------------------------------------------------------------ */
 
+/* The whole rows of a checkpoint (shard-K.h5.part: a header line, then raw
+ * record rows, src/campaign.h); *rows malloc'd.  A torn last row is left. */
+static int part_read(const char *path, record_t **rows, size_t *n, err_t *e)
+{
+    *rows = NULL;
+    *n = 0;
+    FILE *f = fopen(path, "rb");
+    if (f == NULL) return err_set(e, ERR_INPUT, "%s: cannot open", path);
+    int c;
+    while ((c = fgetc(f)) != EOF && c != '\n') {}
+    size_t cap = 0;
+    record_t r;
+    int st = ERR_OK;
+    while (fread(&r, sizeof r, 1, f) == 1) {
+        if (*n == cap) {
+            cap = cap ? 2 * cap : 64;
+            record_t *nr = realloc(*rows, cap * sizeof *nr);
+            if (nr == NULL) {
+                st = err_set(e, ERR_RUNTIME, "out of memory for %s", path);
+                break;
+            }
+            *rows = nr;
+        }
+        (*rows)[(*n)++] = r;
+    }
+    fclose(f);
+    return st;
+}
+
 static int fit_run(const train_run *t, cost_sample **s, size_t *n, size_t *cap, long *nrec,
                    err_t *e)
 {
@@ -214,22 +243,32 @@ static int fit_run(const train_run *t, cost_sample **s, size_t *n, size_t *cap, 
         piles_free(&piles);
         return st;
     }
+    /* Finished shards and the checkpoints of unfinished ones (a finished
+     * shard's checkpoint is removed, so no row is read twice). */
     glob_t g;
     snprintf(path, sizeof path, "%s/collisions/shard-*.h5", t->data);
     int gr = glob(path, 0, NULL, &g);
+    snprintf(path, sizeof path, "%s/collisions/shard-*.h5.part", t->data);
+    gr = glob(path, gr == 0 ? GLOB_APPEND : 0, NULL, &g) == 0 ? 0 : gr;
     if (gr != 0) {
         st = err_set(e, ERR_INPUT, "--train %s:%s: no records (%s)", t->conf, t->data, path);
         goto out;
     }
     for (size_t q = 0; q < g.gl_pathc && st == ERR_OK; q++) {
-        h5io_file f;
         record_t *rows = NULL;
         size_t nr = 0;
-        ERR_TRY_GOTO(st, h5io_open(&f, g.gl_pathv[q], CAMPAIGN_SHARD_SCHEMA, CAMPAIGN_SHARD_VERSION, e),
-                     done);
-        st = record_read(&f, &rows, &nr, e);
-        h5io_close(&f);
-        if (st) goto done;
+        const char *gp = g.gl_pathv[q];
+        size_t gl = strlen(gp);
+        if (gl > 5 && !strcmp(gp + gl - 5, ".part")) {
+            ERR_TRY_GOTO(st, part_read(gp, &rows, &nr, e), done);
+        } else {
+            h5io_file f;
+            ERR_TRY_GOTO(st, h5io_open(&f, gp, CAMPAIGN_SHARD_SCHEMA, CAMPAIGN_SHARD_VERSION, e),
+                         done);
+            st = record_read(&f, &rows, &nr, e);
+            h5io_close(&f);
+            if (st) goto done;
+        }
         for (size_t i = 0; i < nr && st == ERR_OK; i++) {
             if (rows[i].status != 0) continue;  /* a failed run's cost is not a price */
             if (*n == *cap) {
@@ -407,9 +446,11 @@ static int do_estimate(const opts *o, err_t *e)
            "held-out error for the model's), %s law, costliest collision %.3g s\n",
            tot / COST_S_PER_H, sqrt(var) / COST_S_PER_H,
            cost_active(&pr.P) ? "active-set" : "every-grain", mx);
-    if (pr.wmin < pr.M.log_w0_min - COST_BAD_EXTRAP_DEX || pr.wmax > pr.M.log_w0_max + COST_BAD_EXTRAP_DEX)
-        printf("  warning: extrapolated: nominal work 10^%.1f..10^%.1f particle-steps, the fit "
-               "saw 10^%.1f..10^%.1f\n", pr.wmin, pr.wmax, pr.M.log_w0_min, pr.M.log_w0_max);
+    int extrap = pr.wmin < pr.M.log_w0_min - COST_BAD_EXTRAP_DEX ||
+                 pr.wmax > pr.M.log_w0_max + COST_BAD_EXTRAP_DEX;
+    printf("  %snominal work 10^%.1f..10^%.1f particle-steps, the fit saw 10^%.1f..10^%.1f\n",
+           extrap ? "warning: extrapolated: " : "", pr.wmin, pr.wmax, pr.M.log_w0_min,
+           pr.M.log_w0_max);
     ERR_TRY_GOTO(st, split(&pr, K, use_lpt, shard_of, own, e), out);
     ERR_TRY_GOTO(st, split(&pr, K, 0, shard_of, inter, e), out);
     ERR_TRY_GOTO(st, split(&pr, K, 1, shard_of, lpt, e), out);
@@ -571,7 +612,7 @@ static int do_print_slurm(const opts *o, err_t *e)
     cluster_params K;
     conf_schema cs = cluster_schema();
     memset(&K, 0, sizeof K);
-    ERR_TRY(cli_config(&cs, o->cluster, NULL, &K, e));
+    ERR_TRY(cli_config(&cs, o->cluster, &coll, &K, e));  /* --set of a non-campaign key */
     campaign_plan pl;
     ERR_TRY(campaign_plan_read(o->plan, NULL, &C, &pl, e));
     double mx = 0;
