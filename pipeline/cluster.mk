@@ -8,14 +8,16 @@
 # collision of the run with the shipped cost model (campaign.cost_model,
 # pipeline/config/cost.conf) and prints the CPU hours, the fit's held-out
 # error and the wall time on each of ESTIMATE_CORES cores for the run's
-# shard count.  Needs the run's two libraries (built if missing), runs no
+# shard count (or ESTIMATE_SHARDS).  Needs the run's two libraries (built if missing), runs no
 # collision.
 ESTIMATE_CORES ?= 2,64,512
+ESTIMATE_SHARDS ?=
 .PHONY: estimate fit-cost progress slurm
 ## estimate: predicted CPU hours and wall time on 2, 64, 512 cores (ESTIMATE_CORES), without running
 estimate: $(BIN)/dustrim-cost $(COLLIDE_CONF) $(CAMPAIGN_CONF) $(DATA)/piles.h5 $(DATA)/projectiles.h5
 	@$(BIN)/dustrim-cost --estimate --config $(COLLIDE_CONF) --campaign $(CAMPAIGN_CONF) \
-	  --piles $(DATA)/piles.h5 --projectiles $(DATA)/projectiles.h5 --cores $(ESTIMATE_CORES)
+	  --piles $(DATA)/piles.h5 --projectiles $(DATA)/projectiles.h5 --cores $(ESTIMATE_CORES) \
+	  $(if $(ESTIMATE_SHARDS),--shards $(ESTIMATE_SHARDS))
 
 # Refit the shipped cost model to the records of earlier runs (COST_TRAIN:
 # CONFDIR:DATADIR pairs; the finished shards and the checkpoints of

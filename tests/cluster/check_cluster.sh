@@ -14,7 +14,8 @@
 #  4. submit.sh again: it submits only the killed shard, which resumes from
 #     its checkpoint, then the final job (stats and every later stage);
 #  5. the merged outcomes are identical to the single-machine ones apart from
-#     /collisions/cpu_s and the root's provenance attributes.
+#     /collisions/cpu_s and the root's provenance attributes;
+#  6. the one-allocation variant (sbatch --wait srun.sh) gives them too.
 # Prints ok / not ok lines (the form of tests/run.sh); exits 1 on a failure.
 # Leaves Slurm running only if it was running before (DUSTRIM_SLURM_KEEP=1
 # keeps it).
@@ -84,8 +85,14 @@ check "Slurm outcomes identical to the single-machine run (cpu_s and provenance 
   'h5diff -q --exclude-path /collisions/cpu_s --exclude-attribute / "$T/local/data/outcomes.h5" "$T/slurm/data/outcomes.h5"'
 check "the comparison can fail: without the exclusion h5diff sees the cpu_s column differ" \
   '! h5diff -q --exclude-attribute / "$T/local/data/outcomes.h5" "$T/slurm/data/outcomes.h5" > /dev/null 2>&1'
+# The one-allocation variant: sbatch --wait srun.sh in a third folder.
+A=("${M[@]}" DATA="$T/alloc/data" FIG="$T/alloc/fig" PAPER_DIR="$T/alloc/paper")
+"${A[@]}" slurm > "$T/alloc.log" 2>&1
+sbatch --wait "$T/alloc/data/slurm/srun.sh" > "$T/alloc.sbatch" 2>&1
+check "srun.sh (one allocation, one make per node): the same outcomes" \
+  'h5diff -q --exclude-path /collisions/cpu_s --exclude-attribute / "$T/local/data/outcomes.h5" "$T/alloc/data/outcomes.h5"'
 if [ "$fail" != 0 ]; then
-  for f in "$T"/slurm/data/slurm/log/*.log; do echo "# --- $f"; tail -5 "$f" | sed 's/^/# /'; done
+  for f in "$T"/slurm/data/slurm/log/*.log "$T"/alloc/data/slurm/log/*.log; do echo "# --- $f"; tail -5 "$f" | sed 's/^/# /'; done
 fi
 echo "# check-cluster: $n checks, $([ $fail = 0 ] && echo 0 || echo some) failed"
 exit $fail
