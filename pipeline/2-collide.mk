@@ -38,7 +38,7 @@ endif
 $(COLLIDE_MK): $(BIN)/dustrim-campaign $(COLLIDE_CONF) $(CAMPAIGN_CONF)
 	@mkdir -p $(@D)
 	@$(BIN)/dustrim-campaign --config $(COLLIDE_CONF) --campaign $(CAMPAIGN_CONF) --print-make \
-	  > $@.tmp && mv $@.tmp $@
+	  > $@.tmp && mv $@.tmp $@ || { rm -f $@.tmp; exit 1; }
 SHARDS := $(foreach k,$(SHARD_IDS),$(DATA)/collisions/shard-$(k).h5)
 COLLIDE_PLAN := $(DATA)/collisions/plan.txt
 

@@ -455,10 +455,9 @@ int campaign_plan_members(const campaign_plan *pl, long k, int64_t **members, do
 }
 
 int campaign_price(const campaign_params *C, const collide_params *P, const material_t *mat,
-                   const piles_t *piles, const projectiles_t *proj, const void *model,
+                   const piles_t *piles, const projectiles_t *proj, const cost_model *M,
                    double *mean, double *sd, double *wmin, double *wmax, err_t *e)
 {
-    const cost_model *M = model;
     *wmin = INFINITY;
     *wmax = -INFINITY;
     for (long i = 0; i < C->collisions; i++) {

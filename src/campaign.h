@@ -26,6 +26,7 @@
 
 #include "collide.h"
 #include "conf.h"
+#include "cost.h"
 #include "err.h"
 #include "outcome.h"
 #include "piles.h"
@@ -134,7 +135,7 @@ void campaign_plan_free(campaign_plan *pl);
  * (src/cost.h): mean[i] and sd[i] in s, and the range of log10 nominal
  * work met (wmin, wmax; for the extrapolation warning). */
 int campaign_price(const campaign_params *C, const collide_params *P, const material_t *mat,
-                   const piles_t *piles, const projectiles_t *proj, const void *model,
+                   const piles_t *piles, const projectiles_t *proj, const cost_model *M,
                    double *mean, double *sd, double *wmin, double *wmax, err_t *e);
 
 /* Split by campaign.balance (cost: LPT on mean; interleave) and write the

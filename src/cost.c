@@ -8,6 +8,10 @@
 #include "cost.h"
 
 #define COST_LN10 2.302585092994046 /* ln 10 */
+/* Relative singular-value cut of the least squares: a degenerate column
+ * (one projectile size, one t_end in the records) gets coefficient 0. */
+#define COST_TSVD_TOL 1e-10
+#define COST_PATH_MAX 4096
 
 #define MK(key, field, doc) \
     {"cost", key, CONF_REAL, "1", NULL, -1e300, 1e300, NULL, offsetof(cost_model, field), doc}
@@ -57,7 +61,7 @@ int cost_save(const char *path, const cost_model *M, err_t *e)
     conf_schema s = cost_schema();
     char *text = conf_canonical(&s, M);
     if (text == NULL) return err_set(e, ERR_RUNTIME, "out of memory for the cost model");
-    char tmp[1100];
+    char tmp[COST_PATH_MAX + 8];
     snprintf(tmp, sizeof tmp, "%s.tmp", path);
     FILE *f = fopen(tmp, "w");
     int ok = f != NULL;
@@ -166,9 +170,7 @@ static int cost_lsq(size_t nrow, size_t ncol, const double *X, const double *y, 
         }
         double chisq;
         size_t rank;
-        /* SVD with a relative tolerance: a degenerate column (one projectile
-         * size, one KE) gets coefficient 0 instead of an arbitrary one. */
-        if (gsl_multifit_linear_tsvd(gx, gy, 1e-10, gc, cov, &chisq, &rank, w) != 0) {
+        if (gsl_multifit_linear_tsvd(gx, gy, COST_TSVD_TOL, gc, cov, &chisq, &rank, w) != 0) {
             st = err_set(e, ERR_RUNTIME, "cost fit: %s: least squares failed", what);
         } else {
             for (size_t j = 0; j < ncol; j++) c[j] = gsl_vector_get(gc, j);

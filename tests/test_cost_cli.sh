@@ -66,6 +66,20 @@ mk=$($b/dustrim-campaign --config $c/collide.conf --campaign $c/campaign.conf --
 check "print-make: shards = 010 is ten (SHARD_IDS 0 .. 9)" \
   '[[ "$mk" == *"NSHARDS := 10"* && "$mk" == *"SHARD_IDS := 0 1 2 3 4 5 6 7 8 9"$'"'"'\n'"'"'* ]]'
 
+# Make asks the program (issue 17: 2-collide.mk read shards with sed, so
+# 010 was octal 8 to bash and a missing line meant synthetic shards).
+cp -r $c "$T/mk"; sed -i 's/^shards = .*/shards = 010/' "$T/mk/campaign.conf"
+MKV=(env -u MAKEFLAGS -u MFLAGS -u MAKELEVEL make -s --no-print-directory RUN=smoke CONF="$T/mk" DATA="$T/mkdata" --eval 'pt-shards: ; @echo $(words $(SHARDS)) $(STATS_SYNTHETIC)')
+got=$("${MKV[@]}" pt-shards 2>&1)
+check "make: shards = 010 gives 10 shard targets, real (not synthetic) input ($got)" '[ "$got" = "10 0" ]'
+sed -i '/^shards = /d' "$T/mk/campaign.conf"
+got=$("${MKV[@]}" pt-shards 2>&1)
+check "make: no shards line gives the documented default, 2 ($got)" '[ "$got" = "2 0" ]'
+sed -i 's/^\[campaign\]$/[campaign]\nshards = 0x64/' "$T/mk/campaign.conf"
+got=$("${MKV[@]}" pt-shards 2>&1); rc=$?
+check "make: shards = 0x64 stops make with the parser's message, nothing half-written" \
+  '[ $rc != 0 ] && [[ "$got" == *"campaign.shards: '"'0x64'"': numbers are decimal"* ]] && [ ! -e "$T/mkdata/collisions/collide.mk.tmp" ]'
+
 # Errors: exit 2, one line.
 err1() { local o rc; o=$("$@" 2>&1); rc=$?; [ $rc = 2 ] && [ "$(wc -l <<< "$o")" = 1 ] && echo "$o"; }
 check "print-make: shards = 0x64 refused" 'err1 $b/dustrim-campaign --config $c/collide.conf --campaign $c/campaign.conf --print-make --set shards=0x64 | grep -q "numbers are decimal"'

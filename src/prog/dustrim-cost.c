@@ -26,6 +26,7 @@ static const char *PROG = "dustrim-cost";
 #define COST_MAX_CORES 16
 #define COST_S_PER_H 3600.0
 #define COST_BAD_EXTRAP_DEX 0.5 /* warn when the nominal work leaves the fitted range by this */
+#define COST_CORES_MAX 10000000L /* the largest core count --cores takes */
 
 /* [cluster] of cluster.conf: the Slurm resources (docs/pipeline.md). */
 typedef struct {
@@ -183,7 +184,7 @@ static int parse_cores(const char *text, long *cores, int *n, err_t *e)
     while (1) {
         char *end;
         long v = strtol(p, &end, 10);
-        if (end == p || v < 1 || v > 10000000 || (*end != ',' && *end != '\0'))
+        if (end == p || v < 1 || v > COST_CORES_MAX || (*end != ',' && *end != '\0'))
             return err_set(e, ERR_INPUT, "--cores '%s': expected a comma list of core counts", text);
         if (*n >= COST_MAX_CORES)
             return err_set(e, ERR_INPUT, "--cores: at most %d counts", COST_MAX_CORES);
