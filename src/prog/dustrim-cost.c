@@ -311,9 +311,12 @@ static int do_fit(const opts *o, err_t *e)
     cost_model M;
     memset(&M, 0, sizeof M);
     int st = ERR_OK;
+    size_t first[COST_MAX_TRAIN + 1] = {0};  /* samples of run r: first[r] .. first[r+1]-1 */
     for (int r = 0; r < o->ntrain && st == ERR_OK; r++) {
         long nrec = 0;
+        first[r] = n;
         st = fit_run(&o->train[r], &s, &n, &cap, &nrec, e);
+        first[r + 1] = n;
         size_t len = strlen(M.trained_on);
         snprintf(M.trained_on + len, sizeof M.trained_on - len, "%s%s (%ld records)", r ? ", " : "",
                  o->train[r].data, nrec);
@@ -325,6 +328,24 @@ static int do_fit(const opts *o, err_t *e)
                "dex), reach scatter %.2f dex; held out %ld: rms %.2f dex, total %+.1f %% -> %s\n",
                PROG, M.nfit, M.trained_on, M.a, M.b, M.s_work, M.s_reach, M.nheld, M.held_rms,
                100.0 * M.held_total, o->out);
+    /* The held-out score of each run's records alone. */
+    for (int r = 0; st == ERR_OK && r < o->ntrain; r++) {
+        double sq = 0, pred = 0, meas = 0;
+        long nh = 0;
+        for (size_t i = first[r]; i < first[r + 1]; i++) {
+            if (s[i].index % COST_HOLD != COST_HOLD - 1 || !(s[i].cpu_s > 0)) continue;
+            double mean, var;
+            cost_predict(&M, &s[i].f, &mean, &var);
+            sq += (log10(mean) - log10(s[i].cpu_s)) * (log10(mean) - log10(s[i].cpu_s));
+            pred += mean;
+            meas += s[i].cpu_s;
+            nh++;
+        }
+        if (nh > 0)
+            printf("  held out of %s: %ld records, rms %.2f dex, summed CPU %.3g s predicted for "
+                   "%.3g s measured (%+.1f %%)\n", o->train[r].data, nh, sqrt(sq / (double)nh),
+                   pred, meas, 100.0 * (pred / meas - 1.0));
+    }
     free(s);
     return st;
 }
