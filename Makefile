@@ -118,12 +118,13 @@ CONF := pipeline/config/$(RUN)
 DATA := data/$(RUN)
 FIG := figures/$(RUN)
 include $(sort $(wildcard pipeline/[0-9]*.mk))
+include pipeline/cluster.mk
 
 .PHONY: pipeline
 pipeline: $(PIPELINE_OUT)
 
 # ---------------------------------------------------------------------------
-.PHONY: all smoke check check-fresh bench stress docs clean distclean help
+.PHONY: all smoke check check-fresh check-cluster bench stress docs clean distclean help
 
 # The runs use every core unless the caller chose (make -jN): the
 # campaign's shards and the stages after it are independent jobs.  JOBS sets
@@ -148,6 +149,10 @@ check: $(PROGS) $(TESTS) | $(TEX_STAMP) $(CHECK_STAMP)
 ## check-fresh: make check and make smoke on a bare Debian 12 (debootstrap, root; tests/check_fresh.sh)
 check-fresh:
 	tests/check_fresh.sh $(FRESH_TARGETS)
+
+## check-cluster: the smoke campaign through a real single-node Slurm (installs slurm-wlm, munge; root)
+check-cluster: $(PROGS)
+	@bash tests/cluster/check_cluster.sh
 
 ## bench: speed and memory benchmarks (tests/bench/bench_*.sh), not timed tests
 bench: $(PROGS) $(TESTS)
