@@ -27,7 +27,10 @@ CAMPAIGN_CONF := $(CONF)/campaign.conf
 conf_value = $(shell sed -n 's/^[[:space:]]*$(2)[[:space:]]*=[[:space:]]*\([^[:space:]#]*\).*/\1/p' $(1) 2>/dev/null | head -1)
 NSHARDS := $(call conf_value,$(CAMPAIGN_CONF),shards)
 # The material file named by model.material (none when "builtin").
-COLLIDE_MATERIAL := $(filter-out builtin,$(call conf_value,$(COLLIDE_CONF),material))
+# A relative path is relative to the config file's folder, as the programs
+# read it (conf_resolve_path in src/conf.c).
+COLLIDE_MATERIAL_VALUE := $(filter-out builtin,$(call conf_value,$(COLLIDE_CONF),material))
+COLLIDE_MATERIAL := $(foreach m,$(COLLIDE_MATERIAL_VALUE),$(if $(filter /%,$(m)),$(m),$(dir $(COLLIDE_CONF))$(m)))
 SHARDS := $(if $(NSHARDS),$(foreach k,$(shell seq 0 $$(( $(NSHARDS) - 1 ))),$(DATA)/collisions/shard-$(k).h5))
 
 $(DATA)/collisions/shard-%.h5: $(BIN)/dustrim-campaign $(COLLIDE_CONF) $(CAMPAIGN_CONF) \

@@ -26,7 +26,8 @@ static const conf_key collide_keys[] = {
     {"model", "law", CONF_STR, "", "paper", 0, 0, "paper|hertz|hertz_damped|jkr",
      offsetof(collide_params, law), "contact law (docs/physics.md lists them)"},
     {"model", "material", CONF_STR, "", "builtin", 0, 0, NULL, offsetof(collide_params, material),
-     "material file (pipeline/config/materials/*.conf); builtin: the built-in paper ice"},
+     "material file; a relative path is found from the config file's folder, then from the "
+     "installed data folder (materials/ice.conf); builtin: the built-in paper ice"},
     {"model", "eta_factor", CONF_REAL, "1", "0.1", 1e-6, 10, NULL,
      offsetof(collide_params, eta_factor),
      "friction regularisation eta = eta_factor m_red / dt (paper: 0.1)"},
@@ -143,6 +144,8 @@ int collide_load(const char *path, const cli_sets *sets, collide_params *P, mate
 {
     if (path) ERR_TRY(conf_load(&collide_schema, path, P, e));
     else ERR_TRY(conf_defaults(&collide_schema, P, e));
+    char from_file[CONF_STR_MAX];
+    snprintf(from_file, sizeof from_file, "%s", P->material);
     int nsets = sets ? sets->nsets : 0;
     for (int i = 0; i < nsets; i++) {
         char key[CONF_STR_MAX];
@@ -154,7 +157,15 @@ int collide_load(const char *path, const cli_sets *sets, collide_params *P, mate
         if (eq && conf_find(&material_schema, key)) continue;
         ERR_TRY(conf_set(&collide_schema, P, sets->sets[i], e));
     }
-    if (strcmp(P->material, "builtin")) ERR_TRY(conf_load(&material_schema, P->material, mat, e));
+    /* model.material: against the config file's folder (a --set value: the
+     * current folder), then the installed data folder (conf_resolve_path);
+     * the hash and the canonical text keep the value as written. */
+    if (strcmp(P->material, "builtin")) {
+        char mpath[4096];
+        int from_set = strcmp(from_file, P->material) != 0;
+        ERR_TRY(conf_resolve_path(from_set ? NULL : path, P->material, mpath, sizeof mpath, e));
+        ERR_TRY(conf_load(&material_schema, mpath, mat, e));
+    }
     else ERR_TRY(conf_defaults(&material_schema, mat, e));
     for (int i = 0; i < nsets; i++) {
         char key[CONF_STR_MAX];

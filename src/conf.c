@@ -3,6 +3,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "conf.h"
 
@@ -349,4 +350,41 @@ void conf_doc_markdown(const conf_schema *s, FILE *out)
                 k->unit[0] ? k->unit : "–", k->def ? k->def : "**required**", allowed, k->doc);
     }
     fprintf(out, "\n");
+}
+
+#ifndef DUSTRIM_DATADIR
+#define DUSTRIM_DATADIR "/usr/local/share/dustrim"
+#endif
+
+const char *conf_datadir(void)
+{
+    const char *d = getenv("DUSTRIM_DATA");
+    return (d && *d) ? d : DUSTRIM_DATADIR;
+}
+
+int conf_resolve_path(const char *config_path, const char *value, char *out, size_t n, err_t *e)
+{
+    if (value[0] == '/' || value[0] == '\0') {
+        if (snprintf(out, n, "%s", value) >= (int)n)
+            return err_set(e, ERR_INPUT, "%s: path too long", value);
+        return ERR_OK;
+    }
+    char first[4096];
+    int len = 0;
+    const char *slash = config_path ? strrchr(config_path, '/') : NULL;
+    if (slash)
+        len = snprintf(first, sizeof first, "%.*s/%s", (int)(slash - config_path), config_path,
+                       value);
+    else
+        len = snprintf(first, sizeof first, "%s", value);
+    if (len >= (int)sizeof first || len >= (int)n)
+        return err_set(e, ERR_INPUT, "%s: path too long", value);
+    char second[4096];
+    int len2 = snprintf(second, sizeof second, "%s/%s", conf_datadir(), value);
+    const char *pick = first;
+    if (access(first, F_OK) != 0 && len2 < (int)sizeof second && len2 < (int)n &&
+        access(second, F_OK) == 0)
+        pick = second;
+    snprintf(out, n, "%s", pick);
+    return ERR_OK;
 }

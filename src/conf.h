@@ -80,4 +80,16 @@ void conf_doc_markdown(const conf_schema *s, FILE *out);
 /* Look a key up; NULL if absent. Accepts "section.key" or a unique bare key. */
 const conf_key *conf_find(const conf_schema *s, const char *name);
 
+/* The installed data directory (materials, run configs, docs): $DUSTRIM_DATA
+ * when set, else the one compiled in by make (PREFIX/share/dustrim). */
+const char *conf_datadir(void);
+
+/* Resolve a file a configuration names (model.material): an absolute path as
+ * it is; a relative one against the directory of the config file that named
+ * it (config_path; NULL or "" for the command line: the current directory),
+ * then against conf_datadir().  out receives the first that exists (or the
+ * first candidate when none does, so the open names it); ERR_INPUT when a
+ * path does not fit. */
+int conf_resolve_path(const char *config_path, const char *value, char *out, size_t n, err_t *e);
+
 #endif

@@ -1,4 +1,5 @@
 #include <errno.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -74,45 +75,139 @@ int h5io_attr_i64(h5io_file *f, const char *obj, const char *name, int64_t value
     return ERR_OK;
 }
 
+/* Open attribute obj:name holding exactly one element (a scalar or a
+ * one-element array, as h5py, pandas and the HDF5 tools write single values),
+ * or set "missing KIND attribute" / "holds N values". */
+static hid_t h5io_attr_open1(h5io_file *f, const char *obj, const char *name, const char *kind,
+                             err_t *e)
+{
+    if (H5Aexists_by_name(f->file, obj, name, H5P_DEFAULT) <= 0) {
+        err_set(e, ERR_INPUT, "%s: %s: missing %s attribute '%s'", f->path, obj, kind, name);
+        return -1;
+    }
+    hid_t a = H5Aopen_by_name(f->file, obj, name, H5P_DEFAULT, H5P_DEFAULT);
+    if (a < 0) {
+        err_set(e, ERR_INPUT, "%s: %s: cannot open attribute '%s'", f->path, obj, name);
+        return -1;
+    }
+    hid_t s = H5Aget_space(a);
+    hssize_t np = s >= 0 ? H5Sget_simple_extent_npoints(s) : -1;
+    if (s >= 0) H5Sclose(s);
+    if (np != 1) {
+        H5Aclose(a);
+        err_set(e, ERR_INPUT, "%s: %s: attribute '%s' holds %lld values, expected one %s value",
+                f->path, obj, name, (long long)np, kind);
+        return -1;
+    }
+    return a;
+}
+
+/* Copy the text of one string (len bytes at most, stopping at a NUL) into
+ * buf, dropping the padding of a space-padded (Fortran-style) string. */
+static int h5io_text_out(h5io_file *f, const char *obj, const char *name, const char *s,
+                         size_t len, H5T_str_t pad, char *buf, size_t n, err_t *e)
+{
+    const char *nul = memchr(s, '\0', len);
+    if (nul) len = (size_t)(nul - s);
+    if (pad == H5T_STR_SPACEPAD)
+        while (len > 0 && s[len - 1] == ' ') len--;
+    if (len + 1 > n)
+        return err_set(e, ERR_INPUT, "%s: %s: attribute '%s' is longer than %zu bytes", f->path,
+                       obj, name, n - 1);
+    memcpy(buf, s, len);
+    buf[len] = '\0';
+    return ERR_OK;
+}
+
+/* Text attributes as the ecosystem writes them: fixed-length (dustrim,
+ * h5py's numpy bytes, h5dump/h5import, Fortran's space padding) or
+ * variable-length (h5py's and pandas' str), ASCII or UTF-8 (the bytes are
+ * passed through), a scalar or a one-element array. */
 int h5io_get_attr_str(h5io_file *f, const char *obj, const char *name, char *buf, size_t n,
                       err_t *e)
 {
-    hsize_t dims[1] = {0};
-    H5T_class_t cls;
-    size_t sz = 0;
-    if (H5Aexists_by_name(f->file, obj, name, H5P_DEFAULT) <= 0 ||
-        H5LTget_attribute_info(f->file, obj, name, dims, &cls, &sz) < 0 || cls != H5T_STRING)
-        return err_set(e, ERR_INPUT, "%s: %s: missing text attribute '%s'", f->path, obj, name);
-    if (sz + 1 > n)
-        return err_set(e, ERR_INPUT, "%s: %s: attribute '%s' is longer than %zu bytes", f->path,
-                       obj, name, n - 1);
-    char *tmp = calloc(sz + 1, 1);
-    if (tmp == NULL) return err_set(e, ERR_RUNTIME, "out of memory reading an attribute");
-    herr_t r = H5LTget_attribute_string(f->file, obj, name, tmp);
-    if (r >= 0) memcpy(buf, tmp, sz + 1);
-    free(tmp);
-    if (r < 0)
-        return err_set(e, ERR_INPUT, "%s: %s: cannot read attribute '%s'", f->path, obj, name);
-    buf[sz] = '\0';
-    return ERR_OK;
+    hid_t a = h5io_attr_open1(f, obj, name, "text", e);
+    if (a < 0) return e->code;
+    hid_t ft = H5Aget_type(a);
+    int st = ERR_OK;
+    if (ft < 0 || H5Tget_class(ft) != H5T_STRING) {
+        st = err_set(e, ERR_INPUT, "%s: %s: missing text attribute '%s' (it is not a string)",
+                     f->path, obj, name);
+        goto done;
+    }
+    H5T_str_t pad = H5Tget_strpad(ft);
+    hid_t mt = H5Tcopy(H5T_C_S1);
+    H5Tset_cset(mt, H5Tget_cset(ft));
+    if (H5Tis_variable_str(ft) > 0) {
+        char *v = NULL;
+        H5Tset_size(mt, H5T_VARIABLE);
+        if (H5Aread(a, mt, &v) < 0) {
+            st = err_set(e, ERR_INPUT, "%s: %s: cannot read attribute '%s'", f->path, obj, name);
+        } else {
+            st = v ? h5io_text_out(f, obj, name, v, strlen(v), pad, buf, n, e)
+                   : h5io_text_out(f, obj, name, "", 0, pad, buf, n, e);
+            if (v) H5free_memory(v);
+        }
+    } else {
+        size_t sz = H5Tget_size(ft);
+        char *tmp = calloc(sz + 1, 1);
+        if (tmp == NULL) {
+            st = err_set(e, ERR_RUNTIME, "out of memory reading an attribute");
+        } else {
+            H5Tset_size(mt, sz);
+            H5Tset_strpad(mt, pad);
+            if (H5Aread(a, mt, tmp) < 0)
+                st = err_set(e, ERR_INPUT, "%s: %s: cannot read attribute '%s'", f->path, obj,
+                             name);
+            else
+                st = h5io_text_out(f, obj, name, tmp, sz, pad, buf, n, e);
+            free(tmp);
+        }
+    }
+    H5Tclose(mt);
+done:
+    if (ft >= 0) H5Tclose(ft);
+    H5Aclose(a);
+    return st;
+}
+
+/* One number, converted by HDF5 from whatever numeric type is stored (an
+ * h5py int where a real is expected reads fine). */
+static int h5io_get_attr_num(h5io_file *f, const char *obj, const char *name, hid_t mem,
+                             const char *kind, void *value, err_t *e)
+{
+    hid_t a = h5io_attr_open1(f, obj, name, kind, e);
+    if (a < 0) return e->code;
+    hid_t ft = H5Aget_type(a);
+    H5T_class_t c = ft >= 0 ? H5Tget_class(ft) : H5T_NO_CLASS;
+    int st = ERR_OK;
+    if (c != H5T_INTEGER && c != H5T_FLOAT)
+        st = err_set(e, ERR_INPUT, "%s: %s: missing %s attribute '%s' (it is not a number)",
+                     f->path, obj, kind, name);
+    else if (c == H5T_FLOAT && H5Tequal(mem, H5T_NATIVE_INT64) > 0) {
+        /* a real where an integer is expected: only a whole number in range */
+        double d = 0;
+        if (H5Aread(a, H5T_NATIVE_DOUBLE, &d) < 0 || !(d == floor(d)) || fabs(d) > 9.0e15)
+            st = err_set(e, ERR_INPUT, "%s: %s: attribute '%s' is not an integer", f->path, obj,
+                         name);
+        else
+            *(int64_t *)value = (int64_t)d;
+    } else if (H5Aread(a, mem, value) < 0)
+        st = err_set(e, ERR_INPUT, "%s: %s: cannot read %s attribute '%s'", f->path, obj, kind,
+                     name);
+    if (ft >= 0) H5Tclose(ft);
+    H5Aclose(a);
+    return st;
 }
 
 int h5io_get_attr_f64(h5io_file *f, const char *obj, const char *name, double *value, err_t *e)
 {
-    if (H5Aexists_by_name(f->file, obj, name, H5P_DEFAULT) <= 0 ||
-        H5LTget_attribute_double(f->file, obj, name, value) < 0)
-        return err_set(e, ERR_INPUT, "%s: %s: missing numeric attribute '%s'", f->path, obj, name);
-    return ERR_OK;
+    return h5io_get_attr_num(f, obj, name, H5T_NATIVE_DOUBLE, "numeric", value, e);
 }
 
 int h5io_get_attr_i64(h5io_file *f, const char *obj, const char *name, int64_t *value, err_t *e)
 {
-    long long v;
-    if (H5Aexists_by_name(f->file, obj, name, H5P_DEFAULT) <= 0 ||
-        H5LTget_attribute_long_long(f->file, obj, name, &v) < 0)
-        return err_set(e, ERR_INPUT, "%s: %s: missing integer attribute '%s'", f->path, obj, name);
-    *value = v;
-    return ERR_OK;
+    return h5io_get_attr_num(f, obj, name, H5T_NATIVE_INT64, "integer", value, e);
 }
 
 int h5io_create(h5io_file *f, const char *path, const char *schema, int schema_version,

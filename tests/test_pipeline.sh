@@ -82,6 +82,7 @@ trap 'exit 130' INT TERM
 
 cp -a pipeline/config/smoke "$T/conf"
 mat_src=$(sed -n 's/^[[:space:]]*material[[:space:]]*=[[:space:]]*\([^[:space:]#]*\).*/\1/p' "$T/conf/collide.conf" | head -1)
+case $mat_src in /*) ;; *) mat_src=pipeline/config/smoke/$mat_src;; esac  # relative to the config's folder
 MAT=$T/mat/$(basename "$mat_src")
 mkdir -p "$T/mat"; cp -p "$mat_src" "$MAT" || { echo "not ok 1 - the smoke material file $mat_src is readable"; exit 1; }
 sed -i -E "s|^([[:space:]]*material[[:space:]]*=[[:space:]]*)[^[:space:]#]*|\1$MAT|; s|^t_end = .*|t_end = 1e-7|" "$T/conf/collide.conf"
@@ -196,6 +197,7 @@ for s in $active; do
     for r in smoke default paper; do
       if [ "$c" = material ]; then
         m=$(sed -n 's/^[[:space:]]*material[[:space:]]*=[[:space:]]*\([^[:space:]#]*\).*/\1/p' "pipeline/config/$r/collide.conf" 2>/dev/null | head -1)
+        case $m in /*|builtin) ;; *) m=pipeline/config/$r/$m;; esac  # relative to the config's folder
         [ "$m" = builtin ] || [ -f "$m" ] || errs+=("$s: the material of pipeline/config/$r/collide.conf ($m) is missing")
       else [ -f "pipeline/config/$r/$c" ] || errs+=("$s: pipeline/config/$r/$c missing"); fi
     done
