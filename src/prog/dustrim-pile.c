@@ -22,6 +22,7 @@
 #include "conf.h"
 #include "deposit.h"
 #include "h5io.h"
+#include "lammps.h"
 #include "piles.h"
 #include "progress.h"
 #include "rng.h"
@@ -105,6 +106,7 @@ static void usage(FILE *out)
 {
     fprintf(out,
             "usage: " PROGRAM " [--config FILE] -o OUT.h5 [--table FILE] [--set key=value]...\n"
+            "       " PROGRAM " --from-lammps DATA [--lammps-units STYLE] [--config FILE] -o OUT.h5\n"
             "       " PROGRAM " --config-doc | --help\n\n"
             "Build the library of porous dust piles on the chondrule surface by ballistic\n"
             "deposition and write it to OUT.h5 (schema dustrim-piles, docs/data.md); with\n"
@@ -113,6 +115,13 @@ static void usage(FILE *out)
             "Methods (library.methods):\n");
     for (int i = 0; i < DEPOSIT_NMETHODS; i++)
         fprintf(out, "  %-10s %s\n", deposit_methods[i].name, deposit_methods[i].doc);
+    fprintf(out, "\n--from-lammps DATA: import one pile from a LAMMPS data file of atom_style\n"
+                 "sphere (positions, diameters, densities; docs/piles.md): the box's zlo is the\n"
+                 "chondrule surface, its x-y centre the pile axis, half its smaller x-y extent\n"
+                 "the pile radius; thickness and porosity are measured with the measure.* keys.\n"
+                 "--lammps-units STYLE: the data file's LAMMPS units (default si):\n");
+    for (size_t i = 0; i < lammps_nunit_styles; i++)
+        fprintf(out, "  %-10s %s\n", lammps_unit_styles[i].name, lammps_unit_styles[i].doc);
     fprintf(out, "\nExit status: 0 ok, 1 runtime failure, 2 bad input.\n");
 }
 
@@ -239,12 +248,79 @@ static int write_table(const char *path, const pile_out *o, long n, const pile_c
     return ERR_OK;
 }
 
+/* --from-lammps: one pile (method code "imported") from a LAMMPS data file. */
+static int import_lammps(const pile_conf *c, const char *data, const char *units,
+                         const char *out, const char *hash, const char *text, err_t *e)
+{
+    const lammps_units *u = lammps_units_find(units);
+    if (!u)
+        return err_set(e, ERR_INPUT, "--lammps-units: unknown style '%s' (si, cgs, micro, nano)",
+                       units);
+    lammps_data d;
+    ERR_TRY(lammps_read(data, u, &d, e));
+    double xc = 0.5 * (d.lo[0] + d.hi[0]), yc = 0.5 * (d.lo[1] + d.hi[1]);
+    double prad = 0.5 * fmin(d.hi[0] - d.lo[0], d.hi[1] - d.lo[1]);
+    double *m = malloc(d.n * sizeof *m);
+    int st = ERR_OK;
+    if (!m) {
+        lammps_free(&d);
+        return err_set(e, ERR_RUNTIME, "out of memory for %zu grains", d.n);
+    }
+    double mtot = 0, rho_m = 0;
+    for (size_t i = 0; i < d.n; i++) {
+        d.pos[3 * i] -= xc;
+        d.pos[3 * i + 1] -= yc;
+        d.pos[3 * i + 2] -= d.lo[2];
+        m[i] = 4.0 / 3.0 * M_PI * pow(d.radius[i], 3) * d.density[i];
+        mtot += m[i];
+        rho_m += m[i] * d.density[i];
+        if (d.pos[3 * i + 2] < d.radius[i] * (1 - 1e-9)) {
+            st = err_set(e, ERR_INPUT, "%s: atom %ld reaches below the box floor zlo (the "
+                         "chondrule surface): centre %g m above it, radius %g m", data, d.id[i],
+                         d.pos[3 * i + 2], d.radius[i]);
+            break;
+        }
+    }
+    piles_t lib;
+    piles_init(&lib);
+    rim_state meas = {0};
+    if (st == ERR_OK) {
+        rim_geom g = {c->chondrule_radius, prad, c->mass_fraction, c->core_fraction, c->samples};
+        st = rim_measure(&g, d.pos, d.radius, m, NULL, d.n, &meas, e);
+    }
+    if (st == ERR_OK) {
+        lib.chondrule_radius = c->chondrule_radius;
+        lib.pile_radius = prad;
+        lib.density = rho_m / mtot; /* mass-weighted: the one value when all are equal */
+        deposit_method_codes(lib.method_codes, sizeof lib.method_codes);
+        size_t l = strlen(lib.method_codes);
+        snprintf(lib.method_codes + l, sizeof lib.method_codes - l, ", %d imported",
+                 DEPOSIT_NMETHODS);
+        st = piles_append(&lib, d.pos, d.radius, m, d.n, DEPOSIT_NMETHODS, 0, meas.porosity,
+                          meas.thickness, meas.mass, e);
+    }
+    if (st == ERR_OK) {
+        char inputs[H5IO_PATH_MAX + 64];
+        snprintf(inputs, sizeof inputs, "%s (LAMMPS data, units %s)", data, u->name);
+        h5io_prov prov = {PROGRAM, hash, text, (uint64_t)c->seed, inputs};
+        st = piles_write(&lib, out, &prov, e);
+    }
+    if (st == ERR_OK)
+        fprintf(stderr, PROGRAM ": %zu grains from %s (units %s): pile radius %.3g m, porosity "
+                "%.3f, thickness %.3g m, density %.4g kg/m^3 -> %s\n", d.n, data, u->name, prad,
+                meas.porosity, meas.thickness, lib.density, out);
+    piles_free(&lib);
+    free(m);
+    lammps_free(&d);
+    return st;
+}
+
 int main(int argc, char **argv)
 {
-    const char *config = NULL, *out = NULL, *table = NULL;
+    const char *config = NULL, *out = NULL, *table = NULL, *lmp = NULL, *lunits = "si";
     cli_sets sets = {0};
     err_t e = {0};
-    int act = CLI_RUN, doc = 0;
+    int act = CLI_RUN, doc = 0, lunits_seen = 0;
     /* --config-doc is a flag: the doc is printed once every argument is checked */
     const cli_opt opts[] = {
         {"--help", CLI_ACTION, &act, .min = CLI_HELP},
@@ -253,6 +329,8 @@ int main(int argc, char **argv)
         {"--config", CLI_STR, .target = &config},
         {"-o", CLI_STR, .target = &out},
         {"--table", CLI_STR, .target = &table},
+        {"--from-lammps", CLI_STR, .target = &lmp},
+        {"--lammps-units", CLI_STR, .target = &lunits, .seen = &lunits_seen},
         {"--set", CLI_SET, .target = &sets},
         CLI_END,
     };
@@ -281,6 +359,26 @@ int main(int argc, char **argv)
     if (!out) {
         err_set(&e, ERR_INPUT, "no output file: give -o OUT.h5 (see --help)");
         return cli_fail(PROGRAM, &e);
+    }
+    if (lunits_seen && !lmp) {
+        err_set(&e, ERR_INPUT, "--lammps-units: only with --from-lammps (see --help)");
+        return cli_fail(PROGRAM, &e);
+    }
+    if (lmp) {
+        if (table) {
+            err_set(&e, ERR_INPUT, "--table: not with --from-lammps (see --help)");
+            return cli_fail(PROGRAM, &e);
+        }
+        char lhash[17];
+        conf_hash_hex(&pile_schema, &c, lhash);
+        char *ltext = conf_canonical(&pile_schema, &c);
+        if (!ltext) {
+            err_set(&e, ERR_RUNTIME, "out of memory for the config text");
+            return cli_fail(PROGRAM, &e);
+        }
+        int lst = import_lammps(&c, lmp, lunits, out, lhash, ltext, &e);
+        free(ltext);
+        return lst == ERR_OK ? 0 : cli_fail(PROGRAM, &e);
     }
     if (probe_writable(out, "the pile library", &e) ||
         (table && probe_writable(table, "the table", &e)))
