@@ -3,6 +3,7 @@
 #   make all      the default run, end to end (RUN=default)
 #   make smoke    the same pipeline at CI size (RUN=smoke)
 #   make check    build and run every test
+#   make install  install the programs, materials and docs (PREFIX=/usr/local)
 #   make help     list the targets
 #
 # A run is a named set of per-stage config files under pipeline/config/RUN/.
@@ -63,6 +64,13 @@ LDLIBS = $(shell pkg-config --libs $(PKGS)) -lhdf5_hl -fopenmp -lm
 # new commit does not rebuild (and so rerun) every stage.
 export DUSTRIM_GIT := $(shell git describe --always --dirty 2>/dev/null || echo unknown)
 VERSION := $(shell cat VERSION)
+# It is also written to build/git-describe (only when it changed; nothing
+# depends on it), where a program run outside make finds it beside its
+# executable (cli_git_recorded in src/cli.c; an installed one reads
+# PREFIX/share/dustrim/git): provenance outside make without compiling the
+# description in, so a commit still rebuilds and reruns nothing.
+GIT_RECORD := $(BUILD)/git-describe
+$(shell mkdir -p $(BUILD) && { [ "$$(cat $(GIT_RECORD) 2>/dev/null)" = "$(DUSTRIM_GIT)" ] || echo "$(DUSTRIM_GIT)" > $(GIT_RECORD); })
 
 LIB_SRC := $(sort $(wildcard src/*.c))
 LIB_OBJ := $(patsubst src/%.c,$(OBJ)/%.o,$(LIB_SRC))
@@ -102,6 +110,8 @@ $(BUILD)/tests/%: $(OBJ)/tests/%.o $(LIB)
 -include $(shell find $(BUILD) -name '*.d' 2>/dev/null)
 
 .PHONY: programs tests
+## programs: build every program (build/bin)
+## tests: build every test program (build/tests)
 programs: $(PROGS)
 tests: $(TESTS)
 
@@ -113,6 +123,7 @@ FIG := figures/$(RUN)
 include $(sort $(wildcard pipeline/[0-9]*.mk))
 
 .PHONY: pipeline
+## pipeline: every product of RUN (make RUN=name pipeline; all and smoke call it)
 pipeline: $(PIPELINE_OUT)
 
 # ---------------------------------------------------------------------------
@@ -147,6 +158,35 @@ stress: $(PROGS) $(TESTS)
 ## docs: regenerate docs/config.md from the programs' key tables
 docs: $(PROGS)
 	@tests/config_doc.sh > docs/config.md.tmp && mv docs/config.md.tmp docs/config.md
+
+# ---------------------------------------------------------------------------
+# Installation.  Programs go to PREFIX/bin; the materials and the run configs
+# to PREFIX/share/dustrim (materials/, default/, smoke/, paper/: a config's
+# relative paths resolve against its own folder, then this data folder,
+# which a program finds beside its executable, EXE/../share/dustrim); the
+# docs, LICENSE, CITATION.cff and CHANGELOG.md to PREFIX/share/doc/dustrim;
+# the git description to PREFIX/share/dustrim/git.  DESTDIR stages a package.
+PREFIX ?= /usr/local
+INSTALL_BIN = $(DESTDIR)$(PREFIX)/bin
+INSTALL_DATA = $(DESTDIR)$(PREFIX)/share/dustrim
+INSTALL_DOC = $(DESTDIR)$(PREFIX)/share/doc/dustrim
+RUN_CONFIGS := $(patsubst pipeline/config/%/,%,$(sort $(dir $(wildcard pipeline/config/*/*.conf))))
+
+.PHONY: install uninstall
+## install: the programs, materials, run configs and docs under PREFIX (default /usr/local; DESTDIR stages)
+install: $(PROGS)
+	install -d $(INSTALL_BIN) $(INSTALL_DATA) $(INSTALL_DOC)
+	install -m 755 $(PROGS) $(INSTALL_BIN)/
+	for r in $(RUN_CONFIGS); do install -d $(INSTALL_DATA)/$$r && \
+	  install -m 644 pipeline/config/$$r/*.conf $(INSTALL_DATA)/$$r/ || exit 1; done
+	install -m 644 VERSION $(INSTALL_DATA)/VERSION
+	echo "$(DUSTRIM_GIT)" > $(INSTALL_DATA)/git
+	install -m 644 README.md LICENSE CITATION.cff CHANGELOG.md docs/*.md $(INSTALL_DOC)/
+
+## uninstall: remove what install put under PREFIX
+uninstall:
+	rm -f $(addprefix $(INSTALL_BIN)/,$(notdir $(PROGS)))
+	rm -rf $(INSTALL_DATA) $(INSTALL_DOC)
 
 ## clean: remove builds (keeps data)
 clean:

@@ -9,7 +9,7 @@
 # adds panel letters and the scale bar in micrometres and writes PNG and PDF.
 # The same collision is also written as a PNG frame sequence for animations.
 #
-# Only render.conf (and testscene.conf while the synthetic scene stands in)
+# Only render.conf (and testscene.conf when the synthetic scene is rendered)
 # feeds this stage: editing colours or resolution reruns nothing upstream.
 PIPELINE_OUT += $(FIG)/snapshot-collision.png $(FIG)/snapshot-collision.pdf \
                 $(FIG)/snapshot-fates.png $(FIG)/snapshot-fates.pdf $(FIG)/anim/frames.txt
@@ -32,13 +32,23 @@ $(RENDER_DIR)/selected.txt: $(BIN)/dustrim-render $(CONF)/render.conf $(DATA)/ou
 	$(STAGE) "$^" "$@" -- sh -c '$(BIN)/dustrim-render --select $(DATA)/outcomes.h5 \
 	  --config $(CONF)/render.conf > $@.tmp && mv $@.tmp $@'
 
-$(RENDER_DIR)/collision.h5: $(RENDER_DIR)/selected.txt $(BIN)/dustrim-campaign $(BIN)/dustrim-collide \
+$(RENDER_DIR)/collision.h5: $(RENDER_DIR)/selected.txt $(RENDER_DIR)/sequence.txt \
+        $(BIN)/dustrim-campaign $(BIN)/dustrim-collide \
         $(COLLIDE_CONF) $(COLLIDE_MATERIAL) $(CAMPAIGN_CONF) $(DATA)/piles.h5 $(DATA)/projectiles.h5
 	$(STAGE) "$^" "$@" -- sh -c 'args=$$($(BIN)/dustrim-campaign --config $(COLLIDE_CONF) \
 	    --campaign $(CAMPAIGN_CONF) --piles $(DATA)/piles.h5 --projectiles $(DATA)/projectiles.h5 \
 	    --print-args $$(cat $(RENDER_DIR)/selected.txt)) && \
 	  $(BIN)/dustrim-collide --config $(COLLIDE_CONF) --piles $(DATA)/piles.h5 \
-	    --projectiles $(DATA)/projectiles.h5 $$args --frames -o $@'
+	    --projectiles $(DATA)/projectiles.h5 $$args --frames $$(cat $(RENDER_DIR)/sequence.txt) -o $@'
+
+# How many evenly spaced animation frames the replay keeps: render.conf's
+# frames.sequence_count, printed by dustrim-render into sequence.txt through
+# $(STAGE), so that editing colours or the resolution rewrites the same
+# number and the replay (content-checked) re-simulates nothing.
+$(RENDER_DIR)/sequence.txt: $(BIN)/dustrim-render $(CONF)/render.conf
+	@mkdir -p $(@D)
+	$(STAGE) "$^" "$@" -- sh -c '$(BIN)/dustrim-render --print-sequence-count \
+	  --config $(CONF)/render.conf > $@.tmp && mv $@.tmp $@'
 
 # The synthetic collision: a ballistic-deposition pile on the chondrule cap,
 # a BPCA aggregate and a kinematic impact (grains pushed down and away,
@@ -98,16 +108,24 @@ $(FIG)/anim/collision.mp4: $(FIG)/anim/frames.txt
 	    -pix_fmt yuv420p -vf "scale=trunc(iw/2)*2:trunc(ih/2)*2" $@.tmp.mp4 && mv $@.tmp.mp4 $@
 endif
 
-# Exports for OVITO and ParaView of the end frame (not part of `pipeline`):
+# Exports for OVITO and ParaView (not part of `pipeline`): the end frame and
+# the animation's time series (XDMF temporal collection over one HDF5 file,
+# a multi-frame LAMMPS dump with ITEM: TIME):
 #   make RUN=default render-export  ->  $(RENDER_DIR)/export/end.{h5,xdmf,dump}
+#                                       $(RENDER_DIR)/export/series.{h5,xdmf,dump}
 .PHONY: render render-export
 ## render: the collision snapshots (Figs. 1, 2) and the animation frames of this RUN
 render: $(FIG)/snapshot-collision.png $(FIG)/snapshot-collision.pdf $(FIG)/snapshot-fates.png \
         $(FIG)/snapshot-fates.pdf $(FIG)/anim/frames.txt
-## render-export: the rendered collision's end frame as XDMF + HDF5 and a LAMMPS dump
-render-export: $(RENDER_DIR)/export/end.dump
+## render-export: the rendered collision's end frame and its time series as XDMF + HDF5 and LAMMPS dumps
+render-export: $(RENDER_DIR)/export/end.dump $(RENDER_DIR)/export/series.dump
 RENDER_EXPORT := $(addprefix $(RENDER_DIR)/export/end.,dump h5 xdmf)
 $(RENDER_EXPORT) &: $(BIN)/dustrim-export $(RENDER_COLLISION)
 	@mkdir -p $(RENDER_DIR)/export
 	$(STAGE) "$^" "$(RENDER_EXPORT)" -- \
 	  $(BIN)/dustrim-export --set export.frame=end -o $(RENDER_DIR)/export/end $(RENDER_COLLISION)
+RENDER_SERIES := $(addprefix $(RENDER_DIR)/export/series.,dump h5 xdmf)
+$(RENDER_SERIES) &: $(BIN)/dustrim-export $(RENDER_COLLISION)
+	@mkdir -p $(RENDER_DIR)/export
+	$(STAGE) "$^" "$(RENDER_SERIES)" -- \
+	  $(BIN)/dustrim-export --set export.series=seq_ -o $(RENDER_DIR)/export/series $(RENDER_COLLISION)

@@ -3,8 +3,16 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
+
+#include <GL/osmesa.h>
+#include <gsl/gsl_version.h>
+#include <hdf5.h>
+#include <png.h>
 
 #include "cli.h"
+#include "conf.h"
+#include "h5io.h"
 
 int cli_add_set(cli_sets *s, const char *assignment, err_t *e)
 {
@@ -130,4 +138,88 @@ void cli_usage(const cli_opt *opts, int width, FILE *f)
         }
         fputc('\n', f);
     }
+}
+
+void cli_git_recorded(char *buf, size_t n)
+{
+    snprintf(buf, n, "unknown");
+    char dir[4096];
+    if (conf_exe_dir(dir, sizeof dir) != 0) return;
+    const char *rel[] = {"/../share/dustrim/git", "/../git-describe"};
+    for (size_t k = 0; k < sizeof rel / sizeof rel[0]; k++) {
+        char path[4200];
+        snprintf(path, sizeof path, "%s%s", dir, rel[k]);
+        FILE *f = fopen(path, "r");
+        if (!f) continue;
+        char line[256];
+        if (fgets(line, sizeof line, f)) {
+            line[strcspn(line, "\r\n")] = '\0';
+            if (line[0]) snprintf(buf, n, "%s", line);
+        }
+        fclose(f);
+        if (strcmp(buf, "unknown")) return;
+    }
+}
+
+static void cli_version(const char *program)
+{
+    unsigned maj, min, rel;
+    H5get_libversion(&maj, &min, &rel);
+    printf("%s %s (git %s)\n", program, h5io_version(), h5io_git());
+    printf("libraries: GSL %s, HDF5 %u.%u.%u, libpng %s, OSMesa %d.%d.%d", gsl_version, maj, min,
+           rel, png_get_libpng_ver(NULL), OSMESA_MAJOR_VERSION, OSMESA_MINOR_VERSION,
+           OSMESA_PATCH_VERSION);
+#ifdef _OPENMP
+    printf(", OpenMP %d", _OPENMP);
+#endif
+    printf("\ndata folder: %s\n", conf_datadir());
+}
+
+int cli_begin(const char *program, int *argc, char ***argv)
+{
+    const char *g = getenv("DUSTRIM_GIT");
+    if (!g || !*g) {
+        char rec[256];
+        cli_git_recorded(rec, sizeof rec);
+        setenv("DUSTRIM_GIT", rec, 1);
+    }
+    int n = *argc, extra = 0;
+    char **av = *argv;
+    for (int i = 1; i < n; i++) {
+        if (!strcmp(av[i], "--version")) {
+            cli_version(program);
+            return 0;
+        }
+        const char *eq = strchr(av[i], '=');
+        if (av[i][0] == '-' && av[i][1] == '-' && eq && eq > av[i] + 2) extra++;
+    }
+    if (!extra) return -1;
+    char **out = malloc((size_t)(n + extra + 1) * sizeof *out);
+    if (!out) {
+        fprintf(stderr, "%s: out of memory for the arguments\n", program);
+        return ERR_RUNTIME;
+    }
+    int m = 0;
+    for (int i = 0; i < n; i++) {
+        char *eq = i ? strchr(av[i], '=') : NULL;
+        if (eq && av[i][0] == '-' && av[i][1] == '-' && eq > av[i] + 2) {
+            size_t len = (size_t)(eq - av[i]);
+            char *name = malloc(len + 1);
+            if (!name) {
+                free(out);
+                fprintf(stderr, "%s: out of memory for the arguments\n", program);
+                return ERR_RUNTIME;
+            }
+            memcpy(name, av[i], len);
+            name[len] = '\0';
+            out[m++] = name;
+            out[m++] = eq + 1;
+        } else {
+            out[m++] = av[i];
+        }
+    }
+    out[m] = NULL;
+    *argc = m;
+    *argv = out;
+    return -1;
 }

@@ -1,7 +1,8 @@
 /* cli: the pieces every dustrim program's main() shares.
- * Options every program takes: --help, --config FILE, --set key=value
- * (repeatable; overrides after the file), --config-doc (print the markdown
- * table of its keys), -o OUT.  Messages read "program: what is wrong". */
+ * Options every program takes: --help, --version, --config FILE, --set
+ * key=value (repeatable; overrides after the file), --config-doc (print the
+ * markdown table of its keys), -o OUT; "--opt=value" is "--opt value".
+ * Messages read "program: what is wrong". */
 #ifndef DUSTRIM_CLI_H
 #define DUSTRIM_CLI_H
 
@@ -9,6 +10,22 @@
 
 #include "conf.h"
 #include "err.h"
+
+/* The first call of every program's main(), before any parsing:
+ *  - "--version" anywhere prints "PROGRAM VERSION (git DESCRIPTION)" and the
+ *    libraries' versions (GSL, HDF5, libpng, OSMesa, OpenMP) and returns 0;
+ *  - every "--name=value" argument is split into "--name" "value" (argv is
+ *    replaced by a new array when one is split; it lives until exit);
+ *  - outside make, $DUSTRIM_GIT is set from the git description recorded at
+ *    build or install time (cli_git_recorded), so provenance keeps it;
+ * returns -1 to go on, or the exit status (1: out of memory). */
+int cli_begin(const char *program, int *argc, char ***argv);
+
+/* The git description recorded beside the executable: PREFIX/share/dustrim/git
+ * for an installed program, build/git-describe in the build tree (written by
+ * make, never a prerequisite, so a commit reruns nothing); "unknown" when
+ * neither exists.  buf gets the text. */
+void cli_git_recorded(char *buf, size_t n);
 
 #define CLI_MAX_SETS 64
 #define CLI_MAX_OPTS 64  /* rows in one option table (a fixed array marks those given) */

@@ -342,6 +342,7 @@ void collide_result_free(collide_result *r)
     free(r->radius), free(r->mass), free(r->origin), free(r->pos0), free(r->vel0);
     free(r->pos1), free(r->vel1), free(r->omega1), free(r->diag), free(r->dropped);
     for (int f = 0; f < COLLIDE_NFRAMES; f++) free(r->frame_pos[f]), free(r->frame_vel[f]);
+    free(r->seq_pos), free(r->seq_vel), free(r->seq_time);
     memset(r, 0, sizeof *r);
 }
 
@@ -389,6 +390,17 @@ static int keep_frame(collide_result *r, int f, const dem_t *d, const size_t *se
     r->frame_time[f] = d->t;
     r->have_frame[f] = 1;
     return ERR_OK;
+}
+
+/* Sequence frame k (collide_input.frames) from the current state; its time
+ * becomes the state's when it was taken during the run (within dt/2 of the
+ * nominal one), and stays nominal when it fills the rest after an early stop. */
+static void keep_seq(collide_result *r, size_t k, const dem_t *d, const size_t *sel, double *tmp,
+                     int during)
+{
+    size_t n3 = 3 * r->n;
+    scene_state(r, d, sel, tmp, r->seq_pos + k * n3, r->seq_vel + k * n3, NULL);
+    if (during) r->seq_time[k] = d->t;
 }
 
 static int push_diag(collide_result *r, const dem_diag_t *g, err_t *e)
@@ -850,6 +862,22 @@ static int collide_attempt(const collide_params *P, const material_t *mat,
     r->first_contact_time = NAN;
     int have_fc = 0;
     long mid_step = nsteps / 2;
+    /* The animation sequence: frame k at t_end k / (N - 1) (one frame: t_end). */
+    size_t nseq = in->frames > 1 ? (size_t)(in->frames - 1) : 0, next_seq = 0;
+    if (nseq) {
+        r->seq_pos = malloc(nseq * 3 * n * sizeof(double));
+        r->seq_vel = malloc(nseq * 3 * n * sizeof(double));
+        r->seq_time = malloc(nseq * sizeof(double));
+        if (!r->seq_pos || !r->seq_vel || !r->seq_time) {
+            st = err_set(e, ERR_RUNTIME, "out of memory for %zu sequence frames", nseq);
+            goto run_fail;
+        }
+        for (size_t q = 0; q < nseq; q++)
+            r->seq_time[q] = nseq > 1 ? P->t_end * (double)q / (double)(nseq - 1) : P->t_end;
+        r->nseq = nseq;
+        while (next_seq < nseq && r->seq_time[next_seq] <= 0.5 * cm.dt)
+            keep_seq(r, next_seq++, &d, sel, tmp + 6 * n, 1);
+    }
     err_t se = {0};
     long ev_mark = 0;
     double quiet_since = NAN, dev_max = 0.0;
@@ -863,6 +891,8 @@ static int collide_attempt(const collide_params *P, const material_t *mat,
             if (in->frames)
                 ERR_TRY_GOTO(st, keep_frame(r, COLLIDE_FRAME_FIRST, &d, sel, tmp + 6 * n, e), run_fail);
         }
+        while (next_seq < nseq && d.t >= r->seq_time[next_seq] - 0.5 * cm.dt)
+            keep_seq(r, next_seq++, &d, sel, tmp + 6 * n, 1);
         if (in->frames && d.step == mid_step && !r->have_frame[COLLIDE_FRAME_MID])
             ERR_TRY_GOTO(st, keep_frame(r, COLLIDE_FRAME_MID, &d, sel, tmp + 6 * n, e), run_fail);
         if (d.step % P->diag_every == 0 || k == nsteps - 1) {
@@ -903,6 +933,8 @@ static int collide_attempt(const collide_params *P, const material_t *mat,
             }
         }
     }
+    while (next_seq < nseq) /* stopped early: the rest hold the final (quiet) state */
+        keep_seq(r, next_seq++, &d, sel, tmp + 6 * n, 0);
     if (in->frames && !r->have_frame[COLLIDE_FRAME_MID]) /* stopped before mid: the end state */
         ERR_TRY_GOTO(st, keep_frame(r, COLLIDE_FRAME_MID, &d, sel, tmp + 6 * n, e), run_fail);
     if (in->frames) ERR_TRY_GOTO(st, keep_frame(r, COLLIDE_FRAME_END, &d, sel, tmp + 6 * n, e), run_fail);

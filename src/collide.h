@@ -120,8 +120,14 @@ typedef struct {
     double angle;            /* rad, incidence angle from the pile axis */
     double impact_x, impact_y; /* m, aimed point on the pile's top plane */
     uint64_t seed;           /* 1, stream seed (orientation, azimuth) */
-    int frames;              /* 1, keep frames first_contact / mid / end */
+    int frames;              /* 1, 0: keep no frames; 1 + N: keep first_contact / mid / end
+                              * and N frames seq_NNNN evenly spaced over [0, run.t_end]
+                              * (an animation; N at most COLLIDE_MAX_SEQUENCE); after an
+                              * early stop the rest hold the final (quiet) state at their
+                              * own times */
 } collide_input;
+
+#define COLLIDE_MAX_SEQUENCE 1000
 
 typedef struct {
     size_t n, n_pile;        /* 1, grains; the first n_pile are the pile's */
@@ -132,6 +138,9 @@ typedef struct {
     double *frame_pos[COLLIDE_NFRAMES], *frame_vel[COLLIDE_NFRAMES]; /* m, m/s */
     double frame_time[COLLIDE_NFRAMES]; /* s */
     int have_frame[COLLIDE_NFRAMES]; /* 1 */
+    size_t nseq;             /* 1, sequence frames kept (collide_input.frames - 1) */
+    double *seq_pos, *seq_vel; /* m, m/s: nseq x n x 3 */
+    double *seq_time;        /* s, nominal time of each sequence frame */
     double first_contact[3]; /* m, first pile-projectile contact point (NaN if none) */
     double first_contact_time; /* s */
     double azimuth;          /* rad, azimuth of the incoming direction */

@@ -356,10 +356,36 @@ void conf_doc_markdown(const conf_schema *s, FILE *out)
 #define DUSTRIM_DATADIR "/usr/local/share/dustrim"
 #endif
 
+int conf_exe_dir(char *buf, size_t n)
+{
+    ssize_t len = readlink("/proc/self/exe", buf, n - 1);
+    if (len <= 0 || (size_t)len >= n - 1) return -1;
+    buf[len] = '\0';
+    char *slash = strrchr(buf, '/');
+    if (!slash) return -1;
+    *slash = '\0';
+    return 0;
+}
+
 const char *conf_datadir(void)
 {
     const char *d = getenv("DUSTRIM_DATA");
-    return (d && *d) ? d : DUSTRIM_DATADIR;
+    if (d && *d) return d;
+    /* the installed tree beside the executable: cached in the environment so
+     * that the returned text lives as long as the process */
+    char dir[4096], cand[4200];
+    if (conf_exe_dir(dir, sizeof dir) == 0) {
+        snprintf(cand, sizeof cand, "%s/../share/dustrim", dir);
+        if (access(cand, F_OK) == 0) {
+            char *real = realpath(cand, NULL);
+            if (real && setenv("DUSTRIM_DATA", real, 1) == 0) {
+                free(real);
+                return getenv("DUSTRIM_DATA");
+            }
+            free(real);
+        }
+    }
+    return DUSTRIM_DATADIR;
 }
 
 int conf_resolve_path(const char *config_path, const char *value, char *out, size_t n, err_t *e)

@@ -81,8 +81,13 @@ void conf_doc_markdown(const conf_schema *s, FILE *out);
 const conf_key *conf_find(const conf_schema *s, const char *name);
 
 /* The installed data directory (materials, run configs, docs): $DUSTRIM_DATA
- * when set, else the one compiled in by make (PREFIX/share/dustrim). */
+ * when set, else EXE/../share/dustrim when it exists (an installed program
+ * finds its own, wherever PREFIX was), else the compiled-in default
+ * /usr/local/share/dustrim. */
 const char *conf_datadir(void);
+
+/* The folder of the running executable (/proc/self/exe); 0 on success. */
+int conf_exe_dir(char *buf, size_t n);
 
 /* Resolve a file a configuration names (model.material): an absolute path as
  * it is; a relative one against the directory of the config file that named

@@ -15,21 +15,91 @@ static const char *base_name(const char *path)
     return b ? b + 1 : path;
 }
 
+typedef struct {
+    int64_t c[3];  /* cell */
+    size_t i;      /* grain */
+} export_cell;
+
+static int export_cell_cmp(const void *pa, const void *pb)
+{
+    const export_cell *a = pa, *b = pb;
+    for (int k = 0; k < 3; k++)
+        if (a->c[k] != b->c[k]) return a->c[k] < b->c[k] ? -1 : 1;
+    return (a->i > b->i) - (a->i < b->i);
+}
+
+/* First entry of the sorted cells at or after cell key (grain index 0). */
+static size_t export_cell_lower(const export_cell *v, size_t n, const int64_t key[3])
+{
+    size_t lo = 0, hi = n;
+    export_cell k = {{key[0], key[1], key[2]}, 0};
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (export_cell_cmp(&v[mid], &k) < 0) lo = mid + 1;
+        else hi = mid;
+    }
+    return lo;
+}
+
+int export_contacts(const fate_params *p, size_t n, const double *radius, const double *pos,
+                    int32_t *contacts, err_t *e)
+{
+    double rmax = 0, tol = 1 + p->contact_tol;
+    for (size_t i = 0; i < n; i++) rmax = fmax(rmax, radius[i]);
+    export_cell *v = err_malloc(e, n ? n : 1, sizeof *v, "contact cells");
+    if (!v) return e->code;
+    double h = 2 * rmax * tol;
+    for (size_t i = 0; i < n; i++) {
+        for (int k = 0; k < 3; k++) v[i].c[k] = (int64_t)floor(pos[3 * i + k] / h);
+        v[i].i = i;
+    }
+    qsort(v, n, sizeof *v, export_cell_cmp);
+    const double c[3] = {0, 0, -p->chondrule_radius};
+    for (size_t q = 0; q < n; q++) {
+        size_t i = v[q].i;
+        const double *pi = pos + 3 * i;
+        double dc = sqrt((pi[0] - c[0]) * (pi[0] - c[0]) + (pi[1] - c[1]) * (pi[1] - c[1]) +
+                         (pi[2] - c[2]) * (pi[2] - c[2]));
+        int32_t count = dc - p->chondrule_radius <= radius[i] * tol; /* the chondrule surface */
+        for (int dx = -1; dx <= 1; dx++)
+            for (int dy = -1; dy <= 1; dy++)
+                for (int dz = -1; dz <= 1; dz++) {
+                    int64_t key[3] = {v[q].c[0] + dx, v[q].c[1] + dy, v[q].c[2] + dz};
+                    for (size_t w = export_cell_lower(v, n, key); w < n; w++) {
+                        if (v[w].c[0] != key[0] || v[w].c[1] != key[1] || v[w].c[2] != key[2])
+                            break;
+                        size_t j = v[w].i;
+                        if (j == i) continue;
+                        const double *pj = pos + 3 * j;
+                        double ex = pi[0] - pj[0], ey = pi[1] - pj[1], ez = pi[2] - pj[2];
+                        double reach = (radius[i] + radius[j]) * tol;
+                        count += ex * ex + ey * ey + ez * ez < reach * reach;
+                    }
+                }
+        contacts[i] = count;
+    }
+    free(v);
+    return ERR_OK;
+}
+
 static int write_h5(snap_t *s, size_t k, const double *pos, const double *vel,
-                    const uint8_t *fate, const char *path, const h5io_prov *prov, err_t *e)
+                    const uint8_t *fate, const int32_t *contacts, const char *path,
+                    const h5io_prov *prov, err_t *e)
 {
     size_t n = s->n, d1[1] = {n}, d3[2] = {n, 3};
     int32_t *f32 = err_malloc(e, n, sizeof *f32, "fate column");
     int32_t *o32 = err_malloc(e, n, sizeof *o32, "origin column");
     int64_t *id = err_malloc(e, n, sizeof *id, "id column");
+    int64_t *vx = err_malloc(e, n, sizeof *vx, "vertex column");
     int st = ERR_RUNTIME;
     h5io_file f;
     f.file = -1;
-    if (!f32 || !o32 || !id) goto done;
+    if (!f32 || !o32 || !id || !vx) goto done;
     for (size_t i = 0; i < n; i++) {
         f32[i] = fate[i];
         o32[i] = (int32_t)s->origin[i];
         id[i] = (int64_t)i + 1;
+        vx[i] = (int64_t)i;
     }
     ERR_TRY_GOTO(st, h5io_create(&f, path, EXPORT_SCHEMA, EXPORT_SCHEMA_VERSION, prov, e), done);
     ERR_TRY_GOTO(st, h5io_group(&f, "/grains", "one frame of a collision, per grain", e), fail);
@@ -46,6 +116,11 @@ static int write_h5(snap_t *s, size_t k, const double *pos, const double *vel,
                  fail);
     ERR_TRY_GOTO(st, h5io_write(&f, "/grains/fate", H5IO_I32, 1, d1, f32, "1",
                                 "fate against the initial state: " FATE_CODES, e), fail);
+    ERR_TRY_GOTO(st, h5io_write(&f, "/grains/contacts", H5IO_I32, 1, d1, contacts, "1",
+                                "touching grains and the chondrule surface (fate.contact_tol)", e),
+                 fail);
+    ERR_TRY_GOTO(st, h5io_write(&f, "/grains/vertex", H5IO_I64, 2, (size_t[2]){n, 1}, vx, "1",
+                                "XDMF Polyvertex connectivity: row index", e), fail);
     ERR_TRY_GOTO(st, h5io_attr_str(&f, "/", "frame", s->frames[k].name, e), fail);
     ERR_TRY_GOTO(st, h5io_attr_f64(&f, "/", "time", s->frames[k].time, e), fail);
     ERR_TRY_GOTO(st, h5io_attr_str(&f, "/", "source", s->f.path, e), fail);
@@ -58,6 +133,7 @@ done:
     free(f32);
     free(o32);
     free(id);
+    free(vx);
     return st;
 }
 
@@ -92,41 +168,59 @@ static void xdmf_item(FILE *f, size_t n, int comps, const char *type, int prec, 
                    "Format=\"HDF\">%s:%s</DataItem>\n", n, type, prec, h5, dset);
 }
 
+/* The grid of one frame: a Polyvertex topology over the grain centres with
+ * the per-grain attributes; frame datasets under prefix ("/grains" for one
+ * frame, "/frames/NNNN" in a series). */
+static void xdmf_grid(FILE *f, size_t n, const char *name, const double *time, const char *h5,
+                      const char *prefix)
+{
+    char dset[128];
+    fprintf(f, "    <Grid Name=\"%s\" GridType=\"Uniform\">\n", name);
+    if (time) fprintf(f, "      <Time Value=\"%.17g\"/>\n", *time);
+    fprintf(f, "      <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"%zu\" "
+               "NodesPerElement=\"1\">\n", n);
+    fprintf(f, "        <DataItem Dimensions=\"%zu 1\" NumberType=\"Int\" Precision=\"8\" "
+               "Format=\"HDF\">%s:/grains/vertex</DataItem>\n      </Topology>\n"
+               "      <Geometry GeometryType=\"XYZ\">\n", n, h5);
+    snprintf(dset, sizeof dset, "%s/position", prefix);
+    xdmf_item(f, n, 3, "Float", 8, h5, dset);
+    fprintf(f, "      </Geometry>\n");
+    struct { const char *name, *kind, *type; int comps, prec; const char *dset; int frame; } at[] = {
+        {"radius", "Scalar", "Float", 1, 8, "/grains/radius", 0},
+        {"velocity", "Vector", "Float", 3, 8, "velocity", 1},
+        {"fate", "Scalar", "Int", 1, 4, "fate", 1},
+        {"contacts", "Scalar", "Int", 1, 4, "contacts", 1},
+        {"origin", "Scalar", "Int", 1, 4, "/grains/origin", 0},
+        {"id", "Scalar", "Int", 1, 8, "/grains/id", 0}};
+    for (size_t a = 0; a < sizeof at / sizeof at[0]; a++) {
+        fprintf(f, "      <Attribute Name=\"%s\" AttributeType=\"%s\" Center=\"Node\">\n",
+                at[a].name, at[a].kind);
+        if (at[a].frame) snprintf(dset, sizeof dset, "%s/%s", prefix, at[a].dset);
+        else snprintf(dset, sizeof dset, "%s", at[a].dset);
+        xdmf_item(f, n, at[a].comps, at[a].type, at[a].prec, h5, dset);
+        fprintf(f, "      </Attribute>\n");
+    }
+    fprintf(f, "    </Grid>\n");
+}
+
+/* One frame: a plain Uniform grid (no Time element, which meshio's reader
+ * refuses outside a temporal collection; the time is in STEM.h5 and the dump). */
 static int write_xdmf(const snap_t *s, size_t k, const char *h5path, const char *path, err_t *e)
 {
     char tmp[H5IO_PATH_MAX];
     FILE *f = text_open(path, tmp, sizeof tmp, e);
     if (!f) return ERR_RUNTIME;
-    const char *h5 = base_name(h5path);
-    size_t n = s->n;
-    fprintf(f, "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n  <Domain>\n"
-               "    <Grid Name=\"%s\" GridType=\"Uniform\">\n"
-               "      <Time Value=\"%.17g\"/>\n"
-               "      <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"%zu\" "
-               "NodesPerElement=\"1\"/>\n"
-               "      <Geometry GeometryType=\"XYZ\">\n", s->frames[k].name, s->frames[k].time, n);
-    xdmf_item(f, n, 3, "Float", 8, h5, "/grains/position");
-    fprintf(f, "      </Geometry>\n");
-    struct { const char *name, *kind, *type; int comps, prec; const char *dset; } at[] = {
-        {"radius", "Scalar", "Float", 1, 8, "/grains/radius"},
-        {"velocity", "Vector", "Float", 3, 8, "/grains/velocity"},
-        {"fate", "Scalar", "Int", 1, 4, "/grains/fate"},
-        {"origin", "Scalar", "Int", 1, 4, "/grains/origin"},
-        {"id", "Scalar", "Int", 1, 8, "/grains/id"}};
-    for (size_t a = 0; a < sizeof at / sizeof at[0]; a++) {
-        fprintf(f, "      <Attribute Name=\"%s\" AttributeType=\"%s\" Center=\"Node\">\n",
-                at[a].name, at[a].kind);
-        xdmf_item(f, n, at[a].comps, at[a].type, at[a].prec, h5, at[a].dset);
-        fprintf(f, "      </Attribute>\n");
-    }
-    fprintf(f, "    </Grid>\n  </Domain>\n</Xdmf>\n");
+    fprintf(f, "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n  <Domain>\n");
+    xdmf_grid(f, s->n, s->frames[k].name, NULL, base_name(h5path), "/grains");
+    fprintf(f, "  </Domain>\n</Xdmf>\n");
     return text_close(f, tmp, path, e);
 }
 
-static int write_dump(const snap_t *s, size_t k, const double *pos, const double *vel,
-                      const uint8_t *fate, const char *path, err_t *e)
+/* One frame of a LAMMPS text dump: ITEM: TIME (s), ITEM: TIMESTEP (the
+ * frame's index), the atoms with fate and contact count. */
+static void dump_frame(FILE *f, const snap_t *s, size_t step, double time, const double *pos,
+                       const double *vel, const uint8_t *fate, const int32_t *contacts)
 {
-    char tmp[H5IO_PATH_MAX];
     double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (size_t i = 0; i < s->n; i++)
         for (int c = 0; c < 3; c++) {
@@ -136,19 +230,26 @@ static int write_dump(const snap_t *s, size_t k, const double *pos, const double
         }
     if (s->n == 0)
         for (int c = 0; c < 3; c++) lo[c] = hi[c] = 0;
-    FILE *f = text_open(path, tmp, sizeof tmp, e);
-    if (!f) return ERR_RUNTIME;
-    fprintf(f, "ITEM: TIMESTEP\n%zu\nITEM: NUMBER OF ATOMS\n%zu\nITEM: BOX BOUNDS ff ff ff\n", k,
-            s->n);
+    fprintf(f, "ITEM: TIME\n%.*g\nITEM: TIMESTEP\n%zu\nITEM: NUMBER OF ATOMS\n%zu\n"
+               "ITEM: BOX BOUNDS ff ff ff\n", EXPORT_DIGITS, time, step, s->n);
     for (int c = 0; c < 3; c++) fprintf(f, "%.*g %.*g\n", EXPORT_DIGITS, lo[c], EXPORT_DIGITS, hi[c]);
-    fprintf(f, "ITEM: ATOMS id type x y z radius vx vy vz fate\n");
+    fprintf(f, "ITEM: ATOMS id type x y z radius vx vy vz fate contacts\n");
     for (size_t i = 0; i < s->n; i++) {
         const double *p = pos + 3 * i, *v = vel + 3 * i;
-        fprintf(f, "%zu %d %.*g %.*g %.*g %.*g %.*g %.*g %.*g %d\n", i + 1, (int)s->origin[i] + 1,
-                EXPORT_DIGITS, p[0], EXPORT_DIGITS, p[1], EXPORT_DIGITS, p[2], EXPORT_DIGITS,
-                s->radius[i], EXPORT_DIGITS, v[0], EXPORT_DIGITS, v[1], EXPORT_DIGITS, v[2],
-                (int)fate[i]);
+        fprintf(f, "%zu %d %.*g %.*g %.*g %.*g %.*g %.*g %.*g %d %d\n", i + 1,
+                (int)s->origin[i] + 1, EXPORT_DIGITS, p[0], EXPORT_DIGITS, p[1], EXPORT_DIGITS,
+                p[2], EXPORT_DIGITS, s->radius[i], EXPORT_DIGITS, v[0], EXPORT_DIGITS, v[1],
+                EXPORT_DIGITS, v[2], (int)fate[i], (int)contacts[i]);
     }
+}
+
+static int write_dump(const snap_t *s, size_t k, const double *pos, const double *vel,
+                      const uint8_t *fate, const int32_t *contacts, const char *path, err_t *e)
+{
+    char tmp[H5IO_PATH_MAX];
+    FILE *f = text_open(path, tmp, sizeof tmp, e);
+    if (!f) return ERR_RUNTIME;
+    dump_frame(f, s, k, s->frames[k].time, pos, vel, fate, contacts);
     return text_close(f, tmp, path, e);
 }
 
@@ -163,17 +264,130 @@ int export_frame(snap_t *s, size_t k, const fate_params *fp, const char *stem,
     double *pos = NULL, *vel = NULL;
     ERR_TRY(snap_read(s, k, &pos, &vel, e));
     uint8_t *fate = err_malloc(e, s->n, 1, "fates");
+    int32_t *nc = err_malloc(e, s->n, sizeof *nc, "contact counts");
     int st = ERR_RUNTIME;
-    if (!fate) goto done;
+    if (!fate || !nc) goto done;
     fate_params p = *fp;
     p.chondrule_radius = s->chondrule_radius;
     ERR_TRY_GOTO(st, fate_classify(&p, s->n, s->radius, s->pos0, pos, fate, e), done);
-    ERR_TRY_GOTO(st, write_h5(s, k, pos, vel, fate, h5, prov, e), done);
+    ERR_TRY_GOTO(st, export_contacts(&p, s->n, s->radius, pos, nc, e), done);
+    ERR_TRY_GOTO(st, write_h5(s, k, pos, vel, fate, nc, h5, prov, e), done);
     ERR_TRY_GOTO(st, write_xdmf(s, k, h5, xdmf, e), done);
-    ERR_TRY_GOTO(st, write_dump(s, k, pos, vel, fate, dump, e), done);
+    ERR_TRY_GOTO(st, write_dump(s, k, pos, vel, fate, nc, dump, e), done);
 done:
     free(pos);
     free(vel);
     free(fate);
+    free(nc);
+    return st;
+}
+
+int export_series(snap_t *s, const size_t *ks, size_t nk, const fate_params *fp, const char *stem,
+                  const h5io_prov *prov, err_t *e)
+{
+    char h5[H5IO_PATH_MAX], xdmf[H5IO_PATH_MAX], dump[H5IO_PATH_MAX], dtmp[H5IO_PATH_MAX],
+        xtmp[H5IO_PATH_MAX];
+    if (snprintf(h5, sizeof h5, "%s.h5", stem) >= (int)sizeof h5 - 8)
+        return err_set(e, ERR_INPUT, "%s: output path too long", stem);
+    snprintf(xdmf, sizeof xdmf, "%s.xdmf", stem);
+    snprintf(dump, sizeof dump, "%s.dump", stem);
+    size_t n = s->n, d1[1] = {n}, d3[2] = {n, 3};
+    fate_params p = *fp;
+    p.chondrule_radius = s->chondrule_radius;
+    double *pos = NULL, *vel = NULL;
+    uint8_t *fate = err_malloc(e, n, 1, "fates");
+    int32_t *nc = err_malloc(e, n, sizeof *nc, "contact counts");
+    int32_t *f32 = err_malloc(e, n, sizeof *f32, "fate column");
+    int32_t *o32 = err_malloc(e, n, sizeof *o32, "origin column");
+    int64_t *id = err_malloc(e, n, sizeof *id, "id column");
+    int64_t *vx = err_malloc(e, n, sizeof *vx, "vertex column");
+    FILE *df = NULL, *xf = NULL;
+    h5io_file f;
+    f.file = -1;
+    int st = ERR_RUNTIME;
+    if (!fate || !nc || !f32 || !o32 || !id || !vx) goto done;
+    for (size_t i = 0; i < n; i++) {
+        o32[i] = (int32_t)s->origin[i];
+        id[i] = (int64_t)i + 1;
+        vx[i] = (int64_t)i;
+    }
+    ERR_TRY_GOTO(st, h5io_create(&f, h5, EXPORT_SERIES_SCHEMA, EXPORT_SCHEMA_VERSION, prov, e),
+                 done);
+    df = text_open(dump, dtmp, sizeof dtmp, e);
+    xf = df ? text_open(xdmf, xtmp, sizeof xtmp, e) : NULL;
+    if (!df || !xf) {
+        st = ERR_RUNTIME;
+        goto fail;
+    }
+    ERR_TRY_GOTO(st, h5io_group(&f, "/grains", "per grain, the same in every frame", e), fail);
+    ERR_TRY_GOTO(st, h5io_write(&f, "/grains/id", H5IO_I64, 1, d1, id, "1",
+                                "grain number, row + 1 (as in the LAMMPS dump)", e), fail);
+    ERR_TRY_GOTO(st, h5io_write(&f, "/grains/origin", H5IO_I32, 1, d1, o32, "1",
+                                "0 pile grain, 1 projectile monomer", e), fail);
+    ERR_TRY_GOTO(st, h5io_write(&f, "/grains/radius", H5IO_F64, 1, d1, s->radius, "m",
+                                "grain radius", e), fail);
+    ERR_TRY_GOTO(st, h5io_write(&f, "/grains/vertex", H5IO_I64, 2, (size_t[2]){n, 1}, vx, "1",
+                                "XDMF Polyvertex connectivity: row index", e), fail);
+    ERR_TRY_GOTO(st, h5io_group(&f, "/frames", "one group per frame, in time order", e), fail);
+    fprintf(xf, "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n  <Domain>\n"
+                "  <Grid Name=\"collision\" GridType=\"Collection\" CollectionType=\"Temporal\">\n");
+    for (size_t q = 0; q < nk; q++) {
+        size_t k = ks[q];
+        ERR_TRY_GOTO(st, snap_read(s, k, &pos, &vel, e), fail);
+        ERR_TRY_GOTO(st, fate_classify(&p, n, s->radius, s->pos0, pos, fate, e), fail);
+        ERR_TRY_GOTO(st, export_contacts(&p, n, s->radius, pos, nc, e), fail);
+        for (size_t i = 0; i < n; i++) f32[i] = fate[i];
+        char g[64], path[96];
+        snprintf(g, sizeof g, "/frames/%04zu", q);
+        ERR_TRY_GOTO(st, h5io_group(&f, g, "one frame: grain state, fate and contacts", e), fail);
+        ERR_TRY_GOTO(st, h5io_attr_f64(&f, g, "time", s->frames[k].time, e), fail);
+        ERR_TRY_GOTO(st, h5io_attr_str(&f, g, "name", s->frames[k].name, e), fail);
+        snprintf(path, sizeof path, "%s/position", g);
+        ERR_TRY_GOTO(st, h5io_write(&f, path, H5IO_F64, 2, d3, pos, "m",
+                                    "grain centres (chondrule centre at (0, 0, -R_ch))", e), fail);
+        snprintf(path, sizeof path, "%s/velocity", g);
+        ERR_TRY_GOTO(st, h5io_write(&f, path, H5IO_F64, 2, d3, vel, "m/s", "grain velocities", e),
+                     fail);
+        snprintf(path, sizeof path, "%s/fate", g);
+        ERR_TRY_GOTO(st, h5io_write(&f, path, H5IO_I32, 1, d1, f32, "1",
+                                    "fate against the initial state: " FATE_CODES, e), fail);
+        snprintf(path, sizeof path, "%s/contacts", g);
+        ERR_TRY_GOTO(st, h5io_write(&f, path, H5IO_I32, 1, d1, nc, "1",
+                                    "touching grains and the chondrule surface (fate.contact_tol)",
+                                    e), fail);
+        xdmf_grid(xf, n, s->frames[k].name, &s->frames[k].time, base_name(h5), g);
+        dump_frame(df, s, q, s->frames[k].time, pos, vel, fate, nc);
+        free(pos);
+        free(vel);
+        pos = vel = NULL;
+    }
+    fprintf(xf, "  </Grid>\n  </Domain>\n</Xdmf>\n");
+    ERR_TRY_GOTO(st, h5io_attr_i64(&f, "/", "frames", (int64_t)nk, e), fail);
+    ERR_TRY_GOTO(st, h5io_attr_str(&f, "/", "source", s->f.path, e), fail);
+    ERR_TRY_GOTO(st, h5io_attr_f64(&f, "/", "chondrule_radius", s->chondrule_radius, e), fail);
+    ERR_TRY_GOTO(st, h5io_commit(&f, e), fail);
+    st = text_close(df, dtmp, dump, e);
+    df = NULL;
+    if (st == ERR_OK) st = text_close(xf, xtmp, xdmf, e);
+    xf = NULL;
+    if (st) {
+        remove(h5);
+        remove(dump);
+    }
+    goto done;
+fail:
+    h5io_abort(&f);
+    if (df) fclose(df), remove(dtmp);
+    if (xf) fclose(xf), remove(xtmp);
+    df = xf = NULL;
+done:
+    free(pos);
+    free(vel);
+    free(fate);
+    free(nc);
+    free(f32);
+    free(o32);
+    free(id);
+    free(vx);
     return st;
 }

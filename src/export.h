@@ -2,17 +2,19 @@
  *
  * export_frame writes three files next to each other from STEM:
  *   STEM.h5    schema dustrim-export v1: /grains/{id, origin, radius,
- *              position, velocity, fate} of that frame (SI units), root
- *              attributes frame, time, source (the collision file);
+ *              position, velocity, fate, contacts, vertex} of that frame (SI
+ *              units), root attributes frame, time, source (the collision file);
  *   STEM.xdmf  an XDMF 3 description of STEM.h5 (ParaView: File > Open,
- *              "Xdmf3ReaderS"): a Polyvertex grid whose points are the grain
- *              centres, with radius, velocity, fate, origin and id as point
+ *              "Xdmf3ReaderS"; meshio.read): a Polyvertex grid (connectivity
+ *              /grains/vertex) whose points are the grain centres, with
+ *              radius, velocity, fate, contacts, origin and id as point
  *              attributes referencing the HDF5 datasets by relative name;
  *   STEM.dump  a LAMMPS text dump (OVITO: File > Load File), SI units:
- *              ITEM: TIMESTEP (the frame's position in the file's time
- *              order), NUMBER OF ATOMS, BOX BOUNDS ff ff ff (the grains'
- *              extent), ATOMS id type x y z radius vx vy vz fate, with
- *              id = row + 1, type = origin + 1 (1 pile, 2 projectile).
+ *              ITEM: TIME (s), ITEM: TIMESTEP (the frame's position in the
+ *              file's time order), NUMBER OF ATOMS, BOX BOUNDS ff ff ff (the
+ *              grains' extent), ATOMS id type x y z radius vx vy vz fate
+ *              contacts, with id = row + 1, type = origin + 1 (1 pile, 2
+ *              projectile).
  * Fates (FATE_CODES) compare the frame with the initial positions.  Every
  * file goes to "<name>.tmp" first and is renamed when complete.
  */
@@ -29,5 +31,27 @@
 
 int export_frame(snap_t *s, size_t k, const fate_params *fp, const char *stem,
                  const h5io_prov *prov, err_t *e);
+
+/* A time series of the frames ks[0..nk) (time order) for OVITO and ParaView:
+ *   STEM.h5    schema dustrim-trajectory v1: /grains/{id, origin, radius,
+ *              vertex} once, /frames/NNNN/{position, velocity, fate,
+ *              contacts} per frame (attributes time, s, and name);
+ *   STEM.xdmf  an XDMF 3 temporal collection (GridType Collection,
+ *              CollectionType Temporal) of one Polyvertex grid per frame,
+ *              each with its Time; read by ParaView and by meshio's
+ *              TimeSeriesReader;
+ *   STEM.dump  a multi-frame LAMMPS text dump, each frame headed by
+ *              ITEM: TIME (s) and ITEM: TIMESTEP (the frame index).
+ * All three are written to temporary names and appear together. */
+#define EXPORT_SERIES_SCHEMA "dustrim-trajectory"
+int export_series(snap_t *s, const size_t *ks, size_t nk, const fate_params *fp, const char *stem,
+                  const h5io_prov *prov, err_t *e);
+
+/* Contact count per grain at positions pos (m): the grains closer than
+ * (r_i + r_j)(1 + contact_tol), plus 1 when it touches the chondrule surface
+ * (height |p - c| - R_ch <= r_i (1 + contact_tol)): the touching rule of
+ * src/fate.h.  A cell list keeps it O(N log N). */
+int export_contacts(const fate_params *p, size_t n, const double *radius, const double *pos,
+                    int32_t *contacts, err_t *e);
 
 #endif

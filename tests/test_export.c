@@ -95,9 +95,12 @@ int main(void)
     if (fx) fclose(fx);
     CHECK(strstr(xml, "TopologyType=\"Polyvertex\" NumberOfElements=\"4\"") != NULL,
           "XDMF: a 4-point Polyvertex grid");
-    CHECK(strstr(xml, "<Time Value=\"1.5000000000000002e-06\"/>") ||
-          strstr(xml, "<Time Value=\"1.5e-06\"/>") || strstr(xml, "<Time Value=\"1.4999999999999998e-06\"/>"),
-          "XDMF: the frame time");
+    /* one frame: no <Time> (meshio refuses it outside a temporal collection,
+     * issue 15); the time is in the .h5 and the dump */
+    CHECK(strstr(xml, "<Time") == NULL, "XDMF of one frame: a plain grid, no Time element");
+    CHECK(strstr(xml, "<DataItem Dimensions=\"4 1\" NumberType=\"Int\" Precision=\"8\" "
+                      "Format=\"HDF\">mid.h5:/grains/vertex</DataItem>") != NULL,
+          "XDMF: the Polyvertex topology has its connectivity (meshio needs it)");
     char file[256], dset[256];
     int ok = item_ref(xml, "<Geometry GeometryType=\"XYZ\">", file, dset);
     CHECK(ok && !strcmp(file, "mid.h5") && !strcmp(dset, "/grains/position"),
@@ -136,6 +139,9 @@ int main(void)
     int step = -1, natoms = -1;
     double box[6];
     ok = fd != NULL;
+    double dtime = -1;
+    ok = ok && fgets(line, sizeof line, fd) && !strcmp(line, "ITEM: TIME\n");
+    ok = ok && fscanf(fd, "%lf\n", &dtime) == 1 && fabs(dtime - 1.5e-6) < 1e-18;
     ok = ok && fgets(line, sizeof line, fd) && !strcmp(line, "ITEM: TIMESTEP\n");
     ok = ok && fscanf(fd, "%d\n", &step) == 1;
     ok = ok && fgets(line, sizeof line, fd) && !strcmp(line, "ITEM: NUMBER OF ATOMS\n");
@@ -143,22 +149,22 @@ int main(void)
     ok = ok && fgets(line, sizeof line, fd) && !strcmp(line, "ITEM: BOX BOUNDS ff ff ff\n");
     for (int c = 0; ok && c < 3; c++) ok = fscanf(fd, "%lf %lf\n", &box[2 * c], &box[2 * c + 1]) == 2;
     ok = ok && fgets(line, sizeof line, fd) &&
-         !strcmp(line, "ITEM: ATOMS id type x y z radius vx vy vz fate\n");
-    CHECK(ok && step == 1 && natoms == N, "dump header (timestep %d = frame order, %d atoms)", step,
-          natoms);
+         !strcmp(line, "ITEM: ATOMS id type x y z radius vx vy vz fate contacts\n");
+    CHECK(ok && step == 1 && natoms == N,
+          "dump header (ITEM: TIME %g s, timestep %d = frame order, %d atoms)", dtime, step, natoms);
     CHECK(ok && fabs(box[0] - (-1.5 * UM)) < 1e-18 && fabs(box[1] - 32 * UM) < 1e-18,
           "box bounds: x from -1.5 um to 32 um (grains' extent)");
     int exact = ok;
     for (int i = 0; exact && i < N; i++) {
-        int id, type, fate;
+        int id, type, fate, nc;
         double v[7];
-        exact = fscanf(fd, "%d %d %lf %lf %lf %lf %lf %lf %lf %d\n", &id, &type, &v[0], &v[1], &v[2],
-                       &v[3], &v[4], &v[5], &v[6], &fate) == 10;
-        exact = exact && id == i + 1 && type == (int)s.origin[i] + 1 && fate == xf[i];
+        exact = fscanf(fd, "%d %d %lf %lf %lf %lf %lf %lf %lf %d %d\n", &id, &type, &v[0], &v[1],
+                       &v[2], &v[3], &v[4], &v[5], &v[6], &fate, &nc) == 11;
+        exact = exact && id == i + 1 && type == (int)s.origin[i] + 1 && fate == xf[i] && nc >= 0;
         for (int k = 0; k < 3; k++) exact = exact && v[k] == pos[3 * i + k] && v[4 + k] == vel[3 * i + k];
         exact = exact && v[3] == s.radius[i];
     }
-    CHECK(exact, "dump rows: id, type, position, radius, velocity and fate read back exactly");
+    CHECK(exact, "dump rows: id, type, position, radius, velocity, fate and contacts read back exactly");
     if (fd) fclose(fd);
 
     /* initial frame: zero velocities; no leftovers */

@@ -94,8 +94,9 @@ check "--help exits 0" "$bin/dustrim-render --help > /dev/null && $bin/dustrim-e
 
 # ---- export: the three files, readable
 check "export: h5, xdmf and dump beside each other" "[ -s $tmp/exp.h5 ] && [ -s $tmp/exp.xdmf ] && [ -s $tmp/exp.dump ]"
-natoms=$(sed -n 4p "$tmp/exp.dump")
-check "dump: 430 atoms, 430 rows" "[ '$natoms' = 430 ] && [ \$(tail -n +10 $tmp/exp.dump | wc -l) = 430 ]"
+natoms=$(awk 'p {print; exit} /^ITEM: NUMBER OF ATOMS/ {p = 1}' "$tmp/exp.dump")
+check "dump: 430 atoms, 430 rows" "[ '$natoms' = 430 ] && [ \$(awk 'p; /^ITEM: ATOMS/ {p = 1}' $tmp/exp.dump | wc -l) = 430 ]"
+check "dump: ITEM: TIME first (the frame's time, s)" "[ \"\$(head -1 $tmp/exp.dump)\" = 'ITEM: TIME' ]"
 check "xdmf references exp.h5 by relative name" "grep -q '>exp.h5:/grains/position<' $tmp/exp.xdmf"
 
 echo "# $n checks, $fails failed"

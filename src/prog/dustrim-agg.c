@@ -224,6 +224,8 @@ static int agg_write_table(const char *tmp, const projectiles_t *lib, const char
 
 int main(int argc, char **argv)
 {
+    int begin = cli_begin(PROG, &argc, &argv); /* --version, --opt=value */
+    if (begin >= 0) return begin;
     const char *config = NULL, *out = NULL, *table = NULL;
     cli_sets sets = {{0}, 0};
     err_t e = {0};

@@ -118,6 +118,8 @@ static int lammps_scene(const char *from, const char *path, long nt, err_t *e)
 
 int main(int argc, char **argv)
 {
+    int begin = cli_begin(PROG, &argc, &argv); /* --version, --opt=value */
+    if (begin >= 0) return begin;
     const char *config = NULL, *out = NULL, *out2 = NULL, *from = NULL, *ldata = NULL;
     long ntypes = 8;
     cli_sets sets = {0};
@@ -135,7 +137,11 @@ int main(int argc, char **argv)
     if (cli_parse(opts, argc, argv, NULL, &e)) return cli_fail(PROG, &e);
     if (act == CLI_HELP)
         printf("usage: %s [--config FILE] [--set key=value ...] -o PILES.h5 "
-               "--projectiles-out PROJ.h5\n", PROG);
+               "--projectiles-out PROJ.h5\n"
+               "       %s --from-collision COLLISION.h5 --lammps STEM [--types N]\n"
+               "The benchmark scene (a BPD pile and projectiles), or a collision's initial state\n"
+               "as a LAMMPS data file STEM.data and pair coefficients STEM.coeff (N radius types).\n"
+               "Exit status: 0 ok, 1 runtime failure, 2 bad input.\n", PROG, PROG);
     if (act == CLI_DOC) conf_doc_markdown(&schema, stdout);
     if (act != CLI_RUN) return 0;
     if (from && ldata) {

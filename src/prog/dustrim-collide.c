@@ -20,14 +20,16 @@ static void usage(void)
 {
     printf("usage: %s --piles FILE --pile K --projectiles FILE --projectile J --speed V\n"
            "          --angle DEG --seed S [--config FILE] [--set key=value ...] -o OUT.h5\n"
-           "          [--frames] [--impact-x X --impact-y Y]\n"
+           "          [--frames [N]] [--impact-x X --impact-y Y]\n"
            "       %s --two-body --radius R [--radius2 R2] --speed V [--config FILE]\n"
            "          [--set key=value ...]\n"
            "       %s --config-doc | --help\n\n"
            "One collision: the pile's grains and the projectile (rigid, random orientation and\n"
            "azimuth from the seed, aimed at the impact point, incidence DEG from the pile axis)\n"
            "are integrated for run.t_end; the file holds grains, initial and final states,\n"
-           "diagnostics, the record row and, with --frames, frames first_contact/mid/end.\n"
+           "diagnostics, the record row and, with --frames, frames first_contact/mid/end;\n"
+           "--frames N adds N frames /frames/seq_NNNN evenly over [0, run.t_end] (an animation:\n"
+           "dustrim-export --set export.series=seq_ writes them for ParaView and OVITO).\n"
            "Two-body: prints restitution=E stuck=0|1 contact_time=T max_overlap=D (SI units).\n"
            "--set routes material keys (Y, nu, gamma, rho, A, xi) to the material.\n"
            "Exit status: 0 ok, 1 runtime failure (safety stop), 2 bad input.\n",
@@ -38,7 +40,7 @@ typedef struct {
     const char *config, *out, *piles, *projs;
     long pile, proj;
     double speed, angle_deg, r1, r2, ix, iy;
-    long seed;
+    long seed, sequence;
     int two_body, frames, have_speed, have_angle, have_seed, have_pile, have_proj, have_ix, have_iy;
     cli_sets sets;
 } opts;
@@ -56,7 +58,13 @@ static int parse(int argc, char **argv, opts *o, err_t *e)
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "--two-body")) o->two_body = 1;
-        else if (!strcmp(a, "--frames")) o->frames = 1;
+        else if (!strcmp(a, "--frames")) {
+            /* --frames [N]: the named frames, and N sequence frames when a
+             * number follows */
+            o->frames = 1;
+            if (i + 1 < argc && argv[i + 1][0] >= '0' && argv[i + 1][0] <= '9')
+                ERR_TRY(cli_long(a, argv[++i], 0, COLLIDE_MAX_SEQUENCE, &o->sequence, e));
+        }
         else {
             ERR_TRY(need(i, argc, argv, e));
             const char *v = argv[++i];
@@ -179,7 +187,7 @@ static int collision(const opts *o, err_t *e)
     in.speed = o->speed;
     in.angle = o->angle_deg * M_PI / 180.0;
     in.seed = (uint64_t)o->seed;
-    in.frames = o->frames;
+    in.frames = o->frames ? 1 + (int)o->sequence : 0;
     if (o->have_ix) {
         in.impact_x = o->ix;
         in.impact_y = o->iy;
@@ -231,6 +239,16 @@ static int collision(const opts *o, err_t *e)
             ERR_TRY_GOTO(st, h5io_write(&f, p, H5IO_F64, 2, d3, r.frame_pos[k], "m", "positions", e), fail);
             snprintf(p, sizeof p, "%s/velocity", g);
             ERR_TRY_GOTO(st, h5io_write(&f, p, H5IO_F64, 2, d3, r.frame_vel[k], "m/s", "velocities", e), fail);
+        }
+        for (size_t k = 0; k < r.nseq; k++) {
+            char g[64], p[96];
+            snprintf(g, sizeof g, "/frames/seq_%04zu", k);
+            ERR_TRY_GOTO(st, h5io_group(&f, g, "animation frame (--frames N): grain state at run.t_end k/(N-1)", e), fail);
+            ERR_TRY_GOTO(st, h5io_attr_f64(&f, g, "time", r.seq_time[k], e), fail);
+            snprintf(p, sizeof p, "%s/position", g);
+            ERR_TRY_GOTO(st, h5io_write(&f, p, H5IO_F64, 2, d3, r.seq_pos + 3 * n * k, "m", "positions", e), fail);
+            snprintf(p, sizeof p, "%s/velocity", g);
+            ERR_TRY_GOTO(st, h5io_write(&f, p, H5IO_F64, 2, d3, r.seq_vel + 3 * n * k, "m/s", "velocities", e), fail);
         }
     }
     ERR_TRY_GOTO(st, h5io_group(&f, "/diagnostics", "time series every run.diag_every steps", e), fail);
@@ -306,6 +324,8 @@ out:
 
 int main(int argc, char **argv)
 {
+    int begin = cli_begin(PROG, &argc, &argv); /* --version, --opt=value */
+    if (begin >= 0) return begin;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
             usage();

@@ -20,6 +20,7 @@
 
 typedef struct {
     char frame[CONF_STR_MAX];
+    char series[CONF_STR_MAX];
     double displaced_fraction;   /* 1 */
     double contact_tol;          /* 1 */
     char displaced_rule[CONF_STR_MAX];
@@ -28,6 +29,10 @@ typedef struct {
 static const conf_key xc_keys[] = {
     {"export", "frame", CONF_STR, "", "end", 0, 0, NULL, offsetof(xc, frame),
      "stored frame to export: initial, a /frames member (first_contact, mid, end, ...) or final"},
+    {"export", "series", CONF_STR, "", "none", 0, 0, NULL, offsetof(xc, series),
+     "a time series instead of one frame: every frame whose name starts with this (seq_: the "
+     "frames of dustrim-collide --frames N; *: every stored frame), as an XDMF temporal "
+     "collection and a multi-frame LAMMPS dump; none: export.frame alone"},
     {"fate", "displaced_fraction", CONF_REAL, "1", "0.01", 1e-6, 1, NULL,
      offsetof(xc, displaced_fraction),
      "displaced: position relative to the chondrule centre changed by more than this (paper: 1 %)"},
@@ -46,11 +51,17 @@ static void usage(FILE *o)
     fprintf(o, "usage: " PROG " [--config export.conf] [--set key=value]... -o STEM COLLISION.h5\n"
                "       " PROG " --list COLLISION.h5 | --config-doc | --help\n"
                "Writes STEM.h5, STEM.xdmf (ParaView) and STEM.dump (LAMMPS text dump, OVITO)\n"
-               "of one stored frame, with radius, velocity and fate per grain.\n");
+               "of one stored frame, with radius, velocity, fate and contact count per grain;\n"
+               "with export.series = PREFIX (e.g. --set export.series=seq_) the frames whose\n"
+               "names start with PREFIX as a time series (XDMF temporal collection, one HDF5\n"
+               "file, a multi-frame dump with ITEM: TIME).\n"
+               "Exit status: 0 ok, 1 runtime failure, 2 bad input.\n");
 }
 
 int main(int argc, char **argv)
 {
+    int begin = cli_begin(PROG, &argc, &argv); /* --version, --opt=value */
+    if (begin >= 0) return begin;
     const char *conf_path = NULL, *out = NULL, *input = NULL;
     int list = 0;
     cli_sets sets = {0};
@@ -81,7 +92,8 @@ int main(int argc, char **argv)
         snap_close(&s);
         return 0;
     }
-    long k = snap_find(&s, c.frame);
+    int series = strcmp(c.series, "none") != 0;
+    long k = series ? 0 : snap_find(&s, c.frame);
     if (k < 0) {
         char names[1024];
         snap_names(&s, names, sizeof names);
@@ -99,10 +111,39 @@ int main(int argc, char **argv)
     h5io_get_attr_str(&s.f, "/", "config_hash", src_hash, sizeof src_hash, &tmp);
     snprintf(inputs, sizeof inputs, "%s %s", input, src_hash);
     char *text = conf_canonical(&xc_schema, &c);
-    int64_t seed = 0;
-    h5io_get_attr_i64(&s.f, "/", "seed", &seed, &tmp);
+    /* the seed is stored as text (docs/data.md): read it as such */
+    char seedtxt[32] = "";
+    unsigned long long seed = 0;
+    if (h5io_get_attr_str(&s.f, "/", "seed", seedtxt, sizeof seedtxt, &tmp) == ERR_OK) {
+        char *end;
+        seed = strtoull(seedtxt, &end, 10);
+        if (end == seedtxt || *end) seed = 0;
+    }
     h5io_prov prov = {PROG, hash, text, (uint64_t)seed, inputs};
-    int st = export_frame(&s, (size_t)k, &fp, out, &prov, &e);
+    int st = ERR_OK;
+    if (series) {
+        const char *prefix = strcmp(c.series, "*") ? c.series : "";
+        size_t plen = strlen(prefix), nk = 0;
+        size_t *ks = malloc((s.nframes ? s.nframes : 1) * sizeof *ks);
+        if (!ks) st = err_set(&e, ERR_RUNTIME, "out of memory");
+        for (size_t q = 0; ks && q < s.nframes; q++)
+            if (!strncmp(s.frames[q].name, prefix, plen)) ks[nk++] = q;
+        if (st == ERR_OK && nk == 0) {
+            char names[1024];
+            snap_names(&s, names, sizeof names);
+            if (strlen(names) > 200) strcpy(names + 196, "...");
+            st = err_set(&e, ERR_INPUT, "%s: export.series: no frame of %s starts with '%s' (it "
+                         "has: %s; dustrim-collide --frames N keeps seq_...)",
+                         conf_path ? conf_path : "(defaults or --set)", input, c.series, names);
+        }
+        if (st == ERR_OK) st = export_series(&s, ks, nk, &fp, out, &prov, &e);
+        if (st == ERR_OK)
+            fprintf(stderr, PROG ": %zu frames, %.3g to %.3g s -> %s.{h5,xdmf,dump}\n", nk,
+                    s.frames[ks[0]].time, s.frames[ks[nk - 1]].time, out);
+        free(ks);
+    } else {
+        st = export_frame(&s, (size_t)k, &fp, out, &prov, &e);
+    }
     free(text);
     snap_close(&s);
     if (st) return cli_fail(PROG, &e);

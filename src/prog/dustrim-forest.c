@@ -37,6 +37,8 @@ static void usage(const cli_opt *opts, FILE *f)
 
 int main(int argc, char **argv)
 {
+    int begin = cli_begin(PROG, &argc, &argv); /* --version, --opt=value */
+    if (begin >= 0) return begin;
     const char *config = NULL, *outcomes = NULL, *out = NULL, *metrics = NULL, *macros = NULL;
     const char *export = NULL;
     cli_sets sets = {0};

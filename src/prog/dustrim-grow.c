@@ -50,6 +50,8 @@ static void input_hash(const char *path, const char *schema, int version, char *
 
 int main(int argc, char **argv)
 {
+    int begin = cli_begin(PROG, &argc, &argv); /* --version, --opt=value */
+    if (begin >= 0) return begin;
     const char *config = NULL, *proj_path = NULL, *forest = NULL, *out = NULL, *tables = NULL;
     const char *predictor = NULL;
     cli_sets sets = {0};

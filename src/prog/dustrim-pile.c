@@ -317,6 +317,8 @@ static int import_lammps(const pile_conf *c, const char *data, const char *units
 
 int main(int argc, char **argv)
 {
+    int begin = cli_begin(PROGRAM, &argc, &argv); /* --version, --opt=value */
+    if (begin >= 0) return begin;
     const char *config = NULL, *out = NULL, *table = NULL, *lmp = NULL, *lunits = "si";
     cli_sets sets = {0};
     err_t e = {0};

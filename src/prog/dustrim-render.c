@@ -55,6 +55,8 @@ typedef struct {
     char fate_frame[CONF_STR_MAX];
     char sequence_prefix[CONF_STR_MAX];
     long sequence_stride;        /* 1 */
+    long sequence_count;         /* 1, frames the collide replay keeps (dustrim-collide --frames N) */
+    long time_bar;               /* px, height of the animation's time bar; 0: none */
     char select_by[CONF_STR_MAX];
     long select_index;           /* 1 */
     double select_ke;            /* J */
@@ -114,8 +116,15 @@ static const conf_key rc_keys[] = {
      "the three frames of Fig. 1, comma-separated, in panel order"},
     {"frames", "fate_frame", CONF_STR, "", "end", 0, 0, NULL, F(fate_frame),
      "frame whose grains are classified against the initial state for Fig. 2"},
-    {"frames", "sequence_prefix", CONF_STR, "", "*", 0, 0, NULL, F(sequence_prefix),
-     "animation: frames whose names start with this (* = every stored frame, in time order)"},
+    {"frames", "sequence_prefix", CONF_STR, "", "seq_", 0, 0, NULL, F(sequence_prefix),
+     "animation: frames whose names start with this (seq_: the evenly spaced frames of "
+     "dustrim-collide --frames N; * = every stored frame, in time order)"},
+    {"frames", "sequence_count", CONF_INT, "1", "24", 0, 1000, NULL, F(sequence_count),
+     "animation: frames the render stage's replay keeps, evenly over run.t_end "
+     "(dustrim-collide --frames N; read by pipeline/6-render.mk)"},
+    {"frames", "time_bar", CONF_INT, "px", "4", 0, 64, NULL, F(time_bar),
+     "animation: height of the bar along the lower edge whose length is the frame's time over "
+     "the last frame's (so frames of a scene at rest still tell the time); 0: none"},
     {"frames", "sequence_stride", CONF_INT, "1", "1", 1, 10000, NULL, F(sequence_stride),
      "animation: render every n-th of those frames"},
     {"select", "by", CONF_STR, "", "ke", 0, 0, "index|ke", F(select_by),
@@ -271,6 +280,27 @@ static int draw_png(render_t *r, const job *j, const sphere_buf *b, int side, im
     return image_write_png(im, path, e);
 }
 
+/* An animation frame: the side view, and along its lower edge a bar of
+ * frames.time_bar px whose length is frac (the frame's time over the last
+ * frame's) of the width, in the projectile colour. */
+static int draw_seq_png(render_t *r, const job *j, const sphere_buf *b, image_t *im,
+                        const char *dir, const char *name, double frac, double *draw_s, err_t *e)
+{
+    render_camera cam;
+    camera(j, 1, &cam);
+    render_scene sc = {b->n, b->pos, b->rad, b->rgba, {0}};
+    memcpy(sc.background, j->pal.bg, 4);
+    double t0 = progress_now();
+    ERR_TRY(render_draw(r, &cam, &sc, im, e));
+    *draw_s += progress_now() - t0;
+    int len = (int)lround(fmin(fmax(frac, 0.0), 1.0) * im->width);
+    for (int y = im->height - (int)j->c.time_bar; y < im->height; y++)
+        for (int x = 0; y >= 0 && x < len; x++) memcpy(image_px(im, x, y), j->pal.proj, 4);
+    char path[H5IO_PATH_MAX];
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    return image_write_png(im, path, e);
+}
+
 static double nice_length(double max)
 {
     double p = pow(10, floor(log10(max)));
@@ -400,6 +430,9 @@ static int sequence(job *j, snap_t *s, render_t *r, const char *dir, err_t *e)
     }
     used += (size_t)snprintf(list, cap, "# frame file, frame name, time (us)\n");
     size_t sel = 0, out = 0;
+    double tlast = 0;
+    for (size_t k = 0; k < s->nframes; k++)
+        if (!strncmp(s->frames[k].name, prefix, plen)) tlast = s->frames[k].time;
     for (size_t k = 0; k < s->nframes; k++) {
         if (strncmp(s->frames[k].name, prefix, plen)) continue;
         if (sel++ % (size_t)j->c.sequence_stride) continue;
@@ -407,7 +440,8 @@ static int sequence(job *j, snap_t *s, render_t *r, const char *dir, err_t *e)
         fill(j, s, pos, NULL, 0, 1, &b);
         char name[32];
         snprintf(name, sizeof name, "frame-%04zu.png", out++);
-        ERR_TRY_GOTO(st, draw_png(r, j, &b, 1, &im, dir, name, &draw_s, e), done);
+        double frac = tlast > 0 ? s->frames[k].time / tlast : 1.0;
+        ERR_TRY_GOTO(st, draw_seq_png(r, j, &b, &im, dir, name, frac, &draw_s, e), done);
         used += (size_t)snprintf(list + used, cap - used, "%s %s %.6g\n", name, s->frames[k].name,
                                  s->frames[k].time / 1e-6);
         free(pos);
@@ -473,16 +507,21 @@ static void usage(FILE *o)
     fprintf(o, "usage: " PROG " [--config render.conf] [--set key=value]... -o DIR COLLISION.h5\n"
                "       " PROG " --sequence [--config ...] -o DIR COLLISION.h5\n"
                "       " PROG " --select OUTCOMES.h5 [--config ...]\n"
+               "       " PROG " --print-sequence-count [--config ...]\n"
                "       " PROG " --config-doc | --help\n"
                "Renders Fig. 1 panels (DIR/panel-a..f.png), Fig. 2 panels (DIR/fate-a,b.png) and\n"
                "DIR/panels.gp; --sequence renders animation frames DIR/frame-NNNN.png; --select\n"
-               "prints the campaign index of the collision render.conf selects.\n");
+               "prints the campaign index of the collision render.conf selects;\n"
+               "--print-sequence-count prints frames.sequence_count (the replay's --frames N).\n"
+               "Exit status: 0 ok, 1 runtime failure, 2 bad input.\n");
 }
 
 int main(int argc, char **argv)
 {
+    int begin = cli_begin(PROG, &argc, &argv); /* --version, --opt=value */
+    if (begin >= 0) return begin;
     const char *out = NULL, *input = NULL, *select = NULL;
-    int seq = 0;
+    int seq = 0, print_count = 0;
     cli_sets sets = {0};
     err_t e = {0};
     job j;
@@ -494,6 +533,7 @@ int main(int argc, char **argv)
         {"-o", CLI_STR, .target = &out},
         {"--sequence", CLI_FLAG, .target = &seq},
         {"--select", CLI_STR, .target = &select},
+        {"--print-sequence-count", CLI_FLAG, .target = &print_count},
         CLI_END,
     };
     cli_pos pos = {&input, 1, 0};
@@ -503,6 +543,10 @@ int main(int argc, char **argv)
     if (act != CLI_RUN) return 0;
     if (cli_config(&rc_schema, j.conf_path, &sets, &j.c, &e)) return cli_fail(PROG, &e);
     if (setup(&j, &e)) return cli_fail(PROG, &e);
+    if (print_count) { /* for the render stage's replay: dustrim-collide --frames N */
+        printf("%ld\n", j.c.sequence_count);
+        return 0;
+    }
     if (select) {
         if (select_collision(&j, select, &e)) return cli_fail(PROG, &e);
         return 0;

@@ -206,6 +206,8 @@ static int write_macros(const opts *o, FILE *f, err_t *e)
 
 int main(int argc, char **argv)
 {
+    int begin = cli_begin(PROG, &argc, &argv); /* --version, --opt=value */
+    if (begin >= 0) return begin;
     err_t e = {0};
     opts o;
     int done;

@@ -153,6 +153,8 @@ static void synth_row(const synth_conf *c, long k, gsl_rng *r, record_t *o)
 
 int main(int argc, char **argv)
 {
+    int begin = cli_begin(PROG, &argc, &argv); /* --version, --opt=value */
+    if (begin >= 0) return begin;
     const char *config = NULL, *out = NULL;
     cli_sets sets = {0};
     err_t e = {0};

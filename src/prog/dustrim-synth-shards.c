@@ -189,6 +189,8 @@ static void usage(const cli_opt *opts, FILE *f)
 
 int main(int argc, char **argv)
 {
+    int begin = cli_begin(PROG, &argc, &argv); /* --version, --opt=value */
+    if (begin >= 0) return begin;
     err_t e = {0};
     cli_sets sets = {0};
     const char *conf = NULL, *out = NULL;

@@ -566,6 +566,8 @@ static void usage(FILE *o)
 
 int main(int argc, char **argv)
 {
+    int begin = cli_begin(PROG, &argc, &argv); /* --version, --opt=value */
+    if (begin >= 0) return begin;
     const char *conf_path = NULL, *out = NULL;
     cli_sets sets = {0};
     err_t e = {0};

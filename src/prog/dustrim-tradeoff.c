@@ -746,6 +746,8 @@ out:
 
 int main(int argc, char **argv)
 {
+    int begin = cli_begin(PROG, &argc, &argv); /* --version, --opt=value */
+    if (begin >= 0) return begin;
     err_t e = {0};
     opts o;
     int done;
