@@ -27,7 +27,10 @@ stats ft u col nooutput
 a2 = abs(STATS_min) > abs(STATS_max) ? abs(STATS_min) : abs(STATS_max)
 amax = a1 > a2 ? a1 : a2
 set cbrange [-amax:amax]
-set cblabel cblabel
+# The colour-bar title right of the tick labels (by default it sits over
+# the longest ones, "-1"), with room for it.
+set cblabel cblabel offset char 2.2,0
+set rmargin at screen 0.84
 if (exists("synthetic") && synthetic) set label 99 "SYNTHETIC DATA (not simulated)" at graph 0.5,0.5 center rotate by 20 font ",22" tc rgb "#a0404040" front
 # Axes span the bin edges (columns 7-10 of the tables).
 stats fp u (log10($7)):(log10($8)) nooutput
@@ -37,17 +40,41 @@ plo = STATS_min_x; phi = STATS_max_y
 stats ft u ($9*um):($10*um) nooutput
 tlo = STATS_min_x; thi = STATS_max_y
 set xrange [xlo:xhi]
+# A panel whose map has no zero crossing has no contour: it gets no key
+# (an empty key box otherwise) and a note instead.
+undefine STATS_*
+stats $c_por u 1 nooutput
+n_por = exists("STATS_records") ? STATS_records : 0
+undefine STATS_*
+stats $c_thk u 1 nooutput
+n_thk = exists("STATS_records") ? STATS_records : 0
 set multiplot layout 2,1
 set xlabel "log_{10} (kinetic energy KE / J)"
 set key bottom left opaque
 set ylabel "original porosity"
 set label 1 "(a)" at graph 0.04,0.92 front
 set yrange [plo:phi]
-plot fp u 1:2:col w image notitle, \
-     $c_por u 1:2 w l lt 4 lc rgb "black" dt 2 lw 2 title "zero change"
+if (n_por > 0) {
+    plot fp u 1:2:col w image notitle, \
+         $c_por u 1:2 w l lt 4 lc rgb "black" dt 2 lw 2 title "zero change"
+} else {
+    set label 2 "no zero crossing" at graph 0.97,0.06 right front font ",9"
+    unset key
+    plot fp u 1:2:col w image notitle
+    unset label 2
+    set key bottom left opaque
+}
 set label 1 "(b)"
 set yrange [tlo:thi]
 set ylabel "original thickness (µm)"
-plot ft u 1:($2*um):col w image notitle, \
-     $c_thk u 1:($2*um) w l lt 4 lc rgb "black" dt 2 lw 2 title "zero change"
+if (n_thk > 0) {
+    plot ft u 1:($2*um):col w image notitle, \
+         $c_thk u 1:($2*um) w l lt 4 lc rgb "black" dt 2 lw 2 title "zero change"
+} else {
+    set label 2 "no zero crossing" at graph 0.97,0.06 right front font ",9"
+    unset key
+    plot ft u 1:($2*um):col w image notitle
+    unset label 2
+    set key bottom left opaque
+}
 unset multiplot

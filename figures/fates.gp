@@ -7,7 +7,7 @@
 load "figures/style.gp"
 load dir."/panels.gp"
 if (fmt eq "pdf") {
-    set terminal pdfcairo enhanced font "Liberation Sans,9" size 6.8in,3.6in linewidth 1.2
+    set terminal pdfcairo enhanced font "Liberation Sans,9" size 6.4in,3.4in linewidth 1.2
 } else {
     set terminal pngcairo enhanced font "Liberation Sans,13" size 1500,800 linewidth 1.5
 }

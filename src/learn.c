@@ -924,6 +924,7 @@ int learn_write_macros(const char *path, const learn_setup *s, const learn_data 
         const char *fmt = models[k].target_kind == TARGET_DPORO ? "%.4f" : "%.2f";
         char num[64];
         fprintf(fp, "\\newcommand{\\Forest%sRows}{%zu}\n", stem[k], r->n_train + r->n_test);
+        fprintf(fp, "\\newcommand{\\Forest%sTestRows}{%zu}\n", stem[k], r->n_test);
         snprintf(num, sizeof num, fmt, r->reg.mae * sc);
         fprintf(fp, "\\newcommand{\\Forest%sMAE}{%s}\n", stem[k], num);
         snprintf(num, sizeof num, fmt, r->reg.rmse * sc);

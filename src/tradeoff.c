@@ -538,3 +538,16 @@ uint64_t tradeoff_case_key(const char *ref_canon, const char *outcome_canon,
     memcpy(&v[4], &c->angle, sizeof(double));
     return conf_hash_bytes(h, v, sizeof v);
 }
+
+void tradeoff_number_text(double x, char *buf, size_t n)
+{
+    if (!isfinite(x)) snprintf(buf, n, "--");
+    else if (x == 0.0) snprintf(buf, n, "0");
+    else if (fabs(x) < 1.0) snprintf(buf, n, "%.2g", x);
+    else snprintf(buf, n, "%.2f", x);
+}
+
+void tradeoff_percent_text(double fraction, char *buf, size_t n)
+{
+    tradeoff_number_text(100.0 * fraction, buf, n);
+}

@@ -174,4 +174,12 @@ void tradeoff_pareto(const double *cost, const double *err, size_t n, int *front
 uint64_t tradeoff_case_key(const char *ref_canon, const char *outcome_canon,
                            const tradeoff_case *c);
 
+/* A fraction as a percentage for the paper's text, never a nonzero value
+ * shown as "0.00": exactly 0 -> "0", below 1 % two significant digits
+ * ("0.0042", "0.35"), else two decimals ("1.97"); not finite -> "--". */
+void tradeoff_percent_text(double fraction, char *buf, size_t n);
+
+/* The same rule for a plain number (a ratio): "0", "0.0042", "1.97". */
+void tradeoff_number_text(double x, char *buf, size_t n);
+
 #endif

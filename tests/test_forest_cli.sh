@@ -26,6 +26,12 @@ check "forest.h5, metrics, macros and export written" \
   '[ -s "$T/f1.h5" ] && [ -s "$T/m1.dat" ] && [ -s "$T/m1.tex" ] && [ -s "$T/x.csv" ]'
 check "macros define \\ForestAccuracy as a percentage" \
   'grep -Eq "^\\\\newcommand\{\\\\ForestAccuracy\}\{[0-9]+\.[0-9]\}$" "$T/m1.tex"'
+mac() { sed -n "s/^\\\\newcommand{\\\\$1}{\\([0-9]*\\)}$/\\1/p" "$T/m1.tex"; }
+gt=$(mac ForestGainTestRows); lt=$(mac ForestLossTestRows); ga=$(mac ForestGainRows); tt=$(mac ForestTestRows)
+check "Table 2's test rows: \\ForestGainTestRows + \\ForestLossTestRows = \\ForestTestRows ($gt + $lt = $tt), below all rows ($ga)" \
+  '[ -n "$gt" ] && [ -n "$lt" ] && [ $((gt + lt)) = "$tt" ] && [ "$gt" -lt "$ga" ]'
+check "paper.tex's Table 2 'test rows' column uses the TestRows macros" \
+  '[ "$(grep -c "& \\\\Forest[A-Za-z]*TestRows &" paper/paper.tex)" = 4 ]'
 check "metrics table lists the five models" \
   '[ $(grep -cE "^(gain_loss accuracy|dmass_gain mae|dmass_loss mae|dthickness r2|dporosity r2) " "$T/m1.dat") = 5 ]'
 check "importance block has one row per feature (10)" \

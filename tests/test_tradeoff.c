@@ -254,5 +254,18 @@ int main(void)
     piles_free(&pl);
     piles_free(&layer);
     projectiles_free(&pr);
+    /* the paper's "within X %": a tiny nonzero error is never printed 0.00 (issue 15) */
+    struct { double f; const char *want; } pc[] = {
+        {0.0, "0"}, {4.2e-5, "0.0042"}, {3.5e-3, "0.35"}, {0.0197, "1.97"}, {0.5, "50.00"},
+        {NAN, "--"}};
+    for (size_t i = 0; i < sizeof pc / sizeof pc[0]; i++) {
+        char b[32];
+        tradeoff_percent_text(pc[i].f, b, sizeof b);
+        CHECK(!strcmp(b, pc[i].want), "percent text of %g: '%s' (want '%s')", pc[i].f, b,
+              pc[i].want);
+    }
+    char r[32];
+    tradeoff_number_text(8.1e-4, r, sizeof r);
+    CHECK(!strcmp(r, "0.00081"), "a goal ratio of 8.1e-4 reads '%s', not 0.00", r);
     CHECK_DONE();
 }

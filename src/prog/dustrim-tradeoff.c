@@ -577,11 +577,14 @@ static int write_macros(const char *path, const state_t *S, err_t *e)
     fprintf(f, "\\newcommand{\\TradeoffDefaultCPU}{%.3g}\n", def->cpu_mean);
     fprintf(f, "\\newcommand{\\TradeoffDefaultSpeedupCPU}{%.2f}\n", def->speedup_cpu);
     fprintf(f, "\\newcommand{\\TradeoffDefaultSpeedupPS}{%.2f}\n", def->speedup_ps);
-    fprintf(f, "\\newcommand{\\TradeoffDefaultMaxBinError}{%.2f}\n", 100 * def->max_bin_error);
+    char pct[32];
+    tradeoff_percent_text(def->max_bin_error, pct, sizeof pct); /* never "0.00" (issue 15) */
+    fprintf(f, "\\newcommand{\\TradeoffDefaultMaxBinError}{%s}\n", pct);
     fprintf(f, "\\newcommand{\\TradeoffDefaultFailures}{%ld}\n", def->failures);
     int meets = def->failures == 0 && def->speedup_ps >= S->T.goal_speedup &&
                 S->goal_ratio[1] <= 1;
-    fprintf(f, "\\newcommand{\\TradeoffDefaultGoalRatio}{%.2f}\n", S->goal_ratio[1]);
+    tradeoff_number_text(S->goal_ratio[1], pct, sizeof pct); /* a tiny ratio is not "0.00" */
+    fprintf(f, "\\newcommand{\\TradeoffDefaultGoalRatio}{%s}\n", pct);
     fprintf(f, "\\newcommand{\\TradeoffDefaultMeetsGoal}{%s}\n", meets ? "meet" : "miss");
     fprintf(f, "\\newcommand{\\TradeoffGoalSpeedup}{%g}\n", S->T.goal_speedup);
     fprintf(f, "\\newcommand{\\TradeoffGoalError}{%g}\n", 100 * S->T.goal_error);
@@ -594,12 +597,12 @@ static int write_macros(const char *path, const state_t *S, err_t *e)
                    "tolerance.}\n");
     } else {
         fprintf(f, "\\newcommand{\\TradeoffBestSpeedupPS}{%.2f}\n", S->sum[best].speedup_ps);
-        fprintf(f, "\\newcommand{\\TradeoffBestMaxBinError}{%.2f}\n",
-                100 * S->sum[best].max_bin_error);
+        tradeoff_percent_text(S->sum[best].max_bin_error, pct, sizeof pct);
+        fprintf(f, "\\newcommand{\\TradeoffBestMaxBinError}{%s}\n", pct);
         fprintf(f, "\\newcommand{\\TradeoffBestSentence}{The cheapest setting that stays "
                    "within that tolerance is \\texttt{%s}, at %.2f times fewer particle-steps than the "
-                   "reference and an error of %.2f\\,\\%%.}\n", S->set[best].name,
-                S->sum[best].speedup_ps, 100 * S->sum[best].max_bin_error);
+                   "reference and an error of %s\\,\\%%.}\n", S->set[best].name,
+                S->sum[best].speedup_ps, pct);
     }
     fprintf(f, "\\newcommand{\\TradeoffReferenceSets}{");
     for (const char *p = S->set[0].text; *p; p++) {
