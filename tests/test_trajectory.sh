@@ -64,20 +64,21 @@ read -r nbad ntot < "$T/brute"
 check "dump: every contact count equals the brute-force count ($nbad differ; $ntot contacts in all)" \
   '[ "$nbad" = 0 ] && [ "$ntot" -gt "$ng" ]'
 
-# The XDMF: a temporal collection of 5 Polyvertex grids whose datasets exist in s.h5.
-/usr/bin/python3 - "$T" > "$T/xdmf.txt" <<'PY'
-import sys, xml.etree.ElementTree as ET
-d = sys.argv[1]
-root = ET.parse(d + "/s.xdmf").getroot()
-coll = root.find("Domain/Grid")
-grids = coll.findall("Grid")
-print(root.get("Version"), coll.get("GridType"), coll.get("CollectionType"), len(grids))
-print(" ".join("%.6e" % float(g.find("Time").get("Value")) for g in grids))
-print(" ".join(sorted({g.find("Topology").get("TopologyType") for g in grids})))
-print(" ".join(sorted({a.get("Name") for g in grids for a in g.findall("Attribute")})))
-for it in root.iter("DataItem"):
-    print("REF", it.text.strip())
-PY
+# The XDMF: a temporal collection of 5 Polyvertex grids whose datasets exist
+# in s.h5 (read with awk: python3 is not part of a bare Debian).
+awk 'BEGIN {RS = "<"} /^Xdmf / {match($0, /Version="[^"]*"/); v = substr($0, RSTART + 9, RLENGTH - 10)}
+  /^Grid / && /GridType="Collection"/ {match($0, /CollectionType="[^"]*"/); ct = substr($0, RSTART + 16, RLENGTH - 17)}
+  /^Grid / && /GridType="Uniform"/ {ng++}
+  /^Time / {match($0, /Value="[^"]*"/); t = t sprintf("%.6e ", substr($0, RSTART + 7, RLENGTH - 8))}
+  /^Topology / {match($0, /TopologyType="[^"]*"/); topo[substr($0, RSTART + 14, RLENGTH - 15)] = 1}
+  /^Attribute / {match($0, /Name="[^"]*"/); att[substr($0, RSTART + 6, RLENGTH - 7)] = 1}
+  /^DataItem / {sub(/^[^>]*>/, ""); gsub(/[ \n]/, ""); ref[++nr] = $0}
+  END {printf "%s Collection %s %d\n%s\n", v, ct, ng, substr(t, 1, length(t) - 1)
+       for (k in topo) tp = tp (tp ? " " : "") k; print tp
+       n = 0; for (k in att) names[++n] = k
+       for (i = 1; i <= n; i++) for (j = i + 1; j <= n; j++) if (names[j] < names[i]) {x = names[i]; names[i] = names[j]; names[j] = x}
+       for (i = 1; i <= n; i++) an = an (i > 1 ? " " : "") names[i]; print an
+       for (i = 1; i <= nr; i++) print "REF", ref[i]}' "$T/s.xdmf" > "$T/xdmf.txt"
 read -r l1 < "$T/xdmf.txt"
 check "xdmf: version 3, a Temporal Collection of 5 grids ($l1)" '[ "$l1" = "3.0 Collection Temporal 5" ]'
 check "xdmf: the grids' times are the dump's" '[ "$(sed -n 2p "$T/xdmf.txt") " = "$(printf "%s\n" "$hdr" | awk "{printf \"%.6e \", \$1}")" ]'
@@ -92,7 +93,7 @@ check "s.h5: schema dustrim-trajectory, 5 frames, frame 3 named seq_0003" \
 check "export records the collision's seed (3), read as the text it is stored as" \
   '[ "$(h5dump -a /seed "$T/s.h5" | awk -F\" "/\(0\)/ {print \$2}")" = 3 ]'
 
-if /usr/bin/python3 -c 'import meshio' 2> /dev/null; then
+if /usr/bin/python3 -c 'import meshio, h5py, numpy' 2> /dev/null; then
   res=$(/usr/bin/python3 - "$T" 2>&1 <<'PY'
 import sys, warnings, numpy as np, h5py, meshio
 warnings.simplefilter("ignore")
@@ -104,7 +105,6 @@ with meshio.xdmf.TimeSeriesReader(d + "/s.xdmf") as r:
         same = all(np.array_equal(r.read_data(k)[1]["contacts"], f["frames/%04d/contacts" % k][()])
                    for k in range(r.num_steps))
     out.append(str(same))
-m = meshio.read(d + "/one.xdmf") if False else None
 print(" ".join(out))
 PY
 )
