@@ -19,7 +19,8 @@ RENDER_DIR := $(DATA)/render
 # Which collision is rendered: the campaign collision that render.conf's
 # [select] section picks from the outcome table (by index, or the one
 # closest in log KE to a given energy).  The collide stage keeps no grain
-# states, so the chosen collision is replayed with dustrim-collide --frames:
+# states, so the chosen collision is replayed with dustrim-collide --frames N
+# (the named frames and N evenly spaced ones for the animation):
 # dustrim-campaign --print-args prints the exact inputs the campaign drew
 # for it, and the same configuration gives the same collision.  The replay
 # goes through $(STAGE): when a new render.conf selects the same collision,
