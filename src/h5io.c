@@ -171,6 +171,9 @@ done:
     return st;
 }
 
+/* The largest whole number a double holds exactly (2^53). */
+#define H5IO_EXACT_INT 9007199254740992.0
+
 /* One number, converted by HDF5 from whatever numeric type is stored (an
  * h5py int where a real is expected reads fine). */
 static int h5io_get_attr_num(h5io_file *f, const char *obj, const char *name, hid_t mem,
@@ -187,7 +190,7 @@ static int h5io_get_attr_num(h5io_file *f, const char *obj, const char *name, hi
     else if (c == H5T_FLOAT && H5Tequal(mem, H5T_NATIVE_INT64) > 0) {
         /* a real where an integer is expected: only a whole number in range */
         double d = 0;
-        if (H5Aread(a, H5T_NATIVE_DOUBLE, &d) < 0 || !(d == floor(d)) || fabs(d) > 9.0e15)
+        if (H5Aread(a, H5T_NATIVE_DOUBLE, &d) < 0 || !(d == floor(d)) || fabs(d) > H5IO_EXACT_INT)
             st = err_set(e, ERR_INPUT, "%s: %s: attribute '%s' is not an integer", f->path, obj,
                          name);
         else

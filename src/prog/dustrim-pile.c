@@ -29,6 +29,9 @@
 
 #define PROGRAM "dustrim-pile"
 #define PILE_MAX_CYCLE 64  /* entries in library.methods */
+/* --from-lammps: a grain may reach this fraction of its radius below the
+ * box floor (the round-off of a data file's printed digits) */
+#define PILE_FLOOR_TOL 1e-9
 
 typedef struct {
     long seed;                                /* 1, run seed */
@@ -274,7 +277,7 @@ static int import_lammps(const pile_conf *c, const char *data, const char *units
         m[i] = 4.0 / 3.0 * M_PI * pow(d.radius[i], 3) * d.density[i];
         mtot += m[i];
         rho_m += m[i] * d.density[i];
-        if (d.pos[3 * i + 2] < d.radius[i] * (1 - 1e-9)) {
+        if (d.pos[3 * i + 2] < d.radius[i] * (1 - PILE_FLOOR_TOL)) {
             st = err_set(e, ERR_INPUT, "%s: atom %ld reaches below the box floor zlo (the "
                          "chondrule surface): centre %g m above it, radius %g m", data, d.id[i],
                          d.pos[3 * i + 2], d.radius[i]);
