@@ -31,7 +31,8 @@
 COLLIDE_CONF := $(CONF)/collide.conf
 CAMPAIGN_CONF := $(CONF)/campaign.conf
 COLLIDE_MK := $(DATA)/collisions/collide.mk
-COLLIDE_NO_RUN_GOALS := all smoke check programs tests clean distclean help docs bench stress check-cluster
+COLLIDE_NO_RUN_GOALS := all smoke check programs tests clean distclean help docs bench stress check-cluster \
+                        check-fresh install uninstall
 ifneq ($(filter-out $(COLLIDE_NO_RUN_GOALS),$(or $(MAKECMDGOALS),all)),)
 include $(COLLIDE_MK)
 endif

@@ -3,6 +3,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "conf.h"
 
@@ -394,5 +395,68 @@ int conf_parse_reals(const char *what, const char *text, double *out, size_t max
         out[(*n)++] = v;
         p = end;
     }
+    return ERR_OK;
+}
+
+#ifndef DUSTRIM_DATADIR
+#define DUSTRIM_DATADIR "/usr/local/share/dustrim"
+#endif
+
+int conf_exe_dir(char *buf, size_t n)
+{
+    ssize_t len = readlink("/proc/self/exe", buf, n - 1);
+    if (len <= 0 || (size_t)len >= n - 1) return -1;
+    buf[len] = '\0';
+    char *slash = strrchr(buf, '/');
+    if (!slash) return -1;
+    *slash = '\0';
+    return 0;
+}
+
+const char *conf_datadir(void)
+{
+    const char *d = getenv("DUSTRIM_DATA");
+    if (d && *d) return d;
+    /* the installed tree beside the executable: cached in the environment so
+     * that the returned text lives as long as the process */
+    char dir[4096], cand[4200];
+    if (conf_exe_dir(dir, sizeof dir) == 0) {
+        snprintf(cand, sizeof cand, "%s/../share/dustrim", dir);
+        if (access(cand, F_OK) == 0) {
+            char *real = realpath(cand, NULL);
+            if (real && setenv("DUSTRIM_DATA", real, 1) == 0) {
+                free(real);
+                return getenv("DUSTRIM_DATA");
+            }
+            free(real);
+        }
+    }
+    return DUSTRIM_DATADIR;
+}
+
+int conf_resolve_path(const char *config_path, const char *value, char *out, size_t n, err_t *e)
+{
+    if (value[0] == '/' || value[0] == '\0') {
+        if (snprintf(out, n, "%s", value) >= (int)n)
+            return err_set(e, ERR_INPUT, "%s: path too long", value);
+        return ERR_OK;
+    }
+    char first[4096];
+    int len = 0;
+    const char *slash = config_path ? strrchr(config_path, '/') : NULL;
+    if (slash)
+        len = snprintf(first, sizeof first, "%.*s/%s", (int)(slash - config_path), config_path,
+                       value);
+    else
+        len = snprintf(first, sizeof first, "%s", value);
+    if (len >= (int)sizeof first || len >= (int)n)
+        return err_set(e, ERR_INPUT, "%s: path too long", value);
+    char second[4096];
+    int len2 = snprintf(second, sizeof second, "%s/%s", conf_datadir(), value);
+    const char *pick = first;
+    if (access(first, F_OK) != 0 && len2 < (int)sizeof second && len2 < (int)n &&
+        access(second, F_OK) == 0)
+        pick = second;
+    snprintf(out, n, "%s", pick);
     return ERR_OK;
 }

@@ -91,5 +91,21 @@ const conf_key *conf_find(const conf_schema *s, const char *name);
  * ("file: section.key"). */
 int conf_parse_reals(const char *what, const char *text, double *out, size_t max, size_t *n,
                      err_t *e);
+/* The installed data directory (materials, run configs, docs): $DUSTRIM_DATA
+ * when set, else EXE/../share/dustrim when it exists (an installed program
+ * finds its own, wherever PREFIX was), else the compiled-in default
+ * /usr/local/share/dustrim. */
+const char *conf_datadir(void);
+
+/* The folder of the running executable (/proc/self/exe); 0 on success. */
+int conf_exe_dir(char *buf, size_t n);
+
+/* Resolve a file a configuration names (model.material): an absolute path as
+ * it is; a relative one against the directory of the config file that named
+ * it (config_path; NULL or "" for the command line: the current directory),
+ * then against conf_datadir().  out receives the first that exists (or the
+ * first candidate when none does, so the open names it); ERR_INPUT when a
+ * path does not fit. */
+int conf_resolve_path(const char *config_path, const char *value, char *out, size_t n, err_t *e);
 
 #endif

@@ -9,6 +9,9 @@
 set -u
 b=build/bin; c=pipeline/config/smoke
 T=$(mktemp -d /tmp/dustrim-cost-cli.XXXXXX)
+# The run configs name their material as ../materials/ice.conf (relative to
+# the config's folder): copies of them in $T find it there.
+cp -r pipeline/config/materials "$T/materials"
 trap 'rm -rf "$T"' EXIT
 n=0 fail=0
 ok() { n=$((n + 1)); echo "ok $n - $1"; }

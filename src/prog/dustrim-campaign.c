@@ -121,8 +121,13 @@ static int run(const opts *o, err_t *e)
                o->campaign);
         printf("NSHARDS := %ld\nSHARD_IDS :=", C.shards);
         for (long k = 0; k < C.shards; k++) printf(" %ld", k);
-        printf("\nCOLLIDE_MATERIAL := %s\nCOST_MODEL := %s\nCAMPAIGN_BALANCE := %s\n",
-               strcmp(P.material, "builtin") ? P.material : "", C.cost_model, C.balance);
+        /* The material as the program opens it (conf_resolve_path), so
+         * that make's prerequisite is the file actually read. */
+        char mpath[4096] = "";
+        if (strcmp(P.material, "builtin"))
+            ERR_TRY(conf_resolve_path(o->config, P.material, mpath, sizeof mpath, e));
+        printf("\nCOLLIDE_MATERIAL := %s\nCOST_MODEL := %s\nCAMPAIGN_BALANCE := %s\n", mpath,
+               C.cost_model, C.balance);
         return ferror(stdout) ? err_set(e, ERR_RUNTIME, "cannot write to stdout") : ERR_OK;
     }
     campaign_plan plan = {0};
@@ -223,6 +228,8 @@ static int run(const opts *o, err_t *e)
 
 int main(int argc, char **argv)
 {
+    int begin = cli_begin(PROG, &argc, &argv); /* --version, --opt=value */
+    if (begin >= 0) return begin;
     err_t e = {0};
     opts o;
     int done;

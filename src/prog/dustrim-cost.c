@@ -667,6 +667,8 @@ static int do_print_slurm(const opts *o, err_t *e)
 
 int main(int argc, char **argv)
 {
+    int begin = cli_begin(PROG, &argc, &argv); /* --version, --opt=value */
+    if (begin >= 0) return begin;
     err_t e = {0};
     opts o;
     int done;
