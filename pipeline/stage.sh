@@ -10,11 +10,24 @@
 # exists and the record matches, the outputs are touched (so make sees them
 # up to date) and the command is skipped.  Otherwise the command runs; the
 # record is written only after it succeeded.
+#
+# Two makes on one run (two terminals): the stage holds an advisory lock
+# (flock) on "<dir>/.<first output>.stage.lock" from before the check to
+# after the record is written, so a second make that asks for the same stage
+# waits for the first and then finds the record matching: it skips the
+# command instead of running it a second time beside the first.  The lock
+# files are empty and stay (removing them would race with a waiter).
 set -euo pipefail
 prereqs=$1; outputs=$2; shift 2
 [ "${1:-}" = "--" ] && shift
 first=${outputs%% *}
 record="$first.inputs"
+lock="$(dirname "$first")/.$(basename "$first").stage.lock"
+exec 9>>"$lock"
+if ! flock -n 9; then
+  echo "stage.sh: $first: another make is running this stage; waiting for it" >&2
+  flock 9
+fi
 sums=$(for p in $prereqs; do [ -f "$p" ] && sha256sum "$p"; done)
 if [ -f "$record" ] && [ "$sums" = "$(cat "$record")" ]; then
   all=1

@@ -61,25 +61,13 @@ done:
     return st;
 }
 
-/* Open path.tmp for a text file. */
-static FILE *text_open(const char *path, char *tmp, size_t ntmp, err_t *e)
+/* Open a text output (a locked unique temporary, src/ofile.h). */
+static FILE *text_open(const char *path, ofile_t *o, err_t *e)
 {
-    snprintf(tmp, ntmp, "%s.tmp", path);
-    FILE *f = fopen(tmp, "w");
-    if (!f) err_set(e, ERR_RUNTIME, "%s: cannot create (%s)", tmp, strerror(errno));
-    return f;
+    return ofile_open(o, path, e) == ERR_OK ? o->fp : NULL;
 }
 
-static int text_close(FILE *f, const char *tmp, const char *path, err_t *e)
-{
-    int bad = ferror(f);
-    bad |= fclose(f) != 0;
-    if (bad || rename(tmp, path) != 0) {
-        remove(tmp);
-        return err_set(e, ERR_RUNTIME, "%s: cannot write", path);
-    }
-    return ERR_OK;
-}
+static int text_close(ofile_t *o, err_t *e) { return ofile_commit(o, e); }
 
 static void xdmf_item(FILE *f, size_t n, int comps, const char *type, int prec, const char *h5,
                       const char *dset)
@@ -94,9 +82,9 @@ static void xdmf_item(FILE *f, size_t n, int comps, const char *type, int prec, 
 
 static int write_xdmf(const snap_t *s, size_t k, const char *h5path, const char *path, err_t *e)
 {
-    char tmp[H5IO_PATH_MAX];
-    FILE *f = text_open(path, tmp, sizeof tmp, e);
-    if (!f) return ERR_RUNTIME;
+    ofile_t tmp;
+    FILE *f = text_open(path, &tmp, e);
+    if (!f) return e->code;
     const char *h5 = base_name(h5path);
     size_t n = s->n;
     fprintf(f, "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n  <Domain>\n"
@@ -120,13 +108,13 @@ static int write_xdmf(const snap_t *s, size_t k, const char *h5path, const char 
         fprintf(f, "      </Attribute>\n");
     }
     fprintf(f, "    </Grid>\n  </Domain>\n</Xdmf>\n");
-    return text_close(f, tmp, path, e);
+    return text_close(&tmp, e);
 }
 
 static int write_dump(const snap_t *s, size_t k, const double *pos, const double *vel,
                       const uint8_t *fate, const char *path, err_t *e)
 {
-    char tmp[H5IO_PATH_MAX];
+    ofile_t tmp;
     double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (size_t i = 0; i < s->n; i++)
         for (int c = 0; c < 3; c++) {
@@ -136,8 +124,8 @@ static int write_dump(const snap_t *s, size_t k, const double *pos, const double
         }
     if (s->n == 0)
         for (int c = 0; c < 3; c++) lo[c] = hi[c] = 0;
-    FILE *f = text_open(path, tmp, sizeof tmp, e);
-    if (!f) return ERR_RUNTIME;
+    FILE *f = text_open(path, &tmp, e);
+    if (!f) return e->code;
     fprintf(f, "ITEM: TIMESTEP\n%zu\nITEM: NUMBER OF ATOMS\n%zu\nITEM: BOX BOUNDS ff ff ff\n", k,
             s->n);
     for (int c = 0; c < 3; c++) fprintf(f, "%.*g %.*g\n", EXPORT_DIGITS, lo[c], EXPORT_DIGITS, hi[c]);
@@ -149,7 +137,7 @@ static int write_dump(const snap_t *s, size_t k, const double *pos, const double
                 s->radius[i], EXPORT_DIGITS, v[0], EXPORT_DIGITS, v[1], EXPORT_DIGITS, v[2],
                 (int)fate[i]);
     }
-    return text_close(f, tmp, path, e);
+    return text_close(&tmp, e);
 }
 
 int export_frame(snap_t *s, size_t k, const fate_params *fp, const char *stem,

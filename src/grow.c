@@ -550,33 +550,21 @@ fail:
 #define GROW_CMS 100.0  /* cm/s per m/s */
 
 typedef struct {
-    FILE *f;
-    char path[4096], tmp[4200];
+    FILE *f;                /* stream on the output's temporary */
+    ofile_t out;            /* locked unique temporary (src/ofile.h) */
 } grow_table;
 
 static int grow_table_open(grow_table *t, const char *dir, const char *name, err_t *e)
 {
-    snprintf(t->path, sizeof t->path, "%s/%s", dir, name);
-    snprintf(t->tmp, sizeof t->tmp, "%s.tmp", t->path);
-    t->f = fopen(t->tmp, "w");
-    if (t->f == NULL)
-        return err_set(e, ERR_RUNTIME, "%s: cannot write: %s", t->tmp, strerror(errno));
+    char path[OFILE_PATH_MAX];
+    if (snprintf(path, sizeof path, "%s/%s", dir, name) >= (int)sizeof path)
+        return err_set(e, ERR_INPUT, "%s: path too long", dir);
+    ERR_TRY(ofile_open(&t->out, path, e));
+    t->f = t->out.fp;
     return ERR_OK;
 }
 
-static int grow_table_close(grow_table *t, err_t *e)
-{
-    int bad = ferror(t->f);
-    if (fclose(t->f) != 0 || bad) {
-        remove(t->tmp);
-        return err_set(e, ERR_RUNTIME, "%s: write failed", t->tmp);
-    }
-    if (rename(t->tmp, t->path) != 0) {
-        remove(t->tmp);
-        return err_set(e, ERR_RUNTIME, "%s: cannot rename: %s", t->path, strerror(errno));
-    }
-    return ERR_OK;
-}
+static int grow_table_close(grow_table *t, err_t *e) { return ofile_commit(&t->out, e); }
 
 /* Mean and sample standard deviation of x[0..n-1]; NaN when n = 0. */
 static void grow_meansd(const double *x, size_t n, double *mean, double *sd)
@@ -697,8 +685,7 @@ int grow_tables(const char *dir, const grow_ctx *c, const grow_series *runs, siz
     }
 vout:
     if (st != ERR_OK) {
-        fclose(t.f);
-        remove(t.tmp);
+        ofile_abort(&t.out);
         goto out;
     }
     ERR_TRY_GOTO(st, grow_table_close(&t, e), out);

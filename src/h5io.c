@@ -17,6 +17,8 @@
 #define H5IO_COMPRESS_MIN 4096
 #define H5IO_CHUNK_BYTES (1u << 20)
 #define H5IO_DEFLATE_LEVEL 4
+/* Growth step of a file being built in memory. */
+#define H5IO_CORE_INCREMENT ((size_t)1 << 20)
 
 const char *h5io_version(void) { return DUSTRIM_VERSION; }
 
@@ -120,20 +122,29 @@ int h5io_create(h5io_file *f, const char *path, const char *schema, int schema_v
 {
     h5io_quiet();
     f->file = -1;
-    f->writing = 1;
-    if (snprintf(f->path, sizeof f->path, "%s", path) >= (int)sizeof f->path ||
-        snprintf(f->tmp, sizeof f->tmp, "%s.tmp", path) >= (int)sizeof f->tmp)
+    f->writing = 0;
+    if (snprintf(f->path, sizeof f->path, "%s", path) >= (int)sizeof f->path)
         return err_set(e, ERR_INPUT, "%s: path too long", path);
+    ERR_TRY(ofile_open(&f->out, path, e));
+    f->writing = 1;
+    snprintf(f->tmp, sizeof f->tmp, "%s", f->out.tmp);
     hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
     H5Pset_obj_track_times(fcpl, 0); /* no time stamps on the root group */
     hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
     /* Pin the format so that every library version writes the same bytes. */
     H5Pset_libver_bounds(fapl, H5F_LIBVER_EARLIEST, H5F_LIBVER_V18);
+    /* Built in memory (the core driver, no backing store) and written out
+     * by h5io_commit through the output's own stream: HDF5 never touches
+     * the disk, so a full disk is one checked write, not a failed flush
+     * inside the library. */
+    H5Pset_fapl_core(fapl, H5IO_CORE_INCREMENT, 0);
     f->file = H5Fcreate(f->tmp, H5F_ACC_TRUNC, fcpl, fapl);
     H5Pclose(fcpl);
     H5Pclose(fapl);
-    if (f->file < 0)
-        return err_set(e, ERR_RUNTIME, "%s: cannot create file (does the folder exist?)", f->tmp);
+    if (f->file < 0) {
+        h5io_abort(f);
+        return err_set(e, ERR_RUNTIME, "%s: cannot create an HDF5 file", f->tmp);
+    }
     char gsl[32], h5[32];
     unsigned maj, min, rel;
     H5get_libversion(&maj, &min, &rel);
@@ -160,27 +171,59 @@ fail:
     return st;
 }
 
+/* Give back a file id whatever state it is in (an id whose close failed
+ * would otherwise stay in the library's table and be closed again, and
+ * crash, in HDF5's exit handler): close every object still open in it, then
+ * drop the file's references. */
+static void h5io_drop(hid_t file)
+{
+    ssize_t n = H5Fget_obj_count(file, H5F_OBJ_ALL | H5F_OBJ_LOCAL);
+    if (n > 1) {
+        hid_t *ids = calloc((size_t)n, sizeof *ids);
+        if (ids) {
+            n = H5Fget_obj_ids(file, H5F_OBJ_ALL | H5F_OBJ_LOCAL, (size_t)n, ids);
+            for (ssize_t i = 0; i < n; i++)
+                if (ids[i] != file) H5Oclose(ids[i]);
+            free(ids);
+        }
+    }
+    H5Fclose(file);
+}
+
 int h5io_commit(h5io_file *f, err_t *e)
 {
-    if (H5Fclose(f->file) < 0) {
-        f->file = -1;
-        unlink(f->tmp);
-        return err_set(e, ERR_RUNTIME, "%s: cannot close file", f->tmp);
+    /* The finished file image, from memory. */
+    unsigned char *img = NULL;
+    ssize_t n = -1;
+    if (H5Fflush(f->file, H5F_SCOPE_LOCAL) >= 0) n = H5Fget_file_image(f->file, NULL, 0);
+    if (n > 0 && (img = malloc((size_t)n)) != NULL &&
+        H5Fget_file_image(f->file, img, (size_t)n) != n)
+        n = -1;
+    if (n <= 0 || img == NULL) {
+        free(img);
+        h5io_abort(f);
+        return err_set(e, ERR_RUNTIME, "%s: cannot finish the HDF5 file in memory%s", f->path,
+                       n > 0 ? " (out of memory)" : "");
     }
+    h5io_drop(f->file);
     f->file = -1;
-    if (rename(f->tmp, f->path) != 0) {
-        int en = errno;
-        unlink(f->tmp);
-        return err_set(e, ERR_RUNTIME, "%s: cannot rename into place: %s", f->path, strerror(en));
-    }
-    return ERR_OK;
+    /* Into the temporary that h5io_create opened. */
+    errno = 0;
+    size_t put = fwrite(img, 1, (size_t)n, f->out.fp);
+    int en = errno;
+    free(img);
+    f->writing = 0;
+    if (put == (size_t)n && fflush(f->out.fp) != 0) en = errno, put = 0;
+    if (put != (size_t)n) return ofile_write_error(&f->out, en, e);
+    return ofile_commit(&f->out, e);
 }
 
 void h5io_abort(h5io_file *f)
 {
-    if (f->file >= 0) H5Fclose(f->file);
+    if (f->file >= 0) h5io_drop(f->file);
     f->file = -1;
-    if (f->writing) unlink(f->tmp);
+    if (f->writing) ofile_abort(&f->out);
+    f->writing = 0;
 }
 
 int h5io_open(h5io_file *f, const char *path, const char *schema, int schema_version, err_t *e)

@@ -8,8 +8,13 @@
  *    hdf5_version, and the file's schema name and schema_version.
  *  - No wall-clock times are stored and HDF5's object time stamps are off, so
  *    the same configuration and seed give byte-identical files.
- *  - Writes go to "<path>.tmp" and are renamed onto path by h5io_commit; a
- *    failed or aborted write leaves nothing under path.
+ *  - Writes go to a unique temporary "<path>.tmp-XXXXXX" under an advisory
+ *    lock on path (src/ofile.h: a second writer of the same output waits)
+ *    and are renamed onto path by h5io_commit; a failed or aborted write
+ *    leaves nothing under path.  The file is built in memory (HDF5's core
+ *    driver) and written out by h5io_commit in one checked write, so a
+ *    full disk is an ordinary error (exit 2 is the caller's) and HDF5
+ *    itself never fails a flush (which used to crash in its exit handler).
  *  - Readers check the signature, the schema name and its version, and report
  *    a missing, truncated or foreign file in one line (HDF5's own error stack
  *    is silenced).
@@ -22,6 +27,7 @@
 #include <hdf5.h>
 
 #include "err.h"
+#include "ofile.h"
 
 #define H5IO_PATH_MAX 4096
 #define H5IO_MAX_RANK 3
@@ -32,7 +38,8 @@ typedef struct {
     hid_t file;                  /* open HDF5 file, or -1 */
     int writing;                 /* 1 when created by h5io_create */
     char path[H5IO_PATH_MAX];    /* final path */
-    char tmp[H5IO_PATH_MAX];     /* temporary path while writing */
+    char tmp[H5IO_PATH_MAX + 16]; /* temporary path while writing */
+    ofile_t out;                 /* the temporary and the output's lock (writing only) */
 } h5io_file;
 
 typedef struct {

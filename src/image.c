@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "image.h"
+#include "ofile.h"
 
 int image_alloc(image_t *im, int width, int height, err_t *e)
 {
@@ -74,17 +75,15 @@ static int write_rows(png_job *j, const image_t *im, err_t *e)
 
 int image_write_png(const image_t *im, const char *path, err_t *e)
 {
-    char tmp[4096];
-    if (snprintf(tmp, sizeof tmp, "%s.tmp", path) >= (int)sizeof tmp)
-        return err_set(e, ERR_INPUT, "%s: path too long", path);
     png_job j = {0};
     j.row = err_malloc(e, (size_t)im->width, 3, "PNG row");
     if (!j.row) return ERR_RUNTIME;
-    j.fp = fopen(tmp, "wb");
-    if (!j.fp) {
+    ofile_t out; /* a locked unique temporary, renamed onto path (src/ofile.h) */
+    if (ofile_open(&out, path, e) != ERR_OK) {
         free(j.row);
-        return err_set(e, ERR_RUNTIME, "%s: cannot create (%s)", tmp, strerror(errno));
+        return e->code;
     }
+    j.fp = out.fp;
     int st = ERR_RUNTIME;
     j.png = png_create_write_struct(PNG_LIBPNG_VER_STRING, e, png_err_cb, png_warn_cb);
     if (j.png) j.info = png_create_info_struct(j.png);
@@ -92,12 +91,11 @@ int image_write_png(const image_t *im, const char *path, err_t *e)
     else if ((st = write_rows(&j, im, e)) != ERR_OK) err_prefix(e, "%s: ", path);
     png_destroy_write_struct(&j.png, &j.info);
     free(j.row);
-    if (fclose(j.fp) != 0 && st == ERR_OK)
-        st = err_set(e, ERR_RUNTIME, "%s: write failed (%s)", tmp, strerror(errno));
-    if (st == ERR_OK && rename(tmp, path) != 0)
-        st = err_set(e, ERR_RUNTIME, "%s: cannot rename to %s (%s)", tmp, path, strerror(errno));
-    if (st != ERR_OK) remove(tmp);
-    return st;
+    if (st != ERR_OK) {
+        ofile_abort(&out);
+        return st;
+    }
+    return ofile_commit(&out, e);
 }
 
 typedef struct {

@@ -797,30 +797,15 @@ fail:
     return st;
 }
 
-static int text_open(const char *path, FILE **fp, char *tmp, size_t n, err_t *e)
+/* Text outputs go through a locked unique temporary (src/ofile.h). */
+static int text_open(const char *path, FILE **fp, ofile_t *o, err_t *e)
 {
-    if (snprintf(tmp, n, "%s.tmp", path) >= (int)n)
-        return err_set(e, ERR_INPUT, "%s: path too long", path);
-    *fp = fopen(tmp, "w");
-    if (*fp == NULL)
-        return err_set(e, ERR_RUNTIME, "%s: cannot create: %s", tmp, strerror(errno));
+    ERR_TRY(ofile_open(o, path, e));
+    *fp = o->fp;
     return ERR_OK;
 }
 
-static int text_commit(const char *path, FILE *fp, const char *tmp, err_t *e)
-{
-    int bad = ferror(fp);
-    if (fclose(fp) != 0 || bad) {
-        unlink(tmp);
-        return err_set(e, ERR_RUNTIME, "%s: write failed", tmp);
-    }
-    if (rename(tmp, path) != 0) {
-        int en = errno;
-        unlink(tmp);
-        return err_set(e, ERR_RUNTIME, "%s: cannot rename into place: %s", path, strerror(en));
-    }
-    return ERR_OK;
-}
+static int text_commit(ofile_t *o, err_t *e) { return ofile_commit(o, e); }
 
 /* Display scale and unit of a model's target in tables and macros. */
 static double disp_scale(size_t k, const char **unit)
@@ -841,8 +826,8 @@ int learn_write_metrics(const char *path, const learn_setup *s, const learn_data
                         const learn_report *rep, err_t *e)
 {
     FILE *fp;
-    char tmp[H5IO_PATH_MAX + 8];
-    ERR_TRY(text_open(path, &fp, tmp, sizeof tmp, e));
+    ofile_t tmp;
+    ERR_TRY(text_open(path, &fp, &tmp, e));
     if (d->synthetic[0]) fprintf(fp, "# SYNTHETIC DATA: %s\n", d->synthetic);
     fprintf(fp, "# dustrim-forest: metrics on the test part (%zu of %zu rows; classifier trained "
             "on %zu balanced rows)\n# model metric value units\n", rep->n_test, rep->n,
@@ -880,7 +865,7 @@ int learn_write_metrics(const char *path, const learn_setup *s, const learn_data
             fprintf(fp, " %.6f", rep->r[k].model.importance[f]);
         fprintf(fp, "\n");
     }
-    return text_commit(path, fp, tmp, e);
+    return text_commit(&tmp, e);
 }
 
 /* LaTeX-safe copy of a column name (underscores escaped). */
@@ -898,8 +883,8 @@ int learn_write_macros(const char *path, const learn_setup *s, const learn_data 
                        const learn_report *rep, err_t *e)
 {
     FILE *fp;
-    char tmp[H5IO_PATH_MAX + 8];
-    ERR_TRY(text_open(path, &fp, tmp, sizeof tmp, e));
+    ofile_t tmp;
+    ERR_TRY(text_open(path, &fp, &tmp, e));
     fprintf(fp, "%% dustrim-forest: numbers of the forest stage (docs/forest.md lists them)\n");
     if (d->synthetic[0]) fprintf(fp, "%% SYNTHETIC DATA: %s\n", d->synthetic);
     fprintf(fp, "\\newcommand{\\ForestSynthetic}{%d}\n", d->synthetic[0] ? 1 : 0);
@@ -939,15 +924,15 @@ int learn_write_macros(const char *path, const learn_setup *s, const learn_data 
     tex_name(s->fs.col[top]->name, tn, sizeof tn);
     fprintf(fp, "\\newcommand{\\ForestTopFeature}{%s}\n", tn);
     fprintf(fp, "\\newcommand{\\ForestTopImportance}{%.2f}\n", c->model.importance[top]);
-    return text_commit(path, fp, tmp, e);
+    return text_commit(&tmp, e);
 }
 
 int learn_write_csv(const char *path, const learn_setup *s, const learn_data *d,
                     const learn_report *rep, err_t *e)
 {
     FILE *fp;
-    char tmp[H5IO_PATH_MAX + 8];
-    ERR_TRY(text_open(path, &fp, tmp, sizeof tmp, e));
+    ofile_t tmp;
+    ERR_TRY(text_open(path, &fp, &tmp, e));
     fprintf(fp, "# dustrim-forest export for the scikit-learn comparison\n");
     fprintf(fp, "# seed = %ld\n# criterion = %s\n# bootstrap = %d\n# folds = %ld\n", s->c.seed,
             s->c.criterion, s->c.bootstrap, s->c.folds);
@@ -963,5 +948,5 @@ int learn_write_csv(const char *path, const learn_setup *s, const learn_data *d,
         fprintf(fp, ",%.17g,%.17g,%.17g,%d,%d,%d\n", d->dmass[i], d->dthick[i], d->dporo[i],
                 rep->is_test[i], rep->fold[i], rep->balanced[i]);
     }
-    return text_commit(path, fp, tmp, e);
+    return text_commit(&tmp, e);
 }

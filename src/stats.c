@@ -326,30 +326,14 @@ fail:
 
 /* ---- text output ----------------------------------------------------------- */
 
-int stats_text_open(const char *path, FILE **f, err_t *e)
+int stats_text_open(ofile_t *o, const char *path, FILE **f, err_t *e)
 {
-    char tmp[4200];
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
-    *f = fopen(tmp, "w");
-    if (!*f) return err_set(e, ERR_RUNTIME, "%s: cannot write: %s", tmp, strerror(errno));
+    ERR_TRY(ofile_open(o, path, e));
+    *f = o->fp;
     return ERR_OK;
 }
 
-int stats_text_commit(const char *path, FILE *f, err_t *e)
-{
-    char tmp[4200];
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
-    int bad = ferror(f);
-    if (fclose(f) != 0 || bad) {
-        remove(tmp);
-        return err_set(e, ERR_RUNTIME, "%s: write failed", tmp);
-    }
-    if (rename(tmp, path) != 0) {
-        remove(tmp);
-        return err_set(e, ERR_RUNTIME, "%s: cannot rename into place: %s", path, strerror(errno));
-    }
-    return ERR_OK;
-}
+int stats_text_commit(ofile_t *o, err_t *e) { return ofile_commit(o, e); }
 
 static void stats_put(FILE *f, double v)
 {
@@ -389,8 +373,9 @@ static int stats_series_table(const char *dir, const char *file, const char *lab
     int st = ERR_OK;
     for (size_t j = 0; j < ns && st == ERR_OK; j++)
         st = stats_binned(x, c->q[s[j].q], s[j].mask, c->n, edges, nb, min_count, mom + j * nb, e);
+    ofile_t of;
     FILE *f = NULL;
-    if (st == ERR_OK) st = stats_text_open(path, &f, e);
+    if (st == ERR_OK) st = stats_text_open(&of, path, &f, e);
     if (st != ERR_OK) {
         free(mom);
         return st;
@@ -410,7 +395,7 @@ static int stats_series_table(const char *dir, const char *file, const char *lab
         fprintf(f, "\n");
     }
     free(mom);
-    return stats_text_commit(path, f, e);
+    return stats_text_commit(&of, e);
 }
 
 /* Two-dimensional map: KE (log) x y (linear), mean change of thickness (%)
@@ -427,10 +412,11 @@ static int stats_map_table(const stats_params *p, const char *dir, const char *f
     size_t n = c->n;
     double *bt = err_malloc(e, n ? n : 1, sizeof *bt, "map values");
     double *bp = err_malloc(e, n ? n : 1, sizeof *bp, "map values");
+    ofile_t of;
     FILE *f = NULL;
     char path[4200];
     snprintf(path, sizeof path, "%s/%s", dir, file);
-    int st = (!bt || !bp) ? e->code : stats_text_open(path, &f, e);
+    int st = (!bt || !bp) ? e->code : stats_text_open(&of, path, &f, e);
     if (st != ERR_OK) {
         free(bt);
         free(bp);
@@ -465,7 +451,7 @@ static int stats_map_table(const stats_params *p, const char *dir, const char *f
     }
     free(bt);
     free(bp);
-    return stats_text_commit(path, f, e);
+    return stats_text_commit(&of, e);
 }
 
 /* Incidence angle: for KE > angle.ke_min, per original-porosity group (one
@@ -483,11 +469,12 @@ static int stats_angle_table(const stats_params *p, const char *dir, const char 
     for (int k = 0; k < 4; k++) mask[k] = err_malloc(e, n ? n : 1, 1, "angle masks");
     char path[4200];
     snprintf(path, sizeof path, "%s/incidence-angle.dat", dir);
+    ofile_t of;
     FILE *f = NULL;
     if (!mask[0] || !mask[1] || !mask[2] || !mask[3]) st = e->code;
     stats_moment *mom = err_malloc(e, 4 * na, sizeof *mom, "angle moments");
     if (st == ERR_OK && !mom) st = e->code;
-    if (st == ERR_OK) st = stats_text_open(path, &f, e);
+    if (st == ERR_OK) st = stats_text_open(&of, path, &f, e);
     if (st == ERR_OK) {
         fprintf(f, "# %s\n# impacts with KE > %g J: mean change per incidence-angle bin, split "
                    "into impacts that raised and that lowered the quantity; one block (gnuplot "
@@ -528,10 +515,10 @@ static int stats_angle_table(const stats_params *p, const char *dir, const char 
     free(mom);
     if (f == NULL) return st;
     if (st != ERR_OK) {
-        fclose(f);
+        ofile_abort(&of);
         return st;
     }
-    return stats_text_commit(path, f, e);
+    return stats_text_commit(&of, e);
 }
 
 /* Per-collision points for the scatter plots (Figs. 7 and 8). */
@@ -540,8 +527,9 @@ static int stats_points_table(const char *dir, const char *label, const record_t
 {
     char path[4200];
     snprintf(path, sizeof path, "%s/rim-points.dat", dir);
+    ofile_t of;
     FILE *f;
-    ERR_TRY(stats_text_open(path, &f, e));
+    ERR_TRY(stats_text_open(&of, path, &f, e));
     fprintf(f, "# %s\n# one line per collision with status 0, by index\n", label);
     fprintf(f, "# 1 index  2 ke (J)  3 thickness0 (m)  4 porosity0  5 thickness1 (m)  "
                "6 porosity1  7 thickness change (%%)  8 porosity change  9 proj_kind  "
@@ -562,7 +550,7 @@ static int stats_points_table(const char *dir, const char *label, const record_t
         stats_put(f, r->angle);
         fprintf(f, " %lld\n", (long long)r->fate);
     }
-    return stats_text_commit(path, f, e);
+    return stats_text_commit(&of, e);
 }
 
 int stats_write_tables(const stats_params *p, const record_t *rows, size_t n, const char *dir,
@@ -714,8 +702,9 @@ static void stats_kv(FILE *f, const char *key, double v)
 int stats_write_summary(const stats_params *p, const stats_summary *s,
                         const stats_merge_report *m, int synthetic, const char *path, err_t *e)
 {
+    ofile_t of;
     FILE *f;
-    ERR_TRY(stats_text_open(path, &f, e));
+    ERR_TRY(stats_text_open(&of, path, &f, e));
     fprintf(f, "# dustrim-stats summary (docs/analysis.md, \"Summary\")%s\n",
             synthetic ? "\n# SYNTHETIC DATA: made by dustrim-synth-shards, not simulated" : "");
     fprintf(f, "synthetic = %s\n", synthetic ? "yes" : "no");
@@ -732,7 +721,7 @@ int stats_write_summary(const stats_params *p, const stats_summary *s,
     stats_kv(f, "crush_ke_cut", p->crush_ke);
     fprintf(f, "crush_count = %zu\n", s->crush_count);
     stats_kv(f, "crush_height_loss_pct", s->crush_height_loss);
-    return stats_text_commit(path, f, e);
+    return stats_text_commit(&of, e);
 }
 
 /* A number as LaTeX: a x 10^b in math mode, "n/a" when not finite. */
@@ -760,8 +749,9 @@ static void stats_tex_pct(FILE *f, const char *name, double frac_or_pct, double 
 int stats_write_macros(const stats_params *p, const stats_summary *s, int synthetic,
                        const char *path, err_t *e)
 {
+    ofile_t of;
     FILE *f;
-    ERR_TRY(stats_text_open(path, &f, e));
+    ERR_TRY(stats_text_open(&of, path, &f, e));
     fprintf(f, "%% dustrim-stats: numbers quoted in the text (docs/analysis.md, \"Macros\")\n");
     if (synthetic) fprintf(f, "%% SYNTHETIC DATA: made by dustrim-synth-shards, not simulated\n");
     fprintf(f, "\\newcommand{\\StatsSynthetic}{%s}\n", synthetic ? "1" : "0");
@@ -779,7 +769,7 @@ int stats_write_macros(const stats_params *p, const stats_summary *s, int synthe
         fprintf(f, "\\newcommand{\\LostOverKeptRadius}{%.2f}\n", s->lost_over_kept);
     else
         fprintf(f, "\\newcommand{\\LostOverKeptRadius}{n/a}\n");
-    return stats_text_commit(path, f, e);
+    return stats_text_commit(&of, e);
 }
 
 int stats_read_outcomes(const char *path, record_t **rows, size_t *n, err_t *e)

@@ -16,6 +16,7 @@
 
 #include "conf.h"
 #include "err.h"
+#include "ofile.h"
 #include "record.h"
 
 #define STATS_SHARD_SCHEMA "dustrim-shard"
@@ -136,9 +137,10 @@ int stats_write_summary(const stats_params *p, const stats_summary *s,
 int stats_write_macros(const stats_params *p, const stats_summary *s, int synthetic,
                        const char *path, err_t *e);
 
-/* Text output helpers: open "<path>.tmp"; close, check and rename. */
-int stats_text_open(const char *path, FILE **f, err_t *e);
-int stats_text_commit(const char *path, FILE *f, err_t *e);
+/* Text output helpers: open a locked unique temporary (src/ofile.h); close,
+ * check and rename. */
+int stats_text_open(ofile_t *o, const char *path, FILE **f, err_t *e);
+int stats_text_commit(ofile_t *o, err_t *e);
 
 /* Read an outcomes.h5 (schema dustrim-outcomes v1). *rows malloc'd. */
 int stats_read_outcomes(const char *path, record_t **rows, size_t *n, err_t *e);

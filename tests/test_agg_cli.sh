@@ -38,7 +38,7 @@ mkdir -p "$T/a"
 check '"$P" --config $SMOKE -o "$T/a/projectiles.h5" 2> "$T/log"' "smoke library builds"
 check '[ -f "$T/a/projectiles.h5" ] && [ -f "$T/a/tables/projectiles.dat" ]' \
   "writes projectiles.h5 and tables/projectiles.dat next to it"
-check '[ -z "$(find "$T/a" -name "*.tmp")" ]' "no temporary files left"
+check '[ -z "$(find "$T/a" -name "*.tmp*")" ]' "no temporary files left"
 check 'grep -q "projectiles: 12/12 (100%)" "$T/log"' "progress line reaches 12/12"
 check 'h5dump -a /schema "$T/a/projectiles.h5" | grep -q "dustrim-projectiles"' "schema attribute"
 check 'h5dump -a /projectiles/r_sigma/units "$T/a/projectiles.h5" | grep -q "\"m\""' \
@@ -100,13 +100,14 @@ expect_fail 1 "no/such/dir/p\.h5: cannot write into folder" "unwritable output" 
 expect_fail 1 "no/such/dir/t\.dat: cannot write into folder" "unwritable table" -- --config $SMOKE -o "$T/out/p.h5" --table "$T/no/such/dir/t.dat"
 expect_fail 1 "cannot create folder" "no folder for the default table" -- --config $SMOKE -o "$T/no/such/p.h5"
 
-# a failure after the build (the output name is taken by a folder): exit 1,
-# the last line names the file, and neither the table nor a temporary is left
+# a failure after the build (the output name is taken by a folder): exit 2
+# (the user's to fix, src/ofile.h), the last line names the file, and
+# neither the table nor a temporary is left
 rm -rf "$T/out"; mkdir -p "$T/out/taken.h5"
 "$P" --config $SMOKE -o "$T/out/taken.h5" --table "$T/out/t.dat" 2> "$T/stderr"; st=$?
-check '[ "$st" = 1 ] && tail -1 "$T/stderr" | grep -q "^dustrim-agg: .*taken\.h5" &&
+check '[ "$st" = 2 ] && tail -1 "$T/stderr" | grep -q "^dustrim-agg: .*taken\.h5: is a folder" &&
        [ "$(find "$T/out" -type f | wc -l)" = 0 ]' \
-  "late write failure: exit 1, message names the file, nothing left ($(tail -1 "$T/stderr"))"
+  "late write failure: exit 2, message names the file, nothing left ($(tail -1 "$T/stderr"))"
 
 echo "# test_agg_cli.sh: $n checks, $fail failed"
 [ "$fail" = 0 ]

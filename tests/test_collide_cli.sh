@@ -24,7 +24,7 @@ build/bin/dustrim-benchscene --set n=150 --set pile_radius=10e-6 --set rmax=2e-6
 args=(--piles "$T/piles.h5" --pile 0 --projectiles "$T/proj.h5" --projectile 1 --speed 5
       --angle 20 --seed 3)
 $P "${args[@]}" --config pipeline/config/smoke/collide.conf --set t_end=2e-8 --frames -o "$T/c.h5"
-check "one collision runs (exit 0)" '[ $? -eq 0 ] && [ -f "$T/c.h5" ] && [ ! -e "$T/c.h5.tmp" ]'
+check "one collision runs (exit 0)" '[ $? -eq 0 ] && [ -f "$T/c.h5" ] && ! compgen -G "$T/c.h5.tmp*" >/dev/null'
 dump=$(h5dump -n "$T/c.h5")
 for obj in /grains/radius /grains/mass /grains/origin /grains/initial_position /final/position \
   /final/velocity /final/omega /frames/first_contact/position /frames/mid/velocity \
@@ -90,7 +90,7 @@ expect2 "unknown option" "unknown option" $P --frobnicate 1
 expect2 "pile.seat with a law that has no equilibrium overlap" "pile.seat" $P "${far[@]}" \
   --set pile.seat=true --set law=jkr -o "$T/x.h5"
 expect2 "bad config file key" "unknown key" $P --two-body --radius 1e-6 --speed 1 --config <(printf '[run]\nbogus = 1\n')
-check "no output left behind by failures" '[ ! -e "$T/x.h5" ] && [ ! -e "$T/x.h5.tmp" ]'
+check "no output left behind by failures" '[ ! -e "$T/x.h5" ] && ! compgen -G "$T/x.h5.tmp*" >/dev/null'
 # a safety stop with the retries off: exit 1, one line, nothing written
 out=$($P "${args[@]}" --set t_end=2e-8 --set dt=5e-10 --set dt_retries=0 -o "$T/y.h5" 2>&1)
 rc=$?

@@ -34,7 +34,7 @@ check "export has a header and one row per kept collision" \
   '[ $(grep -vc "^#" "$T/x.csv") = $(( $(grep -o "[0-9]* rows (" "$T/out1" | grep -o "^[0-9]*") + 1 )) ]'
 check "synthetic input labelled in the table, the macros and forest.h5" \
   'head -1 "$T/m1.dat" | grep -q "^# SYNTHETIC DATA" && grep -q "ForestSynthetic}{1}" "$T/m1.tex" && grep -aq "dustrim-synth-outcomes from a made-up" "$T/f1.h5"'
-check "no temporary files left" '[ -z "$(ls "$T" | grep "\.tmp$")" ]'
+check "no temporary files left" '[ -z "$(ls "$T" | grep "\.tmp")" ]'
 
 OMP_NUM_THREADS=2 $B/dustrim-forest "${SMALL[@]}" --outcomes "$T/outcomes.h5" -o "$T/f2.h5" \
   --metrics "$T/m2.dat" --macros "$T/m2.tex" > /dev/null 2>&1
@@ -48,7 +48,7 @@ check "another seed gives another file" '! cmp -s "$T/f1.h5" "$T/f3.h5"'
 expect2() { # what, message pattern, args...
   local what=$1 pat=$2; shift 2
   $B/dustrim-forest "$@" > "$T/o" 2> "$T/e"; local rc=$?
-  if [ $rc = 2 ] && grep -q -- "$pat" "$T/e" && [ ! -e "$T/bad.h5" ] && [ ! -e "$T/bad.h5.tmp" ]; then
+  if [ $rc = 2 ] && grep -q -- "$pat" "$T/e" && [ ! -e "$T/bad.h5" ] && ! compgen -G "$T/bad.h5.tmp*" >/dev/null; then
     ok "$what -> exit 2: $(head -1 "$T/e")"
   else
     no "$what (rc $rc, stderr: $(head -1 "$T/e"))"

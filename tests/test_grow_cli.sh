@@ -18,9 +18,9 @@ small=(--set run.alphas=1e-6,1e-3,1e-1 --set run.realisations=3 --set run.collis
 OMP_NUM_THREADS=1 $bin --projectiles "$tmp/proj.h5" -o "$tmp/g1.h5" --tables "$tmp/t1" \
   --predictor constant "${small[@]}" 2> "$tmp/err"
 ok $? "runs with --predictor constant"
-ok $([ -s "$tmp/g1.h5" ] && [ ! -e "$tmp/g1.h5.tmp" ]; echo $?) "growth.h5 written, no .tmp left"
+ok $([ -s "$tmp/g1.h5" ] && ! compgen -G "$tmp/g1.h5.tmp*" >/dev/null; echo $?) "growth.h5 written, no .tmp left"
 for t in mass rate velocity time; do
-  ok $([ -s "$tmp/t1/growth-$t.dat" ] && [ ! -e "$tmp/t1/growth-$t.dat.tmp" ]; echo $?) "table growth-$t.dat"
+  ok $([ -s "$tmp/t1/growth-$t.dat" ] && ! compgen -G "$tmp/t1/growth-$t.dat.tmp*" >/dev/null; echo $?) "table growth-$t.dat"
 done
 # The mass table: collision 150 of the constant +1 ng predictor holds 150 ng for every alpha.
 line=$(awk '$1 == 150' "$tmp/t1/growth-mass.dat")
@@ -47,7 +47,7 @@ bad() {  # want-substring, args...
   local st=$? lines; lines=$(wc -l < "$tmp/err")
   local ok_=1
   [ $st = 2 ] && [ "$lines" = 1 ] && grep -q "^dustrim-grow: .*$want" "$tmp/err" &&
-    [ ! -e "$tmp/bad.h5" ] && [ ! -e "$tmp/bad.h5.tmp" ] && ok_=0
+    [ ! -e "$tmp/bad.h5" ] && ! compgen -G "$tmp/bad.h5.tmp*" >/dev/null && ok_=0
   ok $ok_ "bad input -> exit 2 ($st): $(head -c 150 "$tmp/err")"
 }
 P=(--projectiles "$tmp/proj.h5" -o "$tmp/bad.h5")

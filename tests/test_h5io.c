@@ -1,5 +1,6 @@
 /* HDF5 layer: round trip, provenance, atomic writes, byte-identical output,
  * and every reader error path (missing, foreign, truncated, wrong schema). */
+#include <dirent.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -30,6 +31,17 @@ static int write_file(const char *path)
     return h5io_commit(&f, &e);
 }
 
+/* Entries of a folder, . and .. not counted. */
+static int dir_entries(const char *dir)
+{
+    DIR *d = opendir(dir);
+    int n = 0;
+    for (struct dirent *de; d && (de = readdir(d)) != NULL;)
+        n += strcmp(de->d_name, ".") != 0 && strcmp(de->d_name, "..") != 0;
+    if (d) closedir(d);
+    return n;
+}
+
 static int files_equal(const char *a, const char *b)
 {
     FILE *fa = fopen(a, "rb"), *fb = fopen(b, "rb");
@@ -48,13 +60,12 @@ int main(void)
 {
     char dir[] = "/tmp/dustrim-test-h5-XXXXXX";
     mkdtemp(dir);
-    char a[256], b[256], tmp[300];
+    char a[256], b[256];
     snprintf(a, sizeof a, "%s/a.h5", dir);
     snprintf(b, sizeof b, "%s/b.h5", dir);
     setenv("DUSTRIM_GIT", "v-a", 1);
     CHECK(write_file(a) == 0, "write a file");
-    snprintf(tmp, sizeof tmp, "%s.tmp", a);
-    CHECK(access(tmp, F_OK) != 0, "no temporary left after commit");
+    CHECK(dir_entries(dir) == 1, "no temporary or lock file left after commit");
     setenv("DUSTRIM_GIT", "v-test", 1);
     CHECK(write_file(b) == 0, "write it again");
     CHECK(!files_equal(a, b), "a different git description shows in the bytes");
@@ -149,16 +160,18 @@ int main(void)
     CHECK(st == ERR_INPUT, "truncated file is refused: %s", e.msg);
 
     /* Abort leaves nothing behind. */
+    int nbefore = dir_entries(dir);
     char c[300];
     snprintf(c, sizeof c, "%s/aborted.h5", dir);
     h5io_prov p = {"test_h5io", "0", NULL, 0, NULL};
     err_clear(&e);
     h5io_create(&f, c, "demo", 1, &p, &e);
     h5io_abort(&f);
-    snprintf(tmp, sizeof tmp, "%s.tmp", c);
-    CHECK(access(c, F_OK) != 0 && access(tmp, F_OK) != 0, "abort leaves neither file");
+    CHECK(access(c, F_OK) != 0 && dir_entries(dir) == nbefore,
+          "abort leaves neither the file nor a temporary nor a lock");
     err_clear(&e);
-    CHECK(h5io_create(&f, "/nonexistent-dir/x.h5", "demo", 1, &p, &e) == ERR_RUNTIME,
+    CHECK(h5io_create(&f, "/nonexistent-dir/x.h5", "demo", 1, &p, &e) == ERR_INPUT &&
+              strstr(e.msg, "/nonexistent-dir/x.h5") && strstr(e.msg, "does the folder exist"),
           "create in a missing folder: %s", e.msg);
     CHECK_DONE();
 }

@@ -48,7 +48,7 @@ ok $? "--config-doc prints the key table"
 run() { OMP_NUM_THREADS=$1 $B --config "$T/small.conf" -o "$2.h5" --table "$2.dat" "${@:3}" 2> "$2.err"; }
 run 1 "$T/a"; rc=$?
 ok $rc "small library builds"
-[ -f "$T/a.h5" ] && [ -f "$T/a.dat" ] && [ ! -e "$T/a.h5.tmp" ] && [ ! -e "$T/a.dat.tmp" ]
+[ -f "$T/a.h5" ] && [ -f "$T/a.dat" ] && ! compgen -G "$T/a.h5.tmp*" >/dev/null && ! compgen -G "$T/a.dat.tmp*" >/dev/null
 ok $? "writes piles.h5 and the table, no temporary files left"
 h5dump -a /schema "$T/a.h5" 2>/dev/null | grep -q '"dustrim-piles"'
 ok $? "schema attribute dustrim-piles"

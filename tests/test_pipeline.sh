@@ -497,7 +497,7 @@ if case " $active " in *" grow "*) true;; *) false;; esac; then
   check "after the kill, make completes: same bytes as before, up to date" \
     test $rc = 0 -a "$(cmp -s "$T/before/growth.h5" "$RUNDIR/data/growth.h5"; echo $?)" = 0 \
          -a "$("${MK[@]}" -q pipeline; echo $?)" = 0
-  left=$(cd "$RUNDIR/data" && find . -name '*.tmp' | xargs)
+  left=$(cd "$RUNDIR/data" && find . -name '*.tmp*' | xargs)
   [ -z "$left" ] || echo "# left by the killed program (temporary names only, overwritten by the rerun): $left"
 fi
 

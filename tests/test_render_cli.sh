@@ -17,7 +17,7 @@ expect_fail() {
   local name=$1 pat=$2 dir=$3; shift 3
   "$@" > "$tmp/out" 2> "$tmp/err"; local st=$?
   local lines; lines=$(wc -l < "$tmp/err")
-  local left; left=$(find "$dir" -name '*.png' -o -name '*.tmp' 2>/dev/null | wc -l)
+  local left; left=$(find "$dir" -name '*.png' -o -name '*.tmp*' 2>/dev/null | wc -l)
   if [ "$st" = 2 ] && [ "$lines" = 1 ] && grep -q -- "$pat" "$tmp/err" && [ "$left" = 0 ]; then
     ok "$name (exit 2: $(cat "$tmp/err"))"
   else
@@ -27,7 +27,7 @@ expect_fail() {
 
 $bin/dustrim-testscene --set testscene.n_pile=400 --set testscene.proj_monomers=30 \
   --set testscene.sequence=3 -o "$tmp/c.h5"
-check "testscene writes a collision file" "[ -s $tmp/c.h5 ] && [ ! -e $tmp/c.h5.tmp ]"
+check "testscene writes a collision file" "[ -s $tmp/c.h5 ] && ! compgen -G '$tmp/c.h5.tmp*' >/dev/null"
 check "testscene: schema dustrim-collision" "h5dump -a /schema $tmp/c.h5 | grep -q dustrim-collision"
 
 mkdir -p "$tmp/a" "$tmp/b" "$tmp/c" "$tmp/e"

@@ -35,7 +35,7 @@ A=(--config "$T/glancing100.tradeoff.conf" --collide $C --campaign "$T/glancing1
 $P "${A[@]}" -o "$T/t.h5" --table "$T/t.dat" --macros "$T/m.tex" --cache "$T/ref.h5" \
   > "$T/out1" 2> "$T/err1"
 check "a run writes the h5, table and macros (no .tmp left)" \
-  '[ -f "$T/t.h5" ] && [ -f "$T/t.dat" ] && [ -f "$T/m.tex" ] && ! ls "$T"/*.tmp 2>/dev/null'
+  '[ -f "$T/t.h5" ] && [ -f "$T/t.dat" ] && [ -f "$T/m.tex" ] && ! ls "$T"/*.tmp* 2>/dev/null'
 check "schema dustrim-tradeoff v1 with provenance" \
   'h5dump -a /schema -a /config_hash "$T/t.h5" | grep -q dustrim-tradeoff'
 check "the table has the reference and the default" \

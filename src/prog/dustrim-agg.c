@@ -200,12 +200,12 @@ static void agg_usage(const cli_opt *opts, FILE *f)
     fprintf(f, "Threads: OMP_NUM_THREADS; the output does not depend on it.\n");
 }
 
-/* Write the table to path.tmp (renamed by the caller). */
-static int agg_write_table(const char *tmp, const projectiles_t *lib, const char *hash,
-                           long seed, err_t *e)
+/* Write the table into tab's temporary (committed by the caller). */
+static int agg_write_table(ofile_t *tab, const char *path, const projectiles_t *lib,
+                           const char *hash, long seed, err_t *e)
 {
-    FILE *f = fopen(tmp, "w");
-    if (!f) return err_set(e, ERR_RUNTIME, "%s: cannot write: %s", tmp, strerror(errno));
+    ERR_TRY(ofile_open(tab, path, e));
+    FILE *f = tab->fp;
     fprintf(f, "# dustrim-agg projectile library, one row per projectile\n");
     fprintf(f, "# config_hash %s seed %ld; kind: 0 monomer, 1 bpca, 2 bcca, 3 compact\n", hash,
             seed);
@@ -215,10 +215,6 @@ static int agg_write_table(const char *tmp, const projectiles_t *lib, const char
         fprintf(f, "%zu %lld %s %lld %.9e %.9e %.9e\n", k, (long long)lib->kind[k],
                 agg_kind_names[lib->kind[k]], (long long)lib->count[k], lib->mass[k],
                 lib->r_sigma[k], lib->r_gyration[k]);
-    if (fclose(f) != 0) {
-        unlink(tmp);
-        return err_set(e, ERR_RUNTIME, "%s: write failed", tmp);
-    }
     return ERR_OK;
 }
 
@@ -248,7 +244,7 @@ int main(int argc, char **argv)
     if (cli_config(&agg_schema, config, &sets, &c, &e)) return cli_fail(PROG, &e);
     if (agg_validate(&c, config, &e)) return cli_fail(PROG, &e);
 
-    char tpath[H5IO_PATH_MAX], ttmp[H5IO_PATH_MAX + 8];
+    char tpath[H5IO_PATH_MAX];
     if (table) {
         snprintf(tpath, sizeof tpath, "%s", table);
     } else {
@@ -261,7 +257,6 @@ int main(int argc, char **argv)
         }
         snprintf(tpath + strlen(tpath), sizeof tpath - strlen(tpath), "/projectiles.dat");
     }
-    snprintf(ttmp, sizeof ttmp, "%s.tmp", tpath);
     /* Fail before the work when an output cannot be written. */
     if (agg_writable(out, &e) || agg_writable(tpath, &e)) return cli_fail(PROG, &e);
 
@@ -336,16 +331,19 @@ int main(int argc, char **argv)
     conf_hash_hex(&agg_schema, &c, hash);
     char *canon = conf_canonical(&agg_schema, &c);
     if (st == ERR_OK && !canon) st = err_set(&e, ERR_RUNTIME, "out of memory");
-    if (st == ERR_OK) st = agg_write_table(ttmp, &lib, hash, c.seed, &e);
+    ofile_t tab;
+    int have_tab = 0;
+    if (st == ERR_OK) {
+        st = agg_write_table(&tab, tpath, &lib, hash, c.seed, &e);
+        have_tab = st == ERR_OK;
+    }
     if (st == ERR_OK) {
         h5io_prov prov = {PROG, hash, canon, (uint64_t)c.seed, ""};
         st = projectiles_write(&lib, out, &prov, &e);
-        if (st) unlink(ttmp);
     }
-    if (st == ERR_OK && rename(ttmp, tpath) != 0) {
-        st = err_set(&e, ERR_RUNTIME, "%s: cannot rename into place: %s", tpath, strerror(errno));
-        unlink(ttmp);
-        unlink(out);
+    if (have_tab) {
+        if (st != ERR_OK) ofile_abort(&tab);
+        else if ((st = ofile_commit(&tab, &e)) != ERR_OK) unlink(out);
     }
     if (st == ERR_OK) {
         double lo = INFINITY, hi = 0.0;

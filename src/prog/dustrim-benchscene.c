@@ -69,8 +69,11 @@ static int lammps_scene(const char *from, const char *path, long nt, err_t *e)
     char p1[4200], p2[4200];
     snprintf(p1, sizeof p1, "%s.data", path);
     snprintf(p2, sizeof p2, "%s.coeff", path);
-    FILE *d = st ? NULL : fopen(p1, "w"), *c = st ? NULL : fopen(p2, "w");
-    if (!st && (!d || !c)) st = err_set(e, ERR_RUNTIME, "%s: cannot write", path);
+    ofile_t od, oc; /* locked unique temporaries, renamed at the end (src/ofile.h) */
+    int have_d = !st && ofile_open(&od, p1, e) == ERR_OK;
+    int have_c = have_d && ofile_open(&oc, p2, e) == ERR_OK;
+    if (!st && !have_c) st = e->code;
+    FILE *d = have_d ? od.fp : NULL, *c = have_c ? oc.fp : NULL;
     if (!st) {
         double rmin = INFINITY, rmax = 0, lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
         for (size_t i = 0; i < n; i++) {
@@ -110,8 +113,10 @@ static int lammps_scene(const char *from, const char *path, long nt, err_t *e)
                 "viscoelastic tangential linear_nohistory 1.0 0.5 region chondrule\n",
                 mat.Y / (1 + mat.nu), 4.0 / 3.0 * M * mat.A / mw, mat.nu, 2 * mat.gamma);
     }
-    if (d) fclose(d);
-    if (c) fclose(c);
+    if (st == ERR_OK) st = ofile_commit(&od, e);
+    else if (have_d) ofile_abort(&od);
+    if (st == ERR_OK) st = ofile_commit(&oc, e);
+    else if (have_c) ofile_abort(&oc);
     free(r), free(m), free(x), free(v);
     return st;
 }

@@ -161,15 +161,13 @@ static double spread(long j)
     return f;
 }
 
-/* Can we create a file next to path (a probe at path.tmp, removed again)? */
+/* Can we create a file next to path (a probe: the output's lock and a
+ * unique temporary, removed again; src/ofile.h)? */
 static int probe_writable(const char *path, const char *what, err_t *e)
 {
-    char tmp[H5IO_PATH_MAX];
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
-    FILE *f = fopen(tmp, "w");
-    if (!f) return err_set(e, ERR_INPUT, "%s: cannot write %s: %s", path, what, strerror(errno));
-    fclose(f);
-    remove(tmp);
+    ofile_t probe;
+    if (ofile_open(&probe, path, e) != ERR_OK) return err_prefix(e, "%s: ", what);
+    ofile_abort(&probe);
     return ERR_OK;
 }
 
@@ -214,13 +212,13 @@ static int build_one(const pile_conf *c, const deposit_params *dp, long k, pile_
     return st;
 }
 
-static int write_table(const char *path, const pile_out *o, long n, const pile_conf *c,
-                       const char *hash, err_t *e)
+/* Write the table into tab's temporary (committed by the caller after the
+ * library). */
+static int write_table(ofile_t *tab, const char *path, const pile_out *o, long n,
+                       const pile_conf *c, const char *hash, err_t *e)
 {
-    char tmp[H5IO_PATH_MAX];
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
-    FILE *f = fopen(tmp, "w");
-    if (!f) return err_set(e, ERR_INPUT, "%s: cannot write the table: %s", path, strerror(errno));
+    ERR_TRY(ofile_open(tab, path, e));
+    FILE *f = tab->fp;
     fprintf(f, "# dustrim-pile library table, config %s, seed %ld\n", hash, c->seed);
     fprintf(f, "# thickness: height above the chondrule surface holding %.3g of the rim mass;\n"
                "# porosity: empty fraction of the coaxial cylinder of %.3g x the pile radius.\n",
@@ -232,10 +230,6 @@ static int write_table(const char *path, const pile_out *o, long n, const pile_c
                 deposit_methods[o[k].method].name, o[k].meas.porosity, 1e6 * o[k].meas.thickness,
                 1e6 * o[k].target, 1e12 * o[k].meas.mass, o[k].n, o[k].units,
                 (unsigned long long)o[k].seed);
-    if (fclose(f) != 0) {
-        remove(tmp);
-        return err_set(e, ERR_RUNTIME, "%s: write failed", tmp);
-    }
     return ERR_OK;
 }
 
@@ -353,25 +347,19 @@ int main(int argc, char **argv)
         text = conf_canonical(&pile_schema, &c);
         if (!text) st = err_set(&e, ERR_RUNTIME, "out of memory for the config text");
     }
-    if (st == ERR_OK && table) st = write_table(table, o, n, &c, hash, &e);
+    ofile_t tab;
+    int have_tab = 0;
+    if (st == ERR_OK && table) {
+        st = write_table(&tab, table, o, n, &c, hash, &e);
+        have_tab = st == ERR_OK;
+    }
     if (st == ERR_OK) {
         h5io_prov prov = {PROGRAM, hash, text, (uint64_t)c.seed, NULL};
         st = piles_write(&lib, out, &prov, &e);
-        if (st != ERR_OK && table) {
-            char tmp[H5IO_PATH_MAX];
-            snprintf(tmp, sizeof tmp, "%s.tmp", table);
-            remove(tmp);
-        }
     }
-    if (st == ERR_OK && table) {
-        char tmp[H5IO_PATH_MAX];
-        snprintf(tmp, sizeof tmp, "%s.tmp", table);
-        if (rename(tmp, table) != 0) {
-            st = err_set(&e, ERR_RUNTIME, "%s: cannot rename the table: %s", table,
-                         strerror(errno));
-            remove(tmp);
-            remove(out);
-        }
+    if (have_tab) {
+        if (st != ERR_OK) ofile_abort(&tab);
+        else if ((st = ofile_commit(&tab, &e)) != ERR_OK) remove(out);
     }
     if (st == ERR_OK && n == 0) {
         fprintf(stderr, PROGRAM ": empty library (library.count = 0) -> %s\n", out);

@@ -280,20 +280,13 @@ static double nice_length(double max)
     return p;
 }
 
-/* Text written to path.tmp and renamed. */
+/* Text written to a locked unique temporary and renamed (src/ofile.h). */
 static int write_text(const char *path, const char *text, err_t *e)
 {
-    char tmp[H5IO_PATH_MAX];
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
-    FILE *f = fopen(tmp, "w");
-    if (!f) return err_set(e, ERR_RUNTIME, "%s: cannot create", tmp);
-    int bad = fputs(text, f) < 0;
-    bad |= fclose(f) != 0;
-    if (bad || rename(tmp, path) != 0) {
-        remove(tmp);
-        return err_set(e, ERR_RUNTIME, "%s: cannot write", path);
-    }
-    return ERR_OK;
+    ofile_t out;
+    ERR_TRY(ofile_open(&out, path, e));
+    fputs(text, out.fp); /* checked by ofile_commit */
+    return ofile_commit(&out, e);
 }
 
 static int panels(job *j, snap_t *s, render_t *r, const char *dir, err_t *e)

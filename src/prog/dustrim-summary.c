@@ -211,20 +211,11 @@ int main(int argc, char **argv)
     int done;
     if (parse(argc, argv, &o, &done, &e)) return cli_fail(PROG, &e);
     if (done) return 0;
-    char tmp[H5IO_PATH_MAX + 8];
-    snprintf(tmp, sizeof tmp, "%s.tmp", o.out);
-    FILE *f = fopen(tmp, "w");
-    if (f == NULL) {
-        err_set(&e, ERR_INPUT, "%s: cannot write: %s", tmp, strerror(errno));
-        return cli_fail(PROG, &e);
-    }
-    int st = write_macros(&o, f, &e);
-    if (fclose(f) != 0 && st == ERR_OK) st = err_set(&e, ERR_RUNTIME, "%s: write failed", tmp);
-    if (st == ERR_OK && rename(tmp, o.out) != 0)
-        st = err_set(&e, ERR_RUNTIME, "%s: cannot rename: %s", o.out, strerror(errno));
-    if (st) {
-        remove(tmp);
-        return cli_fail(PROG, &e);
-    }
+    ofile_t out; /* a locked unique temporary, renamed onto o.out (src/ofile.h) */
+    if (ofile_open(&out, o.out, &e)) return cli_fail(PROG, &e);
+    int st = write_macros(&o, out.fp, &e);
+    if (st == ERR_OK) st = ofile_commit(&out, &e);
+    else ofile_abort(&out);
+    if (st) return cli_fail(PROG, &e);
     return 0;
 }

@@ -469,10 +469,9 @@ fail:
 
 static int write_table(const char *path, const state_t *S, err_t *e)
 {
-    char tmp[H5IO_PATH_MAX + 8];
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
-    FILE *f = fopen(tmp, "w");
-    if (f == NULL) return err_set(e, ERR_INPUT, "%s: cannot write", tmp);
+    ofile_t out; /* a locked unique temporary, renamed onto path (src/ofile.h) */
+    ERR_TRY(ofile_open(&out, path, e));
+    FILE *f = out.fp;
     fprintf(f, "# dustrim-tradeoff: one row per setting (row 0 the reference)\n"
                "# cpu: campaign-weighted mean CPU s per collision; err: largest relative error "
                "of a binned statistic\n"
@@ -487,17 +486,14 @@ static int write_table(const char *path, const state_t *S, err_t *e)
         for (int q = 0; q < TRADEOFF_NQ; q++) fprintf(f, " %.6g", u->mean_abs[q]);
         fprintf(f, " %d %ld %.6g\n", u->pareto, u->failures, S->goal_ratio[s]);
     }
-    if (fclose(f) != 0 || rename(tmp, path) != 0)
-        return err_set(e, ERR_RUNTIME, "%s: cannot write", path);
-    return ERR_OK;
+    return ofile_commit(&out, e);
 }
 
 static int write_runs(const char *path, const state_t *S, err_t *e)
 {
-    char tmp[H5IO_PATH_MAX + 8];
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
-    FILE *f = fopen(tmp, "w");
-    if (f == NULL) return err_set(e, ERR_INPUT, "%s: cannot write", tmp);
+    ofile_t out; /* a locked unique temporary, renamed onto path (src/ofile.h) */
+    ERR_TRY(ofile_open(&out, path, e));
+    FILE *f = out.fp;
     fprintf(f, "# dustrim-tradeoff: one row per run (setting 0 the reference)\n"
                "# setting name case pile projectile aggregate speed ke status energy_error vmax "
                "cpu_s particle_steps");
@@ -516,9 +512,7 @@ static int write_runs(const char *path, const state_t *S, err_t *e)
         fprintf(f, " %lld %lld\n", (long long)S->piles.count[S->cases[i].pile],
                 (long long)w->retries);
     }
-    if (fclose(f) != 0 || rename(tmp, path) != 0)
-        return err_set(e, ERR_RUNTIME, "%s: cannot write", path);
-    return ERR_OK;
+    return ofile_commit(&out, e);
 }
 
 /* A number as LaTeX math text: 3.2\times10^{-16}, or plain when 1e-3 <= |x| < 1e4. */
@@ -540,10 +534,10 @@ static void tex_num(double x, int sig, char *buf, size_t n)
 
 static int write_macros(const char *path, const state_t *S, err_t *e)
 {
-    char tmp[H5IO_PATH_MAX + 8], b[128];
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
-    FILE *f = fopen(tmp, "w");
-    if (f == NULL) return err_set(e, ERR_INPUT, "%s: cannot write", tmp);
+    char b[128];
+    ofile_t out; /* a locked unique temporary, renamed onto path (src/ofile.h) */
+    ERR_TRY(ofile_open(&out, path, e));
+    FILE *f = out.fp;
     const tradeoff_summary *def = &S->sum[1];
     double kmin = INFINITY, kmax = 0;
     for (size_t i = 0; i < S->n; i++) {
@@ -611,9 +605,7 @@ static int write_macros(const char *path, const state_t *S, err_t *e)
     for (size_t i = 0; i < S->n; i++) emax = fmax(emax, S->rows[i].energy_error);
     tex_num(emax, 2, b, sizeof b);
     fprintf(f, "\\newcommand{\\TradeoffRefEnergyError}{%s}\n", b);
-    if (fclose(f) != 0 || rename(tmp, path) != 0)
-        return err_set(e, ERR_RUNTIME, "%s: cannot write", path);
-    return ERR_OK;
+    return ofile_commit(&out, e);
 }
 
 static void print_summary(const state_t *S)
