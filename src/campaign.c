@@ -1,8 +1,11 @@
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <gsl/gsl_rng.h>
@@ -13,7 +16,7 @@
 
 #define CAMPAIGN_STAGE "campaign"
 #define CAMPAIGN_PART_MAGIC "dustrim-campaign-part"
-#define CAMPAIGN_PART_VERSION 1
+#define CAMPAIGN_PART_VERSION 2
 #define CAMPAIGN_DEG (M_PI / 180.0)
 
 #define CK(sec, key, type, unit, def, lo, hi, field, doc) \
@@ -200,56 +203,165 @@ int campaign_collision(const campaign_params *C, const collide_params *P, const 
 
 /* --- resumable shard ----------------------------------------------------- */
 
-static void campaign_part_header(const campaign_shard_run *R, char *buf, size_t n)
+/* FNV-1a over an array (its element count first, so that a shorter array
+ * followed by other data cannot hash like a longer one). */
+static uint64_t campaign_hash_array(uint64_t h, const void *p, size_t n, size_t size)
 {
-    snprintf(buf, n, "%s %d %s %ld %ld %ld %zu\n", CAMPAIGN_PART_MAGIC, CAMPAIGN_PART_VERSION,
-             R->config_hash, R->shard, R->C->shards, R->C->collisions, sizeof(record_t));
+    uint64_t count = n;
+    h = conf_hash_bytes(h, &count, sizeof count);
+    return n ? conf_hash_bytes(h, p, n * size) : h;
 }
 
-/* Open the .part file, keep its complete rows if its header matches; returns
- * the open file positioned at the end and the rows kept. */
+/* Content hash of the two libraries: every array and scalar a collision
+ * reads, not the files' bytes (their provenance, e.g. the git description,
+ * does not change a collision). */
+static void campaign_libraries_hash(const piles_t *pl, const projectiles_t *pr, char out[17])
+{
+    uint64_t h = CONF_HASH_BASIS;
+    h = campaign_hash_array(h, pl->pos, 3 * pl->ngrains, sizeof *pl->pos);
+    h = campaign_hash_array(h, pl->radius, pl->ngrains, sizeof *pl->radius);
+    h = campaign_hash_array(h, pl->mass, pl->ngrains, sizeof *pl->mass);
+    h = campaign_hash_array(h, pl->offset, pl->npiles, sizeof *pl->offset);
+    h = campaign_hash_array(h, pl->count, pl->npiles, sizeof *pl->count);
+    h = campaign_hash_array(h, pl->porosity, pl->npiles, sizeof *pl->porosity);
+    h = campaign_hash_array(h, pl->thickness, pl->npiles, sizeof *pl->thickness);
+    h = campaign_hash_array(h, pl->pmass, pl->npiles, sizeof *pl->pmass);
+    double ps[3] = {pl->chondrule_radius, pl->pile_radius, pl->density};
+    h = campaign_hash_array(h, ps, 3, sizeof *ps);
+    h = campaign_hash_array(h, pr->pos, 3 * pr->nmono, sizeof *pr->pos);
+    h = campaign_hash_array(h, pr->radius, pr->nmono, sizeof *pr->radius);
+    h = campaign_hash_array(h, pr->offset, pr->nproj, sizeof *pr->offset);
+    h = campaign_hash_array(h, pr->count, pr->nproj, sizeof *pr->count);
+    h = campaign_hash_array(h, pr->kind, pr->nproj, sizeof *pr->kind);
+    h = campaign_hash_array(h, pr->mass, pr->nproj, sizeof *pr->mass);
+    h = campaign_hash_array(h, pr->r_sigma, pr->nproj, sizeof *pr->r_sigma);
+    h = campaign_hash_array(h, &pr->density, 1, sizeof pr->density);
+    snprintf(out, 17, "%016llx", (unsigned long long)h);
+}
+
+/* The checkpoint's header: one line of fields that must all match for its
+ * rows to be reused (CAMPAIGN_PART_FIELDS names them, for the note). */
+static const char *const campaign_part_fields[] = {
+    "format", "format version", "configuration hash", "engine and material hash",
+    "campaign hash", "libraries content hash", "program version", "shard", "shards",
+    "collisions", "record size"};
+#define CAMPAIGN_PART_NFIELDS (sizeof campaign_part_fields / sizeof campaign_part_fields[0])
+
+static void campaign_part_header(const campaign_shard_run *R, char *buf, size_t n)
+{
+    char eng[17], camp[17], libs[17];
+    collide_hash_hex(R->P, R->mat, eng);
+    campaign_keyset ks;
+    conf_schema cs = campaign_schema(&ks);
+    conf_hash_hex(&cs, R->C, camp);
+    campaign_libraries_hash(R->piles, R->proj, libs);
+    snprintf(buf, n, "%s %d %s %s %s %s %s %ld %ld %ld %zu\n", CAMPAIGN_PART_MAGIC,
+             CAMPAIGN_PART_VERSION, R->config_hash, eng, camp, libs, h5io_version(), R->shard,
+             R->C->shards, R->C->collisions, sizeof(record_t));
+}
+
+/* Which header field differs, in words ("" when none does). */
+static const char *campaign_part_mismatch(const char *want, const char *got)
+{
+    for (size_t k = 0; k < CAMPAIGN_PART_NFIELDS; k++) {
+        size_t lw = strcspn(want, " \n"), lg = strcspn(got, " \n");
+        if (lw != lg || strncmp(want, got, lw) != 0) return campaign_part_fields[k];
+        want += lw + (want[lw] == ' ');
+        got += lg + (got[lg] == ' ');
+    }
+    return "";
+}
+
+/* Checksum stored after each checkpoint row: FNV-1a of the row's bytes. */
+static uint64_t campaign_row_sum(const record_t *r)
+{
+    return conf_hash_bytes(CONF_HASH_BASIS, r, sizeof *r);
+}
+
+/* Open and lock the checkpoint file (created empty when missing): a second
+ * dustrim-campaign on the same shard fails here instead of appending to the
+ * same file.  The lock is checked to be on the file that still has that
+ * name (a finishing shard removes it). */
+static int campaign_part_lock(const char *part, int *fdp, err_t *e)
+{
+    for (;;) {
+        int fd = open(part, O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+        if (fd < 0)
+            return err_set(e, ofile_errno_status(errno), "%s: cannot create checkpoint: %s",
+                           part, strerror(errno));
+        if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
+            close(fd);
+            return err_set(e, ERR_INPUT, "%s: another dustrim-campaign is running this shard "
+                                         "(its checkpoint is locked); wait for it or stop it",
+                           part);
+        }
+        struct stat a, b;
+        if (fstat(fd, &a) == 0 && stat(part, &b) == 0 && a.st_ino == b.st_ino &&
+            a.st_dev == b.st_dev) {
+            *fdp = fd;
+            return ERR_OK;
+        }
+        close(fd);
+    }
+}
+
+/* Open the .part file, keep its complete rows if its header matches (every
+ * input of the shard hashed, see campaign_part_header) and their checksums
+ * hold; returns the open, locked file positioned at the end and the rows
+ * kept. */
 static int campaign_part_open(const campaign_shard_run *R, const char *part, FILE **fp,
                               record_t *rows, long nmax, long *nkept, err_t *e)
 {
-    char want[256], got[256];
+    char want[512], got[512] = "";
     campaign_part_header(R, want, sizeof want);
     *nkept = 0;
-    FILE *f = fopen(part, "r+b");
-    if (f) {
-        int ok = fgets(got, sizeof got, f) != NULL && strcmp(got, want) == 0;
-        if (ok) {
-            long hl = (long)strlen(want);
-            fseek(f, 0, SEEK_END);
-            long size = ftell(f), nrows = (size - hl) / (long)sizeof(record_t);
-            if (nrows > nmax) nrows = nmax;
-            fseek(f, hl, SEEK_SET);
-            long k = 0;
-            for (; k < nrows; k++) {
-                if (fread(&rows[k], sizeof(record_t), 1, f) != 1) break;
-                if (rows[k].index != R->shard + k * R->C->shards) break;
-            }
-            *nkept = k;
-            /* Drop a torn last row and anything after a mismatch. */
-            fflush(f);
-            if (ftruncate(fileno(f), hl + k * (long)sizeof(record_t)) != 0) {
-                fclose(f);
-                return err_set(e, ERR_RUNTIME, "%s: cannot truncate: %s", part, strerror(errno));
-            }
-            fseek(f, 0, SEEK_END);
-            if (k > 0)
-                fprintf(stderr, "dustrim-campaign: %s: resuming after %ld finished collisions\n",
-                        R->out, k);
-            *fp = f;
-            return ERR_OK;
-        }
-        fclose(f);
-        fprintf(stderr, "dustrim-campaign: %s: checkpoint from another configuration, "
-                        "starting the shard afresh\n", part);
+    int fd = -1;
+    ERR_TRY(campaign_part_lock(part, &fd, e));
+    FILE *f = fdopen(fd, "r+b");
+    if (f == NULL) {
+        close(fd);
+        return err_set(e, ERR_RUNTIME, "%s: cannot open checkpoint: %s", part, strerror(errno));
     }
-    f = fopen(part, "w+b");
-    if (f == NULL)
-        return err_set(e, ERR_INPUT, "%s: cannot create checkpoint: %s", part, strerror(errno));
-    if (fputs(want, f) == EOF || fflush(f) != 0) {
+    int have = fgets(got, sizeof got, f) != NULL;
+    long hl = (long)strlen(want), k = 0;
+    if (have && strcmp(got, want) == 0) {
+        const long rl = (long)(sizeof(record_t) + sizeof(uint64_t));
+        fseek(f, 0, SEEK_END);
+        long size = ftell(f), nrows = (size - hl) / rl;
+        if (nrows > nmax) nrows = nmax;
+        fseek(f, hl, SEEK_SET);
+        for (; k < nrows; k++) {
+            uint64_t sum;
+            if (fread(&rows[k], sizeof(record_t), 1, f) != 1 || fread(&sum, sizeof sum, 1, f) != 1)
+                break;
+            if (sum != campaign_row_sum(&rows[k])) {
+                fprintf(stderr, "dustrim-campaign: %s: row %ld fails its checksum (damaged "
+                                "checkpoint): dropping it and the rows after it\n", part, k);
+                break;
+            }
+            if (rows[k].index != R->shard + k * R->C->shards) break;
+        }
+        /* Drop a torn last row and anything after a mismatch. */
+        fflush(f);
+        if (ftruncate(fileno(f), hl + k * rl) != 0) {
+            fclose(f);
+            return err_set(e, ERR_RUNTIME, "%s: cannot truncate: %s", part, strerror(errno));
+        }
+        fseek(f, 0, SEEK_END);
+        if (k > 0)
+            fprintf(stderr, "dustrim-campaign: %s: resuming after %ld finished collisions\n",
+                    R->out, k);
+        *nkept = k;
+        *fp = f;
+        return ERR_OK;
+    }
+    if (have)
+        fprintf(stderr, "dustrim-campaign: %s: checkpoint of other inputs (its %s differs), "
+                        "discarded; starting the shard afresh\n", part,
+                campaign_part_mismatch(want, got));
+    fflush(f);
+    if (ftruncate(fileno(f), 0) != 0 || fseek(f, 0, SEEK_SET) != 0 || fputs(want, f) == EOF ||
+        fflush(f) != 0) {
         fclose(f);
         return err_set(e, ERR_RUNTIME, "%s: cannot write checkpoint", part);
     }
@@ -284,7 +396,9 @@ int campaign_shard(const campaign_shard_run *R, int *finished, err_t *e)
         int64_t i = R->shard + k * C->shards;
         ERR_TRY_GOTO(st, campaign_collision(C, R->P, R->mat, R->piles, R->proj, i, &rows[k], e),
                      out);
-        if (fwrite(&rows[k], sizeof rows[k], 1, f) != 1 || fflush(f) != 0 ||
+        uint64_t sum = campaign_row_sum(&rows[k]);
+        if (fwrite(&rows[k], sizeof rows[k], 1, f) != 1 || fwrite(&sum, sizeof sum, 1, f) != 1 ||
+            fflush(f) != 0 ||
             fsync(fileno(f)) != 0) {
             st = err_set(e, ERR_RUNTIME, "%s: cannot append to the checkpoint", part);
             goto out;
@@ -306,9 +420,9 @@ int campaign_shard(const campaign_shard_run *R, int *finished, err_t *e)
         goto out;
     }
     ERR_TRY_GOTO(st, h5io_commit(&h, e), out);
+    unlink(part); /* while still locked (campaign_part_lock) */
     fclose(f);
     f = NULL;
-    unlink(part);
     *finished = 1;
 out:
     if (f) fclose(f);

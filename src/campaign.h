@@ -11,9 +11,18 @@
  * of cheap and expensive impacts).
  *
  * Resuming: after each finished collision the shard appends its record to
- * "<shard>.part" (a text header naming the configuration hash, then raw
- * record rows, flushed and synced).  A restarted shard keeps the complete
- * rows of a .part whose header matches and continues after them; the final
+ * "<shard>.part" (a text header, then raw record rows each followed by its
+ * 64-bit FNV-1a checksum, flushed and synced).  The header hashes every
+ * input a collision depends on: the configuration hash the caller passes,
+ * the engine and material (collide_hash_hex), the campaign keys, the
+ * content of both libraries (every array a collision reads), the program
+ * version (VERSION: bumped when results change), the shard, the shard
+ * count, the campaign size and the record layout.  A restarted shard keeps
+ * the complete rows of a .part whose header matches, up to the first row
+ * whose checksum fails (a note says so), and continues after them; a .part
+ * of other inputs is discarded with a note naming the field that differs.
+ * The .part is locked (flock) while a shard runs: a second process on the
+ * same shard fails at once (exit 2) instead of appending to it.  The final
  * HDF5 shard is written (temporary name, rename) only when every collision
  * of the shard is done, and the .part is removed then.  Since every
  * collision depends only on (configuration, seed, i), a resumed shard holds

@@ -5,6 +5,9 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <fcntl.h>
+#include <stddef.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include "campaign.h"
@@ -20,6 +23,35 @@ static int rows_equal(const record_t *a, const record_t *b, size_t n)
         if (memcmp(&x, &y, sizeof x) != 0) return 0;
     }
     return 1;
+}
+
+/* stderr into a file while a call runs, to check the notes it prints. */
+static int capture_fd = -1;
+static void capture_begin(const char *path)
+{
+    fflush(stderr);
+    capture_fd = dup(2);
+    FILE *f = fopen(path, "w");
+    dup2(fileno(f), 2);
+    fclose(f);
+}
+
+static char captured[16384];
+static void capture_end(const char *path)
+{
+    fflush(stderr);
+    dup2(capture_fd, 2);
+    close(capture_fd);
+    FILE *f = fopen(path, "r");
+    size_t n = f ? fread(captured, 1, sizeof captured - 1, f) : 0;
+    captured[n] = '\0';
+    if (f) fclose(f);
+}
+
+static int capture_end_has(const char *path, const char *needle)
+{
+    capture_end(path);
+    return strstr(captured, needle) != NULL;
 }
 
 static int read_shard(const char *path, record_t **rows, size_t *n)
@@ -124,6 +156,102 @@ int main(void)
           "and still the same rows");
     free(rb);
 
+    /* Issue 16: stale checkpoints.  The header hashes every input, so a
+     * checkpoint made from other pile library contents, another material or
+     * another engine setting is discarded with a note naming what differs
+     * (before, only the two configuration hashes were compared and 9 of 32
+     * rows from the old piles were kept). */
+    char note[300];
+    snprintf(note, sizeof note, "%s/stderr", dir);
+    R.config_hash = "0123456789abcdef";
+    unlink(b);
+    R.stop_after = 1;
+    campaign_shard(&R, &fin, &e);
+    double *rsave = malloc(piles.ngrains * sizeof *rsave);
+    memcpy(rsave, piles.radius, piles.ngrains * sizeof *rsave);
+    for (size_t i = 0; i < piles.ngrains; i++) piles.radius[i] *= 0.999;
+    R.stop_after = 0;
+    capture_begin(note);
+    int st = campaign_shard(&R, &fin, &e);
+    CHECK(capture_end_has(note, "libraries content hash differs") && st == ERR_OK && fin == 1,
+          "a checkpoint of other pile library contents is discarded, with a note");
+    char c3[300];
+    snprintf(c3, sizeof c3, "%s/c.h5", dir);
+    R.out = c3;
+    campaign_shard(&R, &fin, &e);
+    R.out = b;
+    record_t *rc = NULL;
+    size_t nc = 0;
+    CHECK(read_shard(b, &rb, &nb) == 0 && read_shard(c3, &rc, &nc) == 0 && nb == na && nc == na &&
+              rows_equal(rb, rc, na) && !rows_equal(ra, rb, 1),
+          "and no row of the old library is kept: the shard equals a fresh run on the new one");
+    free(rb);
+    free(rc);
+    unlink(c3);
+    memcpy(piles.radius, rsave, piles.ngrains * sizeof *rsave);
+    free(rsave);
+    unlink(b);
+    R.stop_after = 1;
+    campaign_shard(&R, &fin, &e);
+    material_t mat2 = mat;
+    mat2.gamma *= 1.01;
+    R.mat = &mat2;
+    R.stop_after = 0;
+    capture_begin(note);
+    st = campaign_shard(&R, &fin, &e);
+    CHECK(capture_end_has(note, "engine and material hash differs") && st == ERR_OK,
+          "a checkpoint of another material is discarded, with a note");
+    R.mat = &mat;
+    unlink(b);
+    R.stop_after = 1;
+    campaign_shard(&R, &fin, &e);
+    collide_params P2 = P;
+    P2.t_end *= 1.5;
+    R.P = &P2;
+    R.stop_after = 0;
+    capture_begin(note);
+    st = campaign_shard(&R, &fin, &e);
+    CHECK(capture_end_has(note, "engine and material hash differs") && st == ERR_OK,
+          "a checkpoint of another engine setting (run.t_end) is discarded, with a note");
+    R.P = &P;
+
+    /* A flipped bit in a checkpoint row is caught by the row's checksum:
+     * that row and the later ones are recomputed. */
+    unlink(b);
+    R.stop_after = 2;
+    campaign_shard(&R, &fin, &e);
+    f = fopen(bpart, "r+b");
+    char head[512];
+    long hl = fgets(head, sizeof head, f) ? (long)strlen(head) : 0;
+    long at = hl + (long)(sizeof(record_t) + sizeof(uint64_t)) + (long)offsetof(record_t, speed);
+    fseek(f, at, SEEK_SET);
+    int c = fgetc(f);
+    fseek(f, at, SEEK_SET);
+    fputc(c ^ 0x10, f);
+    fclose(f);
+    R.stop_after = 0;
+    capture_begin(note);
+    st = campaign_shard(&R, &fin, &e);
+    capture_end(note);
+    CHECK(strstr(captured, "row 1 fails its checksum") && strstr(captured, "resuming after 1") &&
+              st == ERR_OK && fin == 1,
+          "a flipped bit in row 1: the row is dropped, the shard resumes after row 0");
+    CHECK(read_shard(b, &rb, &nb) == 0 && nb == na && rows_equal(ra, rb, na),
+          "and the finished shard equals the uninterrupted one");
+    free(rb);
+
+    /* Two processes on one shard: the second fails at once, naming the
+     * checkpoint, instead of appending to the same file. */
+    unlink(b);
+    int lk = open(bpart, O_RDWR | O_CREAT, 0644);
+    flock(lk, LOCK_EX);
+    err_clear(&e);
+    CHECK(campaign_shard(&R, &fin, &e) == ERR_INPUT && strstr(e.msg, bpart) &&
+              strstr(e.msg, "another dustrim-campaign is running this shard") && fin == 0,
+          "a locked checkpoint: %s", e.msg);
+    close(lk);
+    unlink(bpart);
+
     R.shard = 2;
     err_clear(&e);
     CHECK(campaign_shard(&R, &fin, &e) == ERR_INPUT && strstr(e.msg, "--shard 2"),
@@ -135,6 +263,7 @@ int main(void)
     free(ra);
     unlink(a);
     unlink(b);
+    unlink(note);
     rmdir(dir);
     piles_free(&piles);
     projectiles_free(&proj);
