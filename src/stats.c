@@ -195,6 +195,7 @@ int stats_merge(record_t *rows, size_t n, long expected, size_t *nout, stats_mer
                 err_t *e)
 {
     memset(rep, 0, sizeof *rep);
+    rep->first_conflict = -1;
     rep->rows_in = n;
     *nout = 0;
     if (n == 0) {
@@ -218,7 +219,11 @@ int stats_merge(record_t *rows, size_t n, long expected, size_t *nout, stats_mer
         const record_t *r = &rows[key[i].pos];
         if (m > 0 && tmp[m - 1].index == r->index) {
             rep->duplicates++;
-            if (memcmp(&tmp[m - 1], r, sizeof *r) != 0) rep->conflicts++;
+            /* cpu_s measures the machine: a rerun of one collision differs in it alone */
+            record_t x = tmp[m - 1], y = *r;
+            x.cpu_s = y.cpu_s = 0;
+            if (memcmp(&x, &y, sizeof x) != 0 && rep->conflicts++ == 0)
+                rep->first_conflict = r->index;
             if (rep->ndup_list < STATS_REPORT_LIST &&
                 (rep->ndup_list == 0 || rep->dup_first[rep->ndup_list - 1] != r->index))
                 rep->dup_first[rep->ndup_list++] = r->index;

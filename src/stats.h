@@ -88,7 +88,8 @@ typedef struct {
     size_t rows_in;              /* 1, rows read */
     size_t rows_out;             /* 1, distinct indices */
     size_t duplicates;           /* 1, rows dropped because their index came earlier */
-    size_t conflicts;            /* 1, of those, rows that differ from the kept one */
+    size_t conflicts;            /* 1, of those, rows that differ from the kept one (cpu_s aside) */
+    long long first_conflict;    /* 1, index of the first conflicting duplicate, -1 when none */
     size_t missing;              /* 1, indices absent (0..expected-1, or min..max) */
     long long dup_first[STATS_REPORT_LIST];   /* 1, first duplicated indices */
     size_t ndup_list;

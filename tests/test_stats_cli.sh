@@ -48,8 +48,8 @@ $S -o "$T/o3/outcomes.h5" "$T/A" "$T/B" 2>"$T/err"; ok $? "merge with duplicates
 [ "$(key duplicates "$T/o3/stats-summary.txt")" = 30 ] && [ "$(key conflicts "$T/o3/stats-summary.txt")" = 0 ] &&
   [ "$(key collisions "$T/o3/stats-summary.txt")" = 30 ]; ok $? "30 identical duplicates dropped, 30 rows kept"
 grep -q "note: 30 duplicate rows dropped (0 differ" "$T/err"; ok $? "duplicates reported on stderr"
-$S -o "$T/o3/outcomes.h5" "$T/A/shard-0.h5" "$T/C" 2>"$T/err"
-[ "$(key conflicts "$T/o3/stats-summary.txt")" = 10 ] && grep -q "(10 differ" "$T/err"; ok $? "conflicting duplicates counted and reported"
+$S --allow-mixed -o "$T/o3/outcomes.h5" "$T/A/shard-0.h5" "$T/C" 2>"$T/err"
+[ "$(key conflicts "$T/o3/stats-summary.txt")" = 10 ] && grep -q "(10 differ" "$T/err"; ok $? "--allow-mixed: conflicting duplicates counted and reported"
 $S -o "$T/o3/outcomes.h5" "$T/A/shard-0.h5" "$T/A/shard-2.h5" 2>"$T/err"
 [ "$(key missing "$T/o3/stats-summary.txt")" = 10 ] && grep -q "note: 10 collision indices missing: 10-19" "$T/err"; ok $? "gap 10-19 reported"
 $S --set merge.expected=40 -o "$T/o3/outcomes.h5" "$T/A" 2>"$T/err"
@@ -81,6 +81,18 @@ check_err "bins.ke_max: 1e-20 must exceed bins.ke_min" --set bins.ke_max=1e-20 -
 check_err "bad.conf:3: bins.nope: unknown key" --config "$T/bad.conf" -o "$T/x/outcomes.h5" "$T/A"
 check_err "--frobnicate: unknown option" --frobnicate -o "$T/x/outcomes.h5" "$T/A"
 check_err "-o: missing value" "$T/A" -o
+# Foreign data (issue 16): a shard of another campaign is refused, naming
+# both files and what differs; before, it was merged with exit 0.
+check_err "C/shard-0.h5: from another campaign than .*A/shard-0.h5: its run seed differs (5, not 20261213)" \
+  -o "$T/x/outcomes.h5" "$T/A/shard-0.h5" "$T/C"
+check_err "C/shard-0.h5: from another campaign .*--allow-mixed" -o "$T/x/outcomes.h5" "$T/A" "$T/C"
+$G --set synthetic.collisions=30 --set synthetic.shards=1 --set bins.ke_bins=7 -o "$T/E" 2>/dev/null
+check_err "E/shard-0.h5: from another campaign than .*: its configuration .* differs" \
+  -o "$T/x/outcomes.h5" "$T/A" "$T/E"
+# the same seed and configuration with another shard count and size is one campaign
+$G --set synthetic.collisions=40 --set synthetic.shards=2 -o "$T/F" 2>/dev/null
+mkdir -p "$T/o4"
+$S -o "$T/o4/outcomes.h5" "$T/A" "$T/F" 2>"$T/err"; ok $? "shards of one campaign cut and sized differently merge (exit 0)"
 
 # synth-shards error path and the common options.
 $G --set synthetic.shards=0 -o "$T/D" 2>"$T/err"; rc=$?

@@ -29,9 +29,83 @@ static void usage(const cli_opt *opts, FILE *f)
             "          [--tables DIR] [--summary FILE] [--macros FILE] SHARD.h5|DIR...\n"
             "Merge collision shards (files, or folders holding shard-*.h5) into OUTCOMES.h5,\n"
             "sorted by collision index (duplicates and missing indices are reported), and\n"
-            "write the section-3 tables, a key = value summary and LaTeX macros.\n",
+            "write the section-3 tables, a key = value summary and LaTeX macros.\n"
+            "Shards of different campaigns (seed, configuration, libraries) and duplicate\n"
+            "indices with different results are refused unless --allow-mixed is given.\n",
             PROG);
     cli_usage(opts, USAGE_COLUMN, f);
+}
+
+/* What makes two shards parts of one campaign (issue 16): the run seed, the
+ * configuration text apart from the campaign's size and shard count (a
+ * campaign can be regrown or resharded without changing a collision:
+ * campaign.collisions, campaign.shards, synthetic.collisions and
+ * synthetic.shards are left out), and the configuration hashes of the
+ * libraries it read (the "inputs" attribute, paths left out). */
+#define SHARD_CONFIG_MAX 65536
+typedef struct {
+    char seed[32];              /* 1, the run seed as stored */
+    char config[17];            /* 1, FNV-1a hex of the filtered configuration text */
+    char libraries[256];        /* 1, the libraries' hashes, in input order */
+} shard_id;
+
+static int shard_id_size_key(const char *section, const char *line)
+{
+    if (strcmp(section, "campaign") != 0 && strcmp(section, "synthetic") != 0) return 0;
+    return strncmp(line, "shards ", 7) == 0 || strncmp(line, "collisions ", 11) == 0;
+}
+
+static int shard_id_read(h5io_file *f, shard_id *id, err_t *e)
+{
+    memset(id, 0, sizeof *id);
+    char *text = malloc(SHARD_CONFIG_MAX);
+    if (!text) return err_set(e, ERR_RUNTIME, "out of memory");
+    err_t q = {0};
+    if (h5io_get_attr_str(f, "/", "seed", id->seed, sizeof id->seed, &q) != ERR_OK)
+        snprintf(id->seed, sizeof id->seed, "(none)");
+    err_clear(&q);
+    if (h5io_get_attr_str(f, "/", "config", text, SHARD_CONFIG_MAX, &q) != ERR_OK) text[0] = '\0';
+    uint64_t h = CONF_HASH_BASIS;
+    char section[128] = "";
+    for (char *line = text; *line;) {
+        size_t len = strcspn(line, "\n");
+        char one[512];
+        snprintf(one, sizeof one, "%.*s", (int)(len < sizeof one - 1 ? len : sizeof one - 1), line);
+        if (one[0] == '[') snprintf(section, sizeof section, "%.*s", (int)strcspn(one + 1, "]"),
+                                    one + 1);
+        if (!shard_id_size_key(section, one)) h = conf_hash_bytes(h, line, len + (line[len] != 0));
+        line += len + (line[len] != 0);
+    }
+    snprintf(id->config, sizeof id->config, "%016llx", (unsigned long long)h);
+    err_clear(&q);
+    if (h5io_get_attr_str(f, "/", "inputs", text, SHARD_CONFIG_MAX, &q) != ERR_OK) text[0] = '\0';
+    /* "path hash; path hash": keep the hashes */
+    for (char *part = strtok(text, ";"); part; part = strtok(NULL, ";")) {
+        char *sp = strrchr(part, ' ');
+        const char *hash = sp ? sp + 1 : part;
+        size_t used = strlen(id->libraries);
+        snprintf(id->libraries + used, sizeof id->libraries - used, "%s%s", used ? " " : "", hash);
+    }
+    free(text);
+    return ERR_OK;
+}
+
+/* Refuse a shard of another campaign than the first one read. */
+static int shard_id_same(const shard_id *a, const char *apath, const shard_id *b,
+                         const char *bpath, err_t *e)
+{
+    const char *what = NULL, *va = NULL, *vb = NULL;
+    if (strcmp(a->seed, b->seed) != 0) what = "run seed", va = a->seed, vb = b->seed;
+    else if (strcmp(a->config, b->config) != 0)
+        what = "configuration (hash of its text, shard count and size aside)", va = a->config,
+        vb = b->config;
+    else if (strcmp(a->libraries, b->libraries) != 0)
+        what = "pile/projectile libraries (their config hashes)", va = a->libraries,
+        vb = b->libraries;
+    if (!what) return ERR_OK;
+    return err_set(e, ERR_INPUT, "%s: from another campaign than %s: its %s differs (%s, not %s); "
+                                 "--allow-mixed merges them anyway", bpath, apath, what,
+                   vb[0] ? vb : "none", va[0] ? va : "none");
 }
 
 static int cmp_str(const void *a, const void *b)
@@ -87,11 +161,15 @@ int main(int argc, char **argv)
     err_t e = {0};
     cli_sets sets = {0};
     const char *conf = NULL, *out = NULL, *tables = NULL, *summary = NULL, *macros = NULL;
+    int allow_mixed = 0;
     const char **inputs = calloc((size_t)argc, sizeof *inputs);
     int act = CLI_RUN;
     const cli_opt opts[] = {
         {"--config", CLI_STR, &conf, .help = "FILE\tstats.conf (docs/config.md)"},
         {"--set", CLI_SET, &sets, .help = "k=v\toverride a key (repeatable)"},
+        {"--allow-mixed", CLI_FLAG, &allow_mixed,
+         .help = "\tmerge shards of different campaigns; keep the first of\n"
+                 "conflicting duplicates (noted)"},
         {"--config-doc", CLI_ACTION, &act, .min = CLI_DOC, .help = "\tprint the key table"},
         {"--help", CLI_ACTION, &act, .min = CLI_HELP},
         {"-o", CLI_STR, &out, .help = "FILE\tmerged outcome table"},
@@ -139,13 +217,17 @@ int main(int argc, char **argv)
     size_t inlen = 1;
     char *inlist = calloc(1, 1);
     int st = ERR_OK;
+    shard_id first_id, id;
     for (size_t k = 0; k < np && st == ERR_OK; k++) {
         h5io_file f;
         st = h5io_open(&f, paths[k], STATS_SHARD_SCHEMA, STATS_SHARD_VERSION, &e);
         if (st) break;
         record_t *rows = NULL;
         size_t n = 0;
-        st = record_read(&f, &rows, &n, &e);
+        st = shard_id_read(&f, k == 0 ? &first_id : &id, &e);
+        if (st == ERR_OK && k > 0 && !allow_mixed)
+            st = shard_id_same(&first_id, paths[0], &id, paths[k], &e);
+        if (st == ERR_OK) st = record_read(&f, &rows, &n, &e);
         char hash[64] = "unknown", lab[512];
         err_t quiet = {0};
         h5io_get_attr_str(&f, "/", "config_hash", hash, sizeof hash, &quiet);
@@ -189,6 +271,10 @@ int main(int argc, char **argv)
     size_t nrows = 0;
     stats_merge_report rep;
     st = stats_merge(all, nall, p.expected, &nrows, &rep, &e);
+    if (st == ERR_OK && rep.conflicts && !allow_mixed)
+        st = err_set(&e, ERR_INPUT, "%zu duplicate collision indices hold different results "
+                                    "(the first: index %lld): refusing to merge; --allow-mixed "
+                                    "keeps the first of each", rep.conflicts, rep.first_conflict);
     if (st == ERR_OK && rep.duplicates) {
         fprintf(stderr, "%s: note: %zu duplicate rows dropped (%zu differ from the kept row); "
                         "indices", PROG, rep.duplicates, rep.conflicts);
