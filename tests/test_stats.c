@@ -113,6 +113,8 @@ int main(void)
     CHECK(rep.duplicates == 2 && rep.conflicts == 1 && rep.first_conflict == 3,
           "2 duplicates, 1 conflicting, at index 3 (got %zu, %zu, %lld)", rep.duplicates,
           rep.conflicts, rep.first_conflict);
+    CHECK(rep.missing == 3 && rep.nmiss_list == 1 && rep.miss_lo[0] == 4 && rep.miss_hi[0] == 6,
+          "gap 4-6 between smallest and largest index (got %zu)", rep.missing);
     /* A rerun of one collision differs in cpu_s alone: not a conflict
      * (dustrim-stats refuses conflicts unless --allow-mixed). */
     record_t twice[2] = {row(4, 1, 10, 1, 1), row(4, 1, 10, 1, 1)};
@@ -120,8 +122,6 @@ int main(void)
     CHECK(stats_merge(twice, 2, 0, &nout, &rep, &e) == ERR_OK && rep.duplicates == 1 &&
               rep.conflicts == 0 && rep.first_conflict == -1,
           "duplicates differing only in cpu_s are no conflict");
-    CHECK(rep.missing == 3 && rep.nmiss_list == 1 && rep.miss_lo[0] == 4 && rep.miss_hi[0] == 6,
-          "gap 4-6 between smallest and largest index (got %zu)", rep.missing);
     memcpy(copy, rows, sizeof rows);
     CHECK(stats_merge(copy, 6, 10, &nout, &rep, &e) == ERR_OK && rep.missing == 6 &&
               rep.nmiss_list == 3 && rep.miss_lo[0] == 0 && rep.miss_hi[2] == 9,
