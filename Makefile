@@ -133,7 +133,8 @@ smoke:
 	$(MAKE) $(RUN_JOBS) RUN=smoke pipeline
 
 ## check: build and run every test (unit, physics, error paths, pipeline)
-check: $(PROGS) $(TESTS)
+# (tests/h5edit damages HDF5 files for tests/test_bad_input.sh)
+check: $(PROGS) $(TESTS) $(BUILD)/tests/h5edit
 	@tests/run.sh $(TESTS) $(sort $(wildcard tests/test_*.sh))
 
 ## bench: speed and memory benchmarks (tests/bench/bench_*.sh), not timed tests

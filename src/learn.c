@@ -246,7 +246,11 @@ int learn_read_outcomes(const char *path, const learn_featset *fs, learn_data *d
     size_t n = 0;
     int st = record_read(&f, &rows, &n, e);
     h5io_close(&f);
-    if (st) return st;
+    if (st == ERR_OK) st = record_check(path, rows, n, e);
+    if (st) {
+        free(rows);
+        return st;
+    }
     st = learn_data_from_records(rows, n, fs, d, e);
     free(rows);
     if (st) err_prefix(e, "%s: ", path);

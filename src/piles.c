@@ -1,7 +1,14 @@
+#include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "piles.h"
+#include "valid.h"
+
+/* Largest overlap of two grains of a pile that reading accepts, as a share
+ * of their radii's sum: deposition places grains touching, up to rounding. */
+#define PILES_OVERLAP_TOL 1e-9
 
 void piles_init(piles_t *p) { memset(p, 0, sizeof *p); }
 
@@ -118,8 +125,36 @@ static int piles_col(h5io_file *f, const char *path, h5io_type t, int rank, size
 {
     size_t d[2];
     ERR_TRY(h5io_read(f, path, t, rank, d, out, units, e));
-    if (d[0] != want || (rank == 2 && d[1] != 3))
-        return err_set(e, ERR_INPUT, "%s: %s has %zu rows, expected %zu", f->path, path, d[0], want);
+    return valid_shape(f->path, path, rank, d, want, 3, e);
+}
+
+/* Every value a collision reads, checked once (issue 16): finite, in
+ * range, each grain owned by the pile whose rows hold it, and no two grains
+ * of one pile overlapping (deposition leaves them touching at most). */
+static int piles_check_values(const piles_t *p, const char *path, err_t *e)
+{
+    ERR_TRY(valid_positive(path, "chondrule_radius", p->chondrule_radius, e));
+    ERR_TRY(valid_positive(path, "pile_radius", p->pile_radius, e));
+    ERR_TRY(valid_positive(path, "density", p->density, e));
+    size_t n = p->ngrains, m = p->npiles;
+    ERR_TRY(valid_reals(path, "/grains/position", p->pos, n, 3, -INFINITY, 0, INFINITY, e));
+    ERR_TRY(valid_reals(path, "/grains/radius", p->radius, n, 1, 0, 1, INFINITY, e));
+    ERR_TRY(valid_reals(path, "/grains/mass", p->mass, n, 1, 0, 1, INFINITY, e));
+    ERR_TRY(valid_reals(path, "/piles/porosity", p->porosity, m, 1, 0, 0, 1, e));
+    ERR_TRY(valid_reals(path, "/piles/thickness", p->thickness, m, 1, 0, 0, INFINITY, e));
+    ERR_TRY(valid_reals(path, "/piles/mass", p->pmass, m, 1, 0, 0, INFINITY, e));
+    for (size_t k = 0; k < m; k++) {
+        size_t o = (size_t)p->offset[k], c = (size_t)p->count[k];
+        for (size_t i = o; i < o + c; i++)
+            if (p->pile[i] != (int64_t)k)
+                return err_set(e, ERR_INPUT, "%s: /grains/pile row %zu: %lld, but the row lies in "
+                                             "pile %zu (/piles/offset, /piles/count)", path, i,
+                               (long long)p->pile[i], k);
+        char what[64];
+        snprintf(what, sizeof what, "pile %zu", k);
+        ERR_TRY(valid_no_overlap(path, "/grains/position", what, p->pos + 3 * o, p->radius + o, c,
+                                 o, PILES_OVERLAP_TOL, e));
+    }
     return ERR_OK;
 }
 
@@ -157,6 +192,7 @@ int piles_read(piles_t *p, const char *path, err_t *e)
                          (long long)p->offset[k], (long long)p->count[k]);
             goto fail;
         }
+    ERR_TRY_GOTO(st, piles_check_values(p, path, e), fail);
     h5io_close(&f);
     return ERR_OK;
 fail:

@@ -1,7 +1,14 @@
+#include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "projectiles.h"
+#include "valid.h"
+
+/* Largest overlap of two monomers of a projectile that reading accepts, as
+ * a share of their radii's sum (aggregation leaves them touching). */
+#define PROJECTILES_OVERLAP_TOL 1e-9
 
 void projectiles_init(projectiles_t *p) { memset(p, 0, sizeof *p); }
 
@@ -123,6 +130,33 @@ fail:
     return st;
 }
 
+/* Every value a collision reads, checked once (issue 16): a NaN mass used
+ * to give a NaN kinetic energy with exit 0. */
+static int projectiles_check_values(const projectiles_t *p, const char *path, err_t *e)
+{
+    ERR_TRY(valid_positive(path, "density", p->density, e));
+    size_t n = p->nmono, m = p->nproj;
+    ERR_TRY(valid_reals(path, "/monomers/position", p->pos, n, 3, -INFINITY, 0, INFINITY, e));
+    ERR_TRY(valid_reals(path, "/monomers/radius", p->radius, n, 1, 0, 1, INFINITY, e));
+    ERR_TRY(valid_reals(path, "/projectiles/mass", p->mass, m, 1, 0, 1, INFINITY, e));
+    ERR_TRY(valid_reals(path, "/projectiles/r_sigma", p->r_sigma, m, 1, 0, 1, INFINITY, e));
+    ERR_TRY(valid_reals(path, "/projectiles/r_gyration", p->r_gyration, m, 1, 0, 0, INFINITY, e));
+    ERR_TRY(valid_ints(path, "/projectiles/kind", p->kind, m, PROJ_MONOMER, PROJ_COMPACT, e));
+    for (size_t k = 0; k < m; k++) {
+        size_t o = (size_t)p->offset[k], c = (size_t)p->count[k];
+        for (size_t i = o; i < o + c; i++)
+            if (p->owner[i] != (int64_t)k)
+                return err_set(e, ERR_INPUT, "%s: /monomers/projectile row %zu: %lld, but the row "
+                                             "lies in projectile %zu", path, i,
+                               (long long)p->owner[i], k);
+        char what[64];
+        snprintf(what, sizeof what, "projectile %zu", k);
+        ERR_TRY(valid_no_overlap(path, "/monomers/position", what, p->pos + 3 * o, p->radius + o,
+                                 c, o, PROJECTILES_OVERLAP_TOL, e));
+    }
+    return ERR_OK;
+}
+
 int projectiles_read(projectiles_t *p, const char *path, err_t *e)
 {
     projectiles_init(p);
@@ -138,13 +172,10 @@ int projectiles_read(projectiles_t *p, const char *path, err_t *e)
     for (size_t i = 0; i < PROJECTILES_NCOL; i++) {
         const projectiles_column *c = &projectiles_columns[i];
         size_t want = c->rows_are_monomers ? p->nmono : p->nproj;
-        ERR_TRY_GOTO(st, h5io_read(&f, c->path, c->type, c->width == 3 ? 2 : 1, d,
-                                   projectiles_field(p, c), c->units, e), fail);
-        if (d[0] != want) {
-            st = err_set(e, ERR_INPUT, "%s: %s has %zu rows, expected %zu", path, c->path, d[0],
-                         want);
-            goto fail;
-        }
+        int r = c->width == 3 ? 2 : 1;
+        ERR_TRY_GOTO(st, h5io_read(&f, c->path, c->type, r, d, projectiles_field(p, c), c->units,
+                                   e), fail);
+        ERR_TRY_GOTO(st, valid_shape(path, c->path, r, d, want, 3, e), fail);
     }
     for (size_t k = 0; k < p->nproj; k++)
         if (p->offset[k] < 0 || p->count[k] < 1 ||
@@ -152,6 +183,7 @@ int projectiles_read(projectiles_t *p, const char *path, err_t *e)
             st = err_set(e, ERR_INPUT, "%s: projectile %zu: rows outside /monomers", path, k);
             goto fail;
         }
+    ERR_TRY_GOTO(st, projectiles_check_values(p, path, e), fail);
     h5io_close(&f);
     return ERR_OK;
 fail:

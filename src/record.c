@@ -1,3 +1,4 @@
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -91,6 +92,63 @@ int record_write(h5io_file *f, const record_t *rows, size_t n, err_t *e)
     }
     free(col);
     return st;
+}
+
+/* Value checks of a read table (issue 16): the input columns of every row
+ * and the outcome columns of rows with status 0 must be finite and in
+ * range; rows a safety stop ended keep NaN / -1 outcomes by design
+ * (campaign.h).  Columns not named here are not checked. */
+typedef struct {
+    const char *name;         /* column */
+    double lo, hi;            /* allowed range (units of the column) */
+    int lo_open;              /* 1: lo itself is not allowed */
+    int when_ok;              /* 1: only in rows with status 0 */
+} record_check_rule;
+
+static const record_check_rule record_checks[] = {
+    {"index", 0, INFINITY, 0, 0},
+    {"pile", 0, INFINITY, 0, 0},
+    {"projectile", 0, INFINITY, 0, 0},
+    {"proj_kind", 0, 3, 0, 0},
+    {"proj_count", 1, INFINITY, 0, 0},
+    {"proj_mass", 0, INFINITY, 1, 0},
+    {"r_sigma", 0, INFINITY, 1, 0},
+    {"speed", 0, INFINITY, 1, 0},
+    {"angle", 0, M_PI / 2, 0, 0},
+    {"impact_x", -INFINITY, INFINITY, 0, 0},
+    {"impact_y", -INFINITY, INFINITY, 0, 0},
+    {"ke", 0, INFINITY, 0, 0},
+    {"pile_count", 1, INFINITY, 0, 0},
+    {"thickness0", 0, INFINITY, 0, 0},
+    {"porosity0", 0, 1, 0, 0},
+    {"mass0", 0, INFINITY, 0, 0},
+    {"thickness1", 0, INFINITY, 0, 1},
+    {"porosity1", 0, 1, 0, 1},
+    {"mass1", 0, INFINITY, 0, 1},
+    {"dmass", -INFINITY, INFINITY, 0, 1},
+    {"steps", 0, INFINITY, 0, 0},
+    {"cpu_s", 0, INFINITY, 0, 0},
+};
+#define RECORD_NCHECKS (sizeof record_checks / sizeof record_checks[0])
+
+int record_check(const char *file, const record_t *rows, size_t n, err_t *e)
+{
+    for (size_t k = 0; k < RECORD_NCHECKS; k++) {
+        const record_check_rule *c = &record_checks[k];
+        const record_column *col = record_find(c->name);
+        if (col == NULL) continue;
+        for (size_t i = 0; i < n; i++) {
+            if (c->when_ok && rows[i].status != 0) continue;
+            double v = record_get(&rows[i], col);
+            if (!isfinite(v) || (c->lo_open ? v <= c->lo : v < c->lo) || v > c->hi)
+                return err_set(e, ERR_INPUT, "%s: /collisions/%s row %zu (collision %lld): %g is "
+                                             "%s %s%g, %g]", file, c->name, i,
+                               (long long)rows[i].index, v,
+                               !isfinite(v) ? "not a finite number; expected a value in"
+                                            : "outside", c->lo_open ? "(" : "[", c->lo, c->hi);
+        }
+    }
+    return ERR_OK;
 }
 
 int record_read(h5io_file *f, record_t **rows, size_t *n, err_t *e)

@@ -74,6 +74,13 @@ int record_write(h5io_file *f, const record_t *rows, size_t n, err_t *e);
 /* Read all rows of /collisions; *rows is malloc'd (free()). */
 int record_read(h5io_file *f, record_t **rows, size_t *n, err_t *e);
 
+/* Value checks of campaign records (shards, outcomes; issue 16): the input
+ * columns of every row and the outcome columns of rows with status 0
+ * finite and in range, else ERR_INPUT naming the file, column, row and
+ * collision.  Collision files of synthetic scenes carry NaN for what they
+ * do not measure and are not checked. */
+int record_check(const char *file, const record_t *rows, size_t n, err_t *e);
+
 /* Column lookup by name; NULL if absent. */
 const record_column *record_find(const char *name);
 

@@ -1,8 +1,10 @@
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "snap.h"
+#include "valid.h"
 
 static int cmp_time(const void *pa, const void *pb)
 {
@@ -79,7 +81,11 @@ int snap_open(snap_t *s, const char *path, err_t *e)
     if (d[0] != s->n) goto size;
     ERR_TRY_GOTO(st, h5io_read(&s->f, "/grains/initial_position", H5IO_F64, 2, d, (void **)&s->pos0,
                                "m", e), fail);
-    if (d[0] != s->n || d[1] != 3) goto size;
+    ERR_TRY_GOTO(st, valid_shape(path, "/grains/initial_position", 2, d, s->n, 3, e), fail);
+    ERR_TRY_GOTO(st, valid_reals(path, "/grains/radius", s->radius, s->n, 1, 0, 1, INFINITY, e),
+                 fail);
+    ERR_TRY_GOTO(st, valid_reals(path, "/grains/initial_position", s->pos0, s->n, 3, -INFINITY, 0,
+                                 INFINITY, e), fail);
     for (size_t i = 0; i < s->n; i++) {
         if (s->origin[i] != 0 && s->origin[i] != 1) {
             st = err_set(e, ERR_INPUT, "%s: /grains/origin: row %zu is %lld, not 0 or 1", path, i,

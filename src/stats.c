@@ -783,5 +783,10 @@ int stats_read_outcomes(const char *path, record_t **rows, size_t *n, err_t *e)
     ERR_TRY(h5io_open(&f, path, STATS_OUTCOMES_SCHEMA, STATS_OUTCOMES_VERSION, e));
     int st = record_read(&f, rows, n, e);
     h5io_close(&f);
+    if (st == ERR_OK && (st = record_check(path, *rows, *n, e)) != ERR_OK) {
+        free(*rows);
+        *rows = NULL;
+        *n = 0;
+    }
     return st;
 }

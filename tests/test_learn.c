@@ -24,6 +24,7 @@ static void fake_records(record_t *rows, size_t n, gsl_rng *r)
         record_t *o = &rows[i];
         memset(o, 0, sizeof *o);
         o->index = (int64_t)i;
+        o->pile_count = 500; /* the reader checks it (record_check) */
         o->porosity0 = 0.73 + 0.25 * gsl_rng_uniform(r);
         o->thickness0 = 10e-6 + 108e-6 * gsl_rng_uniform(r);
         o->mass0 = 1e-10 * gsl_rng_uniform(r);

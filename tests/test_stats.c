@@ -27,6 +27,10 @@ static record_t row(int64_t index, double ke, long npile, long disp, long lost)
     r.mean_r_kept = 1e-6;
     r.mean_r_lost = lost ? 2e-6 : NAN;
     r.r_sigma = 1e-6;
+    /* inputs a reader checks (record_read): one monomer at 1 m/s */
+    r.proj_count = 1;
+    r.speed = 1;
+    r.proj_mass = ke > 0 ? 2 * ke : 1e-15;
     return r;
 }
 
@@ -220,7 +224,7 @@ int main(void)
     CHECK(st == ERR_OK, "write outcomes.h5 (%s)", e.msg);
     record_t *back = NULL;
     size_t nb = 0;
-    CHECK(stats_read_outcomes(path, &back, &nb, &e) == ERR_OK && nb == nc, "read outcomes.h5");
+    CHECK(stats_read_outcomes(path, &back, &nb, &e) == ERR_OK && nb == nc, "read outcomes.h5 (%s)", e.msg);
     int same = back != NULL;
     for (size_t i = 0; same && i < nc; i++)
         for (size_t c = 0; c < record_ncolumns; c++) {

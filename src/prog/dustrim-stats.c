@@ -228,6 +228,7 @@ int main(int argc, char **argv)
         if (st == ERR_OK && k > 0 && !allow_mixed)
             st = shard_id_same(&first_id, paths[0], &id, paths[k], &e);
         if (st == ERR_OK) st = record_read(&f, &rows, &n, &e);
+        if (st == ERR_OK) st = record_check(paths[k], rows, n, &e);
         char hash[64] = "unknown", lab[512];
         err_t quiet = {0};
         h5io_get_attr_str(&f, "/", "config_hash", hash, sizeof hash, &quiet);

@@ -113,6 +113,7 @@ static int write_macros(const opts *o, FILE *f, err_t *e)
     if (st == ERR_OK) {
         st = record_read(&h, &rows, &nrows, e);
         h5io_close(&h);
+        if (st == ERR_OK) st = record_check(o->outcomes, rows, nrows, e);
     }
     if (st) {
         piles_free(&pl);
