@@ -3,6 +3,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "conf.h"
 
@@ -132,8 +133,65 @@ int conf_defaults(const conf_schema *s, void *target, err_t *e)
     return ERR_OK;
 }
 
+/* Why a line is not text, or "" (issue 16: binary garbage was echoed raw
+ * and a NUL byte was reported as a long line). */
+static const char *conf_not_text(const char *line, size_t n, size_t *col)
+{
+    for (size_t i = 0; i < n; i++) {
+        unsigned char c = (unsigned char)line[i];
+        *col = i + 1;
+        if (c == '\0') return "a NUL byte";
+        if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7f)
+            return "a control character";
+    }
+    return "";
+}
+
+/* Cut a line at its comment: the first '#' outside double quotes.  A value
+ * that holds '#' (a colour "#c9b48f") is written in double quotes; inside
+ * them \" is a quote and \\ a backslash (docs/config.md). */
+static int conf_cut_comment(char *line)
+{
+    int quoted = 0;
+    for (char *p = line; *p; p++) {
+        if (quoted && *p == '\\' && p[1]) p++;
+        else if (*p == '"') quoted = !quoted;
+        else if (*p == '#' && !quoted) {
+            *p = '\0';
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* A value in double quotes: strip them and resolve the escapes in place. */
+static int conf_unquote(char *val, const char *where, const char *name, err_t *e)
+{
+    if (*val != '"') return ERR_OK;
+    char *out = val;
+    for (const char *p = val + 1;; p++) {
+        if (*p == '\0')
+            return err_set(e, ERR_INPUT, "%s: %s: unterminated quote in the value", where, name);
+        if (*p == '\\' && (p[1] == '"' || p[1] == '\\')) {
+            *out++ = *++p;
+        } else if (*p == '"') {
+            if (p[1] != '\0')
+                return err_set(e, ERR_INPUT, "%s: %s: text after the closing quote ('%s')", where,
+                               name, p + 1);
+            break;
+        } else {
+            *out++ = *p;
+        }
+    }
+    *out = '\0';
+    return ERR_OK;
+}
+
 int conf_load(const conf_schema *s, const char *path, void *target, err_t *e)
 {
+    struct stat sb;
+    if (stat(path, &sb) == 0 && S_ISDIR(sb.st_mode))
+        return err_set(e, ERR_INPUT, "%s: is a folder, not a config file", path);
     FILE *f = fopen(path, "r");
     if (f == NULL)
         return err_set(e, ERR_INPUT, "%s: cannot open: %s", path, strerror(errno));
@@ -142,19 +200,32 @@ int conf_load(const conf_schema *s, const char *path, void *target, err_t *e)
         fclose(f);
         return e->code;
     }
-    char line[CONF_LINE_MAX], section[128] = "";
+    char section[128] = "";
+    char *buf = NULL;
+    size_t cap = 0;
+    ssize_t got;
     int lineno = 0, st = ERR_OK;
-    while (fgets(line, sizeof line, f)) {
+    while ((got = getline(&buf, &cap, f)) != -1) {
         lineno++;
         char where[600];
         snprintf(where, sizeof where, "%s:%d", path, lineno);
-        if (strchr(line, '\n') == NULL && !feof(f)) {
+        char *line = buf;
+        size_t n = (size_t)got;
+        /* A UTF-8 byte-order mark (some editors write one) is not part of the text. */
+        if (lineno == 1 && n >= 3 && memcmp(line, "\xEF\xBB\xBF", 3) == 0) line += 3, n -= 3;
+        size_t col = 0;
+        const char *why = conf_not_text(line, n, &col);
+        if (*why) {
+            st = err_set(e, ERR_INPUT, "%s: %s (byte 0x%02x) at column %zu: not a text file?",
+                         where, why, (unsigned)(unsigned char)line[col - 1], col);
+            goto done;
+        }
+        if (n > CONF_LINE_MAX - 2) {
             st = err_set(e, ERR_INPUT, "%s: line longer than %d characters", where,
                          CONF_LINE_MAX - 2);
             goto done;
         }
-        char *hash = strchr(line, '#');
-        if (hash) *hash = '\0';
+        int cut = conf_cut_comment(line);
         char *t = conf_trim(line);
         if (*t == '\0') continue;
         if (*t == '[') {
@@ -183,6 +254,15 @@ int conf_load(const conf_schema *s, const char *path, void *target, err_t *e)
         *eq = '\0';
         char *key = conf_trim(t), *val = conf_trim(eq + 1);
         const conf_key *k = conf_find_in(s, section, key);
+        char kname[300];
+        snprintf(kname, sizeof kname, "%s%s%s", section, section[0] ? "." : "", key);
+        if (k != NULL && *val == '\0' && cut) {
+            st = err_set(e, ERR_INPUT, "%s: %s: empty value ('#' starts a comment; a value that "
+                                       "holds '#' goes in double quotes: %s = \"#c9b48f\")",
+                         where, kname, key);
+            goto done;
+        }
+        if (k != NULL) ERR_TRY_GOTO(st, conf_unquote(val, where, kname, e), done);
         if (k == NULL) {
             st = err_set(e, ERR_INPUT, "%s: %s%s%s: unknown key", where, section,
                          section[0] ? "." : "", key);
@@ -215,6 +295,7 @@ int conf_load(const conf_schema *s, const char *path, void *target, err_t *e)
         ERR_TRY_GOTO(st, conf_store(k, k->def, target, where, e), done);
     }
 done:
+    free(buf);
     free(seen);
     fclose(f);
     return st;
@@ -277,9 +358,26 @@ char *conf_canonical(const conf_schema *s, const void *target)
             if (k->section[0]) len += (size_t)snprintf(out + len, cap - len, "[%s]\n", k->section);
             cur = k->section;
         }
-        char v[CONF_STR_MAX + 32];
+        char v[CONF_STR_MAX + 32], q[2 * CONF_STR_MAX + 40];
         conf_render(k, target, v, sizeof v);
-        len += (size_t)snprintf(out + len, cap - len, "%s = %s\n", k->key, v);
+        /* Text holding '#' or '"' (or edge blanks) is written quoted, so
+         * that the canonical text loads back (conf_cut_comment). */
+        size_t vl = strlen(v);
+        if (k->type == CONF_STR && (strpbrk(v, "#\"\\") ||
+                                    (vl && (isspace((unsigned char)v[0]) ||
+                                            isspace((unsigned char)v[vl - 1]))))) {
+            size_t j = 0;
+            q[j++] = '"';
+            for (size_t c = 0; c < vl; c++) {
+                if (v[c] == '"' || v[c] == '\\') q[j++] = '\\';
+                q[j++] = v[c];
+            }
+            q[j++] = '"';
+            q[j] = '\0';
+        } else {
+            snprintf(q, sizeof q, "%s", v);
+        }
+        len += (size_t)snprintf(out + len, cap - len, "%s = %s\n", k->key, q);
     }
     return out;
 }

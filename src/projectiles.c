@@ -6,9 +6,12 @@
 #include "projectiles.h"
 #include "valid.h"
 
-/* Largest overlap of two monomers of a projectile that reading accepts, as
- * a share of their radii's sum (aggregation leaves them touching). */
-#define PROJECTILES_OVERLAP_TOL 1e-9
+/* Largest overlap of two grains that reading accepts, as a share of their
+ * radii's sum: deposition and aggregation leave grains touching, and scenes
+ * built at the adhesive equilibrium overlap (contact_delta_eq, below 1 % of
+ * the sum for the library's grain sizes; dustrim-benchscene) must pass;
+ * a grain inside another is not a deposit. */
+#define PROJECTILES_OVERLAP_TOL 0.05
 
 void projectiles_init(projectiles_t *p) { memset(p, 0, sizeof *p); }
 

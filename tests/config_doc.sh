@@ -22,6 +22,15 @@ and exit status 2, before anything is written.  Any key can be overridden on
 the command line with `--set section.key=value` (or the bare key when it is
 unique).  Values are in SI units unless the unit column says otherwise.
 
+Quoting: a `#` outside double quotes starts a comment, so a value that holds
+`#` (a colour such as `#c9b48f`), a `"` or blanks at its ends is written in
+double quotes, `pile = "#c9b48f"  # the rim's colour`; inside the quotes `\"`
+is a quote and `\\` a backslash, and nothing but a comment may follow the
+closing quote.  A file must be text: a NUL byte or another control character
+(tab and the line ends aside) stops the program naming the line and column;
+a UTF-8 byte-order mark at the start is skipped; a folder given as a config
+is refused as such.
+
 HEAD
 for p in build/bin/dustrim-*; do
   [ -x "$p" ] || continue

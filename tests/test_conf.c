@@ -13,6 +13,7 @@ typedef struct {
     char law[CONF_STR_MAX];
     int frozen;
     double radius;       /* m */
+    char colour[CONF_STR_MAX];
 } demo_conf;
 
 static const conf_key demo_keys[] = {
@@ -21,6 +22,7 @@ static const conf_key demo_keys[] = {
     {"run", "law", CONF_STR, "", "paper", 0, 0, "paper|hertz", offsetof(demo_conf, law), "law"},
     {"run", "frozen", CONF_BOOL, "", "false", 0, 1, NULL, offsetof(demo_conf, frozen), "freeze"},
     {"geom", "radius", CONF_REAL, "m", "5e-5", 1e-7, 1e-3, NULL, offsetof(demo_conf, radius), "r"},
+    {"geom", "colour", CONF_STR, "", "\"#ffffff\"", 0, 0, NULL, offsetof(demo_conf, colour), "c"},
 };
 static const conf_schema demo = {"demo", "A demo schema.", demo_keys,
                                  sizeof demo_keys / sizeof demo_keys[0]};
@@ -112,5 +114,50 @@ int main(void)
     free(canon);
     err_clear(&e);
     CHECK(conf_defaults(&demo, &c, &e) == ERR_INPUT, "defaults refuse a required key");
+    /* Issue 16, unclear messages: quoting, text checks, folders, BOMs. */
+    st = load("count = 1\n[geom]\ncolour = \"#c9b48f\"   # the rim's colour\n", &c, msg);
+    CHECK(st == ERR_OK && !strcmp(c.colour, "#c9b48f"), "a quoted colour keeps its '#' (%s) %s",
+          c.colour, msg);
+    st = load("count = 1\n[geom]\ncolour = \"a \\\"b\\\" \\\\ c\"\n", &c, msg);
+    CHECK(st == ERR_OK && !strcmp(c.colour, "a \"b\" \\ c"), "escapes \\\" and \\\\ (%s)", c.colour);
+    CHECK(load("count = 1\n[geom]\ncolour = #c9b48f\n", &c, msg) == ERR_INPUT &&
+              strstr(msg, ":3: geom.colour: empty value ('#' starts a comment; a value that holds "
+                          "'#' goes in double quotes: colour = \"#c9b48f\")"),
+          "an unquoted colour says how to quote it: %s", msg);
+    CHECK(load("[geom]\ncolour = \"#c9b48f\n", &c, msg) == ERR_INPUT &&
+              strstr(msg, ":2: geom.colour: unterminated quote"), "unterminated quote: %s", msg);
+    CHECK(load("[geom]\ncolour = \"#c9\" b8f\n", &c, msg) == ERR_INPUT &&
+              strstr(msg, "text after the closing quote"), "text after a quote: %s", msg);
+    st = load("\xEF\xBB\xBF" "count = 3\n", &c, msg);
+    CHECK(st == ERR_OK && c.count == 3, "a UTF-8 byte-order mark is skipped (%s)", msg);
+    CHECK(load("count = 3\n[run]\nspeed = \x01\x02\xff\n", &c, msg) == ERR_INPUT &&
+              strstr(msg, ":3: a control character (byte 0x01) at column 9: not a text file?"),
+          "binary garbage is named, not echoed: %s", msg);
+    {
+        char nul[] = "count = 3\nco\0unt = 4\n";
+        const char *p = write_tmp("");
+        FILE *f = fopen(p, "wb");
+        fwrite(nul, 1, sizeof nul - 1, f);
+        fclose(f);
+        err_t en = {0};
+        CHECK(conf_load(&demo, p, &c, &en) == ERR_INPUT &&
+                  strstr(en.msg, ":2: a NUL byte (byte 0x00) at column 3"),
+              "a NUL byte is named as such: %s", en.msg);
+        unlink(p);
+        err_clear(&en);
+        CHECK(conf_load(&demo, "/tmp", &c, &en) == ERR_INPUT &&
+                  strstr(en.msg, "/tmp: is a folder, not a config file"), "a folder: %s", en.msg);
+    }
+    {
+        /* canonical text of a value with '#' and '"' loads back */
+        demo_conf d, d2;
+        load("count = 2\n", &d, msg);
+        strcpy(d.colour, "#8e \"x\"");
+        char *ct = conf_canonical(&demo, &d);
+        st = load(ct, &d2, msg);
+        CHECK(st == ERR_OK && !strcmp(d2.colour, d.colour), "canonical text quotes '#' and '\"' "
+              "and loads back (%s) %s", d2.colour, msg);
+        free(ct);
+    }
     CHECK_DONE();
 }
