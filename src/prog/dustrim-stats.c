@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "cli.h"
 #include "h5io.h"
@@ -321,9 +322,13 @@ int main(int argc, char **argv)
              "(%zu with status != 0 excluded) from %zu shard files",
              synthetic ? "SYNTHETIC DATA (dustrim-synth-shards, not simulated): " : "",
              h5io_version(), h5io_git(), hash, nrows, sum.excluded, np);
+    int wrote_outcomes = st == ERR_OK;
     if (st == ERR_OK) st = stats_write_tables(&p, all, nrows, tables, label, &e);
     if (st == ERR_OK) st = stats_write_summary(&p, &sum, &rep, synthetic, summary, &e);
     if (st == ERR_OK) st = stats_write_macros(&p, &sum, synthetic, macros, &e);
+    /* A later output failed: take back outcomes.h5, so that a stage that
+     * failed does not leave its main output looking finished. */
+    if (st != ERR_OK && wrote_outcomes) unlink(out);
     free(text);
     free(all);
     free(inlist);
