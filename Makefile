@@ -55,7 +55,21 @@ ifneq ($(CI),)
 WARN += -Werror
 endif
 CFLAGS ?= -O3 -g -fno-math-errno
-ALL_CFLAGS = -std=c11 -D_XOPEN_SOURCE=700 $(CFLAGS) $(WARN) -fopenmp -MMD -MP \
+# SANITIZE=1 (make check SANITIZE=1): AddressSanitizer (with LeakSanitizer)
+# and UndefinedBehaviorSanitizer, every finding fatal; tests/lsan.supp
+# silences third-party leaks only (OSMesa and the GL stack).  The build
+# records its flags (build/flags.stamp), so switching SANITIZE on or off
+# rebuilds everything instead of mixing objects.
+ifneq ($(SANITIZE),)
+SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+export ASAN_OPTIONS := detect_leaks=1:abort_on_error=0:exitcode=86
+export UBSAN_OPTIONS := print_stacktrace=1:halt_on_error=1:exitcode=87
+export LSAN_OPTIONS := suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0
+endif
+FLAGS_ID := $(CC) $(CFLAGS) $(SAN_FLAGS)
+$(shell mkdir -p $(BUILD); [ "$$(cat $(BUILD)/flags.stamp 2>/dev/null)" = '$(FLAGS_ID)' ] || \
+  echo '$(FLAGS_ID)' > $(BUILD)/flags.stamp)
+ALL_CFLAGS = -std=c11 -D_XOPEN_SOURCE=700 $(CFLAGS) $(SAN_FLAGS) $(WARN) -fopenmp -MMD -MP \
              -Isrc $(shell pkg-config --cflags $(PKGS))
 LDLIBS = $(shell pkg-config --libs $(PKGS)) -lhdf5_hl -fopenmp -lm
 
@@ -72,7 +86,7 @@ PROGS := $(patsubst src/prog/%.c,$(BIN)/%,$(PROG_SRC))
 TEST_SRC := $(sort $(wildcard tests/test_*.c))
 TESTS := $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
 
-$(OBJ)/%.o: src/%.c | $(DEPS_STAMP)
+$(OBJ)/%.o: src/%.c $(BUILD)/flags.stamp | $(DEPS_STAMP)
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) -c $< -o $@
 
@@ -83,7 +97,7 @@ $(LIB): $(LIB_OBJ)
 	@rm -f $@
 	ar rcs $@ $^
 
-$(OBJ)/prog/%.o: src/prog/%.c | $(DEPS_STAMP)
+$(OBJ)/prog/%.o: src/prog/%.c $(BUILD)/flags.stamp | $(DEPS_STAMP)
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) -c $< -o $@
 
@@ -91,7 +105,7 @@ $(BIN)/%: $(OBJ)/prog/%.o $(LIB)
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) $< $(LIB) $(LDLIBS) -o $@
 
-$(OBJ)/tests/%.o: tests/%.c | $(DEPS_STAMP)
+$(OBJ)/tests/%.o: tests/%.c $(BUILD)/flags.stamp | $(DEPS_STAMP)
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) -Itests -c $< -o $@
 

@@ -5,6 +5,10 @@
 
 #include "neigh.h"
 
+/* Largest |cell index| a position may have: far below the int64 range, so
+ * that index arithmetic (the search adds small offsets) cannot overflow. */
+#define NEIGH_MAX_CELL_INDEX 1e15
+
 /* The coarse grid's cell is this fraction of the largest grain's reach
  * (2 R_max + cut): that grain then looks at 5^3 coarse cells.  It is built
  * only when its cell is at least COARSE_MIN_RATIO fine cells (a narrow size
@@ -215,8 +219,18 @@ int neigh_build(neigh_t *nl, size_t n, const double *xr, double cell, double cut
     }
     nl->n = n;
     double rmax = 0.0;
-    for (size_t i = 0; i < n; i++)
-        if (xr[4 * i + 3] > rmax) rmax = xr[4 * i + 3];
+    for (size_t i = 0; i < n; i++) {
+        /* A NaN or runaway position would make its cell index undefined
+         * (a signed overflow in the search): refuse it here, by grain. */
+        const double *p = xr + 4 * i;
+        int bad = !(isfinite(p[3]) && p[3] >= 0.0);
+        for (int a = 0; a < 3 && !bad; a++) bad = !(fabs(p[a] / cell) < NEIGH_MAX_CELL_INDEX);
+        if (bad)
+            return err_set(e, ERR_RUNTIME, "neigh: grain %zu at (%g, %g, %g) m, radius %g m: "
+                                           "not a finite place in the search grid", i, p[0], p[1],
+                           p[2], p[3]);
+        if (p[3] > rmax) rmax = p[3];
+    }
     nl->fine.cell = cell;
     nl->coarse.cell = COARSE_REACH_FRACTION * (2.0 * rmax + cut_extra);
     if (nl->coarse.cell < COARSE_MIN_RATIO * cell) nl->coarse.cell = 0.0;

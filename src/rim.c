@@ -193,9 +193,9 @@ int rim_measure(const rim_geom *g, const double *pos, const double *r, const dou
         hc[i] = rim_height(g, pos + 3 * i);
         if (keep && !keep[i]) continue;
         if (!(r[i] > 0) || !isfinite(hc[i])) {
+            double h = hc[i]; /* read before the free (ASan: use after free) */
             free(hc);
-            return err_set(e, ERR_RUNTIME, "rim: grain %zu has radius %g and height %g", i, r[i],
-                           hc[i]);
+            return err_set(e, ERR_RUNTIME, "rim: grain %zu has radius %g and height %g", i, r[i], h);
         }
         total += m[i];
         out->count++;

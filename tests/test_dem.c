@@ -111,6 +111,21 @@ static void test_neigh(void)
               !memcmp(n2.pj, pj1, np1 * sizeof *pj1),
           "two threads build the same list");
     neigh_free(&n2);
+    /* A NaN position is refused by grain (it was a signed overflow in the
+     * cell search, UBSan, issue 16); so is a runaway one. */
+    neigh_t n3;
+    neigh_init(&n3);
+    double keep = xr[4 * 7 + 1];
+    xr[4 * 7 + 1] = NAN;
+    err_t e3 = {0};
+    CHECK(neigh_build(&n3, n, xr, 2 * 0.6e-6 + skin, skin, &e3) == ERR_RUNTIME &&
+              strstr(e3.msg, "neigh: grain 7 at"), "a NaN position is refused: %s", e3.msg);
+    xr[4 * 7 + 1] = 1e300;
+    err_clear(&e3);
+    CHECK(neigh_build(&n3, n, xr, 2 * 0.6e-6 + skin, skin, &e3) == ERR_RUNTIME &&
+              strstr(e3.msg, "grain 7"), "a runaway position is refused: %s", e3.msg);
+    xr[4 * 7 + 1] = keep;
+    neigh_free(&n3);
     free(pi1), free(pj1);
     neigh_free(&nl);
     free(xr);
