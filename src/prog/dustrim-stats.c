@@ -157,13 +157,14 @@ static int expand(const char **args, int nargs, char ***paths, size_t *np, err_t
     return ERR_OK;
 }
 
-int main(int argc, char **argv)
+/* The program; main owns the input list, so that every early error return
+ * here leaves nothing allocated (LeakSanitizer, issue 16). */
+static int stats_main(int argc, char **argv, const char **inputs)
 {
     err_t e = {0};
     cli_sets sets = {0};
     const char *conf = NULL, *out = NULL, *tables = NULL, *summary = NULL, *macros = NULL;
     int allow_mixed = 0;
-    const char **inputs = calloc((size_t)argc, sizeof *inputs);
     int act = CLI_RUN;
     const cli_opt opts[] = {
         {"--config", CLI_STR, &conf, .help = "FILE\tstats.conf (docs/config.md)"},
@@ -334,7 +335,18 @@ int main(int argc, char **argv)
     free(inlist);
     for (size_t k = 0; k < np; k++) free(paths[k]);
     free(paths);
-    free(inputs);
     if (st) return cli_fail(PROG, &e);
     return 0;
+}
+
+int main(int argc, char **argv)
+{
+    const char **inputs = calloc((size_t)argc, sizeof *inputs);
+    if (inputs == NULL) {
+        fprintf(stderr, "%s: out of memory\n", PROG);
+        return ERR_RUNTIME;
+    }
+    int st = stats_main(argc, argv, inputs);
+    free(inputs);
+    return st;
 }
