@@ -130,7 +130,7 @@ include $(sort $(wildcard pipeline/[0-9]*.mk))
 pipeline: $(PIPELINE_OUT)
 
 # ---------------------------------------------------------------------------
-.PHONY: all smoke check bench stress docs clean distclean help
+.PHONY: all smoke check check-unit bench stress docs clean distclean help
 
 # The runs use every core unless the caller chose (make -jN): the
 # campaign's shards and the stages after it are independent jobs.  JOBS sets
@@ -150,6 +150,10 @@ smoke:
 # (tests/h5edit damages HDF5 files for tests/test_bad_input.sh)
 check: $(PROGS) $(TESTS) $(BUILD)/tests/h5edit
 	@tests/run.sh $(TESTS) $(sort $(wildcard tests/test_*.sh))
+
+## check-unit: the unit tests and the bad-input suite only (CI runs it with SANITIZE=1)
+check-unit: $(PROGS) $(TESTS) $(BUILD)/tests/h5edit
+	@tests/run.sh $(TESTS) tests/test_bad_input.sh
 
 ## bench: speed and memory benchmarks (tests/bench/bench_*.sh), not timed tests
 bench: $(PROGS) $(TESTS)

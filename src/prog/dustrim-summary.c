@@ -116,6 +116,7 @@ static int write_macros(const opts *o, FILE *f, err_t *e)
         if (st == ERR_OK) st = record_check(o->outcomes, rows, nrows, e);
     }
     if (st) {
+        free(rows);
         piles_free(&pl);
         projectiles_free(&pj);
         return st;
