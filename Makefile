@@ -113,6 +113,27 @@ $(BUILD)/tests/%: $(OBJ)/tests/%.o $(LIB)
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) $< $(LIB) $(LDLIBS) -o $@
 
+# ---------------------------------------------------------------------------
+# Fuzzing (tests/fuzz): libFuzzer harnesses for the config parser and the
+# HDF5 readers.  make fuzz builds each with clang (-fsanitize=fuzzer, address,
+# undefined; the library's sources compiled in, so that libFuzzer sees their
+# coverage) and runs it for FUZZ_SECONDS from the committed corpus
+# tests/fuzz/corpus/NAME; new inputs go to build/fuzz/corpus-NAME, a crash to
+# build/fuzz/crash-*.  make check replays the committed corpus through the
+# same harnesses built by $(CC) (tests/test_fuzz_corpus.sh).
+FUZZ_NAMES := conf h5
+FUZZ_SECONDS ?= 60
+FUZZ_CC ?= clang
+FUZZ_REPLAY := $(patsubst %,$(BUILD)/fuzz/replay-%,$(FUZZ_NAMES))
+$(BUILD)/fuzz/replay-%: tests/fuzz/fuzz_%.c tests/fuzz/replay.c $(LIB)
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) tests/fuzz/fuzz_$*.c tests/fuzz/replay.c $(LIB) $(LDLIBS) -o $@
+$(BUILD)/fuzz/fuzz-%: tests/fuzz/fuzz_%.c $(LIB_SRC) VERSION | $(DEPS_STAMP)
+	@mkdir -p $(@D)
+	$(FUZZ_CC) -std=c11 -D_XOPEN_SOURCE=700 -DDUSTRIM_VERSION='"$(VERSION)"' -g -O1 -fopenmp \
+	  -fsanitize=fuzzer,address,undefined -Isrc $(shell pkg-config --cflags $(PKGS)) \
+	  $< $(LIB_SRC) $(LDLIBS) -o $@
+
 -include $(shell find $(BUILD) -name '*.d' 2>/dev/null)
 
 .PHONY: programs tests
@@ -130,7 +151,7 @@ include $(sort $(wildcard pipeline/[0-9]*.mk))
 pipeline: $(PIPELINE_OUT)
 
 # ---------------------------------------------------------------------------
-.PHONY: all smoke check check-unit bench stress docs clean distclean help
+.PHONY: all smoke check check-unit fuzz bench stress docs clean distclean help
 
 # The runs use every core unless the caller chose (make -jN): the
 # campaign's shards and the stages after it are independent jobs.  JOBS sets
@@ -148,8 +169,19 @@ smoke:
 
 ## check: build and run every test (unit, physics, error paths, pipeline)
 # (tests/h5edit damages HDF5 files for tests/test_bad_input.sh)
-check: $(PROGS) $(TESTS) $(BUILD)/tests/h5edit
+check: $(PROGS) $(TESTS) $(BUILD)/tests/h5edit $(FUZZ_REPLAY)
 	@tests/run.sh $(TESTS) $(sort $(wildcard tests/test_*.sh))
+
+## fuzz: run each fuzz harness FUZZ_SECONDS (default 60) from its corpus (clang, libFuzzer)
+fuzz: $(patsubst %,$(BUILD)/fuzz/fuzz-%,$(FUZZ_NAMES))
+	@for h in $(FUZZ_NAMES); do mkdir -p $(BUILD)/fuzz/corpus-$$h; \
+	  echo "== fuzz $$h ($(FUZZ_SECONDS) s)"; \
+	  ASAN_OPTIONS=detect_leaks=0 $(BUILD)/fuzz/fuzz-$$h -max_total_time=$(FUZZ_SECONDS) -max_len=65536 \
+	    -artifact_prefix=$(BUILD)/fuzz/crash-$$h- -print_final_stats=1 \
+	    $(BUILD)/fuzz/corpus-$$h tests/fuzz/corpus/$$h 2>&1 | grep -E '^(#[0-9]+.*DONE|stat::number_of_executed_units|==[0-9]+==ERROR|SUMMARY)' \
+	    || true; \
+	  if ls $(BUILD)/fuzz/crash-$$h-* > /dev/null 2>&1; then echo "fuzz $$h: crashes in $(BUILD)/fuzz/"; exit 1; fi; \
+	done
 
 ## check-unit: the unit tests and the bad-input suite only (CI runs it with SANITIZE=1)
 check-unit: $(PROGS) $(TESTS) $(BUILD)/tests/h5edit
