@@ -400,7 +400,9 @@ int campaign_shard(const campaign_shard_run *R, int *finished, err_t *e)
         if (fwrite(&rows[k], sizeof rows[k], 1, f) != 1 || fwrite(&sum, sizeof sum, 1, f) != 1 ||
             fflush(f) != 0 ||
             fsync(fileno(f)) != 0) {
-            st = err_set(e, ERR_RUNTIME, "%s: cannot append to the checkpoint", part);
+            int en = errno;
+            st = err_set(e, ofile_errno_status(en), "%s: cannot append to the checkpoint: %s%s",
+                         part, strerror(en), en == ENOSPC ? " (the disk is full)" : "");
             goto out;
         }
         done = k + 1;

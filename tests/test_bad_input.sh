@@ -318,9 +318,21 @@ if mount -t tmpfs -o size=16k tmpfs "$FULL" 2> /dev/null; then
   full "synth-shards" "write failed: $NOSPC" -- \
     $B/dustrim-synth-shards --set synthetic.collisions=3000 --set synthetic.shards=1 -o "$FULL/s"
   full "testscene" "c\.h5: write failed: $NOSPC" -- $B/dustrim-testscene --config $SM/testscene.conf -o "$FULL/c.h5"
+  full "grow" "write failed: $NOSPC" -- $B/dustrim-grow --config $SM/grow.conf --predictor constant --set run.realisations=1 \
+    --set run.collisions=50 --projectiles "$IN/proj.h5" -o "$FULL/g.h5" --tables "$FULL/t"
+  full "export" "e\.(h5|xdmf|dump): write failed: $NOSPC" -- $B/dustrim-export -o "$FULL/e" "$IN/c.h5"
+  # the campaign: the shard does not fit; its checkpoint stays, to resume
+  rm -rf "${FULL:?}"/*
+  $B/dustrim-campaign "${CAMP[@]}" --set collisions=3 --set shards=1 --set run.t_end=1e-8 \
+    --piles "$IN/piles.h5" --projectiles "$IN/proj.h5" --shard 0 -o "$FULL/s.h5" > /dev/null 2> "$T/stderr"
+  rc=$?
+  if [ $rc = 2 ] && tail -1 "$T/stderr" | grep -qE "s\.h5(\.part)?: (write failed|cannot append to the checkpoint): No space left" &&
+     [ ! -e "$FULL/s.h5" ] && [ -z "$(find "$FULL" -name '*.tmp*' -o -name '.*.lock')" ]; then
+    ok "full disk, campaign: exit 2, named, no shard or temporary (the checkpoint stays to resume)"
+  else bad "full disk, campaign: exit $rc, $(tail -1 "$T/stderr")"; fi
   full "synth-outcomes" "o\.h5: write failed: $NOSPC" -- $B/dustrim-synth-outcomes -o "$FULL/o.h5"
 else
-  for c in pile agg stats synth-shards testscene synth-outcomes; do skip "full disk, $c: needs root for a tmpfs"; done
+  for c in pile agg stats stats-later synth-shards testscene grow export campaign synth-outcomes; do skip "full disk, $c: needs root for a tmpfs"; done
 fi
 if mount -t tmpfs -o ro,size=64k tmpfs "$RO" 2> /dev/null; then
   MOUNTS+=("$RO")
