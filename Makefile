@@ -67,8 +67,10 @@ export UBSAN_OPTIONS := print_stacktrace=1:halt_on_error=1:exitcode=87
 export LSAN_OPTIONS := suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0
 endif
 FLAGS_ID := $(CC) $(CFLAGS) $(SAN_FLAGS)
+ifneq ($(filter-out clean distclean help,$(or $(MAKECMDGOALS),all)),)
 $(shell mkdir -p $(BUILD); [ "$$(cat $(BUILD)/flags.stamp 2>/dev/null)" = '$(FLAGS_ID)' ] || \
   echo '$(FLAGS_ID)' > $(BUILD)/flags.stamp)
+endif
 ALL_CFLAGS = -std=c11 -D_XOPEN_SOURCE=700 $(CFLAGS) $(SAN_FLAGS) $(WARN) -fopenmp -MMD -MP \
              -Isrc $(shell pkg-config --cflags $(PKGS))
 LDLIBS = $(shell pkg-config --libs $(PKGS)) -lhdf5_hl -fopenmp -lm
