@@ -3,7 +3,10 @@
 # moments of a shard (after 1, 2, ... finished collisions, and once at a
 # random moment in a collision), then run again each time, ends with the
 # same shard as an uninterrupted run (every column but cpu_s, every root
-# attribute) and leaves no checkpoint, temporary or lock file.
+# attribute) and leaves no checkpoint, temporary or lock file.  The forest
+# and grow stages, killed at three moments each and run again, write the
+# same bytes as an uninterrupted run (a kill leaves at most the killed
+# writer's own temporary, never a file under an output's name).
 set -u
 cd "$(dirname "$0")/.."
 B=build/bin
@@ -68,4 +71,28 @@ check "the resumed shard equals the uninterrupted one (cpu_s aside)" \
   'h5diff -q --exclude-path /collisions/cpu_s "$T/whole.h5" "$T/k.h5" > /dev/null 2>&1'
 check "no checkpoint, temporary or lock file is left" \
   '[ ! -e "$part" ] && [ -z "$(find "$T" -name "k.h5.tmp*" -o -name ".k.h5*lock")" ]'
+
+# forest and grow: kill at 3 moments, then a full run; outputs byte-identical
+$B/dustrim-synth-outcomes --set rows=700 -o "$T/outcomes.h5" 2> /dev/null
+FOREST=(--set grid.n_trees=15 --set grid.max_depth=0,6 --set grid.min_leaf=1 --set grid.max_features=0
+        --set grid.folds=3 --outcomes "$T/outcomes.h5")
+GROW=(--config pipeline/config/smoke/grow.conf --predictor constant --set run.realisations=40
+      --projectiles "$T/proj.h5")
+stage_kill() {  # NAME OUTPUT-OPTION-BUILDER: $1 name, then the program and its arguments
+  local name=$1; shift
+  "$@" -o "$T/$name-a.h5" > /dev/null 2>&1
+  local k=0
+  for d in 0.03 0.1 0.25; do
+    "$@" -o "$T/$name-b.h5" > /dev/null 2>&1 & local pid=$!
+    sleep $d
+    kill -9 $pid 2> /dev/null && k=$((k+1))
+    wait $pid 2> /dev/null
+    [ -e "$T/$name-b.h5" ] && { echo "# $name: output present after the kill at $d s (finished first)"; rm -f "$T/$name-b.h5"; }
+  done
+  "$@" -o "$T/$name-b.h5" > /dev/null 2>&1
+  check "$name: killed $k times, then run again: byte-identical to an uninterrupted run" \
+    '[ $k -ge 1 ] && [ -s "$T/$name-a.h5" ] && cmp -s "$T/$name-a.h5" "$T/$name-b.h5"'
+}
+stage_kill forest $B/dustrim-forest "${FOREST[@]}" --metrics "$T/fm.dat" --macros "$T/fm.tex"
+stage_kill grow $B/dustrim-grow "${GROW[@]}" --tables "$T/gt"
 exit $fail
