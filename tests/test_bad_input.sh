@@ -305,16 +305,13 @@ if mount -t tmpfs -o size=16k tmpfs "$FULL" 2> /dev/null; then
     $B/dustrim-pile --config "$IN/pile.conf" -o "$FULL/p.h5" --table "$FULL/p.dat"
   full "agg" "pr\.h5: write failed: $NOSPC" -- $B/dustrim-agg --config $SM/agg.conf -o "$FULL/pr.h5" --table "$FULL/pr.dat"
   full "stats" "write failed: $NOSPC" -- $B/dustrim-stats -o "$FULL/o.h5" "$IN/shards"
-  # outcomes.h5 fits, a table does not: outcomes.h5 is taken back and no
-  # temporary is left (the tables written before the failing one stay,
-  # each whole; make's .DELETE_ON_ERROR removes the stage's targets)
-  rm -rf "${FULL:?}"/*
-  $B/dustrim-stats -o "$IN/o-ok.h5" --tables "$FULL/tables" --summary "$IN/s.txt" --macros "$IN/m.tex" \
-    "$IN/shards" 2> "$T/stderr"; rc=$?
-  if [ $rc = 2 ] && tail -1 "$T/stderr" | grep -qE "tables/.*\.dat: write failed: $NOSPC" &&
-     [ ! -e "$IN/o-ok.h5" ] && [ -z "$(find "$FULL" -name '*.tmp*' -o -name '.*.lock')" ]; then
-    ok "full disk, stats, a later output: exit 2, outcomes.h5 taken back, no temporary left"
-  else bad "full disk, stats, a later output: exit $rc, $(tail -1 "$T/stderr")"; fi
+  # outcomes.h5 fits, a table does not: outcomes.h5 is taken back, and no
+  # table is left (they are staged in a folder beside tables/ and moved in
+  # only when every output is written)
+  full "stats, a later output" "tables\.tmp-[A-Za-z0-9]+/[a-z-]+\.dat: write failed: $NOSPC" -- \
+    $B/dustrim-stats -o "$IN/o-ok.h5" --tables "$FULL/tables" --summary "$IN/s.txt" --macros "$IN/m.tex" "$IN/shards"
+  [ ! -e "$IN/o-ok.h5" ] && ok "full disk, stats: outcomes.h5 taken back after a later failure" ||
+    bad "full disk, stats: outcomes.h5 left after a later failure"
   full "synth-shards" "write failed: $NOSPC" -- \
     $B/dustrim-synth-shards --set synthetic.collisions=3000 --set synthetic.shards=1 -o "$FULL/s"
   full "testscene" "c\.h5: write failed: $NOSPC" -- $B/dustrim-testscene --config $SM/testscene.conf -o "$FULL/c.h5"

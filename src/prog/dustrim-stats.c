@@ -5,6 +5,7 @@
  * writes the tables behind the paper's Figs. 3-11, a key = value summary and
  * LaTeX macros of the numbers the paper quotes (docs/analysis.md). */
 #include <errno.h>
+#include <dirent.h>
 #include <glob.h>
 #include <libgen.h>
 #include <stdio.h>
@@ -107,6 +108,28 @@ static int shard_id_same(const shard_id *a, const char *apath, const shard_id *b
     return err_set(e, ERR_INPUT, "%s: from another campaign than %s: its %s differs (%s, not %s); "
                                  "--allow-mixed merges them anyway", bpath, apath, what,
                    vb[0] ? vb : "none", va[0] ? va : "none");
+}
+
+/* Move every file of the staging folder into dir (made if missing) when ok
+ * is ERR_OK, else delete them; the staging folder goes either way. */
+static int move_tables(const char *stage, const char *dir, int ok, err_t *e)
+{
+    int st = ok;
+    if (st == ERR_OK && mkdir(dir, 0777) != 0 && errno != EEXIST)
+        st = err_set(e, ofile_errno_status(errno), "%s: cannot create: %s", dir, strerror(errno));
+    DIR *d = opendir(stage);
+    for (struct dirent *de; d && (de = readdir(d)) != NULL;) {
+        if (!strcmp(de->d_name, ".") || !strcmp(de->d_name, "..")) continue;
+        char from[2 * H5IO_PATH_MAX], to[2 * H5IO_PATH_MAX];
+        snprintf(from, sizeof from, "%s/%s", stage, de->d_name);
+        snprintf(to, sizeof to, "%s/%s", dir, de->d_name);
+        if (st == ERR_OK && rename(from, to) != 0)
+            st = err_set(e, ERR_RUNTIME, "%s: cannot move into place: %s", to, strerror(errno));
+        if (st != ERR_OK) unlink(from);
+    }
+    if (d) closedir(d);
+    rmdir(stage);
+    return st;
 }
 
 static int cmp_str(const void *a, const void *b)
@@ -324,9 +347,22 @@ static int stats_main(int argc, char **argv, const char **inputs)
              synthetic ? "SYNTHETIC DATA (dustrim-synth-shards, not simulated): " : "",
              h5io_version(), h5io_git(), hash, nrows, sum.excluded, np);
     int wrote_outcomes = st == ERR_OK;
-    if (st == ERR_OK) st = stats_write_tables(&p, all, nrows, tables, label, &e);
+    /* The tables are written into a fresh folder beside their own and moved
+     * in only when every output is written: a failure leaves none of them
+     * half-renewed (issue 16). */
+    char tstage[H5IO_PATH_MAX + 16] = "";
+    if (st == ERR_OK) {
+        snprintf(tstage, sizeof tstage, "%s.tmp-XXXXXX", tables);
+        if (mkdtemp(tstage) == NULL) {
+            st = err_set(&e, ofile_errno_status(errno), "%s: cannot create a folder beside it: %s",
+                         tables, strerror(errno));
+            tstage[0] = '\0';
+        }
+    }
+    if (st == ERR_OK) st = stats_write_tables(&p, all, nrows, tstage, label, &e);
     if (st == ERR_OK) st = stats_write_summary(&p, &sum, &rep, synthetic, summary, &e);
     if (st == ERR_OK) st = stats_write_macros(&p, &sum, synthetic, macros, &e);
+    if (tstage[0]) st = move_tables(tstage, tables, st, &e);
     /* A later output failed: take back outcomes.h5, so that a stage that
      * failed does not leave its main output looking finished. */
     if (st != ERR_OK && wrote_outcomes) unlink(out);
