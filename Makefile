@@ -63,7 +63,23 @@ ifneq ($(CI),)
 WARN += -Werror
 endif
 CFLAGS ?= -O3 -g -fno-math-errno
-ALL_CFLAGS = -std=c11 -D_XOPEN_SOURCE=700 $(CFLAGS) $(WARN) -fopenmp -MMD -MP \
+# SANITIZE=1 (make check SANITIZE=1): AddressSanitizer (with LeakSanitizer)
+# and UndefinedBehaviorSanitizer, every finding fatal; tests/lsan.supp
+# silences third-party leaks only (OSMesa and the GL stack).  The build
+# records its flags (build/flags.stamp), so switching SANITIZE on or off
+# rebuilds everything instead of mixing objects.
+ifneq ($(SANITIZE),)
+SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+export ASAN_OPTIONS := detect_leaks=1:abort_on_error=0:exitcode=86
+export UBSAN_OPTIONS := print_stacktrace=1:halt_on_error=1:exitcode=87
+export LSAN_OPTIONS := suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0
+endif
+FLAGS_ID := $(CC) $(CFLAGS) $(SAN_FLAGS)
+ifneq ($(filter-out clean distclean help,$(or $(MAKECMDGOALS),all)),)
+$(shell mkdir -p $(BUILD); [ "$$(cat $(BUILD)/flags.stamp 2>/dev/null)" = '$(FLAGS_ID)' ] || \
+  echo '$(FLAGS_ID)' > $(BUILD)/flags.stamp)
+endif
+ALL_CFLAGS = -std=c11 -D_XOPEN_SOURCE=700 $(CFLAGS) $(SAN_FLAGS) $(WARN) -fopenmp -MMD -MP \
              -Isrc $(shell pkg-config --cflags $(PKGS))
 LDLIBS = $(shell pkg-config --libs $(PKGS)) -lhdf5_hl -fopenmp -lm
 
@@ -87,7 +103,7 @@ PROGS := $(patsubst src/prog/%.c,$(BIN)/%,$(PROG_SRC))
 TEST_SRC := $(sort $(wildcard tests/test_*.c))
 TESTS := $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
 
-$(OBJ)/%.o: src/%.c | $(DEPS_STAMP)
+$(OBJ)/%.o: src/%.c $(BUILD)/flags.stamp | $(DEPS_STAMP)
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) -c $< -o $@
 
@@ -98,7 +114,7 @@ $(LIB): $(LIB_OBJ)
 	@rm -f $@
 	ar rcs $@ $^
 
-$(OBJ)/prog/%.o: src/prog/%.c | $(DEPS_STAMP)
+$(OBJ)/prog/%.o: src/prog/%.c $(BUILD)/flags.stamp | $(DEPS_STAMP)
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) -c $< -o $@
 
@@ -106,7 +122,7 @@ $(BIN)/%: $(OBJ)/prog/%.o $(LIB)
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) $< $(LIB) $(LDLIBS) -o $@
 
-$(OBJ)/tests/%.o: tests/%.c | $(DEPS_STAMP)
+$(OBJ)/tests/%.o: tests/%.c $(BUILD)/flags.stamp | $(DEPS_STAMP)
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) -Itests -c $< -o $@
 
@@ -114,7 +130,28 @@ $(BUILD)/tests/%: $(OBJ)/tests/%.o $(LIB)
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) $< $(LIB) $(LDLIBS) -o $@
 
--include $(shell find $(OBJ) -name '*.d' -type f 2>/dev/null)
+# ---------------------------------------------------------------------------
+# Fuzzing (tests/fuzz): libFuzzer harnesses for the config parser and the
+# HDF5 readers.  make fuzz builds each with clang (-fsanitize=fuzzer, address,
+# undefined; the library's sources compiled in, so that libFuzzer sees their
+# coverage) and runs it for FUZZ_SECONDS from the committed corpus
+# tests/fuzz/corpus/NAME; new inputs go to build/fuzz/corpus-NAME, a crash to
+# build/fuzz/crash-*.  make check replays the committed corpus through the
+# same harnesses built by $(CC) (tests/test_fuzz_corpus.sh).
+FUZZ_NAMES := conf h5
+FUZZ_SECONDS ?= 60
+FUZZ_CC ?= clang
+FUZZ_REPLAY := $(patsubst %,$(BUILD)/fuzz/replay-%,$(FUZZ_NAMES))
+$(BUILD)/fuzz/replay-%: tests/fuzz/fuzz_%.c tests/fuzz/replay.c $(LIB)
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) tests/fuzz/fuzz_$*.c tests/fuzz/replay.c $(LIB) $(LDLIBS) -o $@
+$(BUILD)/fuzz/fuzz-%: tests/fuzz/fuzz_%.c $(LIB_SRC) VERSION | $(DEPS_STAMP)
+	@mkdir -p $(@D)
+	$(FUZZ_CC) -std=c11 -D_XOPEN_SOURCE=700 -DDUSTRIM_VERSION='"$(VERSION)"' -g -O1 -fopenmp \
+	  -fsanitize=fuzzer,address,undefined -Isrc $(shell pkg-config --cflags $(PKGS)) \
+	  $< $(LIB_SRC) $(LDLIBS) -o $@
+
+-include $(shell find $(BUILD) -name '*.d' -type f 2>/dev/null)
 
 .PHONY: programs tests
 ## programs: build every program (build/bin)
@@ -135,7 +172,7 @@ include pipeline/cluster.mk
 pipeline: $(PIPELINE_OUT)
 
 # ---------------------------------------------------------------------------
-.PHONY: all smoke check check-fresh check-cluster bench stress docs clean distclean help
+.PHONY: all smoke check check-unit check-fresh check-cluster fuzz bench stress docs clean distclean help
 
 # The runs use every core unless the caller chose (make -jN): the
 # campaign's shards and the stages after it are independent jobs.  JOBS sets
@@ -154,7 +191,8 @@ smoke:
 ## check: build and run every test (unit, physics, error paths, pipeline)
 # The tests build the smoke paper and compile the paper's preamble, so the
 # TeX set is checked (and installed as root) first, as for the paper itself.
-check: $(PROGS) $(TESTS) | $(TEX_STAMP) $(CHECK_STAMP)
+# (tests/h5edit damages HDF5 files for tests/test_bad_input.sh)
+check: $(PROGS) $(TESTS) $(BUILD)/tests/h5edit $(FUZZ_REPLAY) | $(TEX_STAMP) $(CHECK_STAMP)
 	@tests/run.sh $(TESTS) $(sort $(wildcard tests/test_*.sh))
 
 ## check-fresh: make check and make smoke on a bare Debian 12 (debootstrap, root; tests/check_fresh.sh)
@@ -164,6 +202,21 @@ check-fresh:
 ## check-cluster: the smoke campaign through a real single-node Slurm (installs slurm-wlm, munge; root)
 check-cluster: $(PROGS)
 	@bash tests/cluster/check_cluster.sh
+
+## fuzz: run each fuzz harness FUZZ_SECONDS (default 60) from its corpus (clang, libFuzzer)
+fuzz: $(patsubst %,$(BUILD)/fuzz/fuzz-%,$(FUZZ_NAMES))
+	@for h in $(FUZZ_NAMES); do mkdir -p $(BUILD)/fuzz/corpus-$$h; \
+	  echo "== fuzz $$h ($(FUZZ_SECONDS) s)"; \
+	  ASAN_OPTIONS=detect_leaks=0 $(BUILD)/fuzz/fuzz-$$h -max_total_time=$(FUZZ_SECONDS) -max_len=65536 \
+	    -artifact_prefix=$(BUILD)/fuzz/crash-$$h- -print_final_stats=1 \
+	    $(BUILD)/fuzz/corpus-$$h tests/fuzz/corpus/$$h 2>&1 | grep -E '^(#[0-9]+.*DONE|stat::number_of_executed_units|==[0-9]+==ERROR|SUMMARY)' \
+	    || true; \
+	  if ls $(BUILD)/fuzz/crash-$$h-* > /dev/null 2>&1; then echo "fuzz $$h: crashes in $(BUILD)/fuzz/"; exit 1; fi; \
+	done
+
+## check-unit: the unit tests and the bad-input suite only (CI runs it with SANITIZE=1)
+check-unit: $(PROGS) $(TESTS) $(BUILD)/tests/h5edit
+	@tests/run.sh $(TESTS) tests/test_bad_input.sh
 
 ## bench: speed and memory benchmarks (tests/bench/bench_*.sh), not timed tests
 bench: $(PROGS) $(TESTS)

@@ -33,8 +33,12 @@ CAMPAIGN_CONF := $(CONF)/campaign.conf
 COLLIDE_MK := $(DATA)/collisions/collide.mk
 COLLIDE_NO_RUN_GOALS := all smoke check programs tests clean distclean help docs bench stress check-cluster \
                         check-fresh install uninstall
+# A config folder without the collide stage's configs (a single stage tried
+# alone) has no collide stage: nothing to ask.
 ifneq ($(filter-out $(COLLIDE_NO_RUN_GOALS),$(or $(MAKECMDGOALS),all)),)
+ifneq ($(wildcard $(COLLIDE_CONF)),)
 include $(COLLIDE_MK)
+endif
 endif
 $(COLLIDE_MK): $(BIN)/dustrim-campaign $(COLLIDE_CONF) $(CAMPAIGN_CONF)
 	@mkdir -p $(@D)

@@ -265,7 +265,8 @@ int claims_write_table(const claims_row *r, size_t n, const char *label, const c
                        err_t *e)
 {
     FILE *f;
-    ERR_TRY(stats_text_open(path, &f, e));
+    ofile_t of;
+    ERR_TRY(stats_text_open(&of, path, &f, e));
     fprintf(f, "# %s\n# the paper's claims, tested (docs/analysis.md, \"Claims\")\n", label);
     fprintf(f, "# 1 id  2 ke_lo (J)  3 ke_hi (J)  4 n  5 n_eff  6 ours  7 lo95  8 hi95  "
                "9 paper  10 test (equal: paper inside our interval; above/below: our interval "
@@ -287,7 +288,7 @@ int claims_write_table(const claims_row *r, size_t n, const char *label, const c
         claims_put(f, r[c].n_needed);
         fprintf(f, "\n");
     }
-    return stats_text_commit(path, f, e);
+    return stats_text_commit(&of, e);
 }
 
 /* A number as LaTeX text: three significant digits, powers of ten in math. */

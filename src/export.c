@@ -137,25 +137,13 @@ done:
     return st;
 }
 
-/* Open path.tmp for a text file. */
-static FILE *text_open(const char *path, char *tmp, size_t ntmp, err_t *e)
+/* Open a text output (a locked unique temporary, src/ofile.h). */
+static FILE *text_open(const char *path, ofile_t *o, err_t *e)
 {
-    snprintf(tmp, ntmp, "%s.tmp", path);
-    FILE *f = fopen(tmp, "w");
-    if (!f) err_set(e, ERR_RUNTIME, "%s: cannot create (%s)", tmp, strerror(errno));
-    return f;
+    return ofile_open(o, path, e) == ERR_OK ? o->fp : NULL;
 }
 
-static int text_close(FILE *f, const char *tmp, const char *path, err_t *e)
-{
-    int bad = ferror(f);
-    bad |= fclose(f) != 0;
-    if (bad || rename(tmp, path) != 0) {
-        remove(tmp);
-        return err_set(e, ERR_RUNTIME, "%s: cannot write", path);
-    }
-    return ERR_OK;
-}
+static int text_close(ofile_t *o, err_t *e) { return ofile_commit(o, e); }
 
 static void xdmf_item(FILE *f, size_t n, int comps, const char *type, int prec, const char *h5,
                       const char *dset)
@@ -207,13 +195,13 @@ static void xdmf_grid(FILE *f, size_t n, const char *name, const double *time, c
  * refuses outside a temporal collection; the time is in STEM.h5 and the dump). */
 static int write_xdmf(const snap_t *s, size_t k, const char *h5path, const char *path, err_t *e)
 {
-    char tmp[H5IO_PATH_MAX];
-    FILE *f = text_open(path, tmp, sizeof tmp, e);
-    if (!f) return ERR_RUNTIME;
+    ofile_t tmp;
+    FILE *f = text_open(path, &tmp, e);
+    if (!f) return e->code;
     fprintf(f, "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n  <Domain>\n");
     xdmf_grid(f, s->n, s->frames[k].name, NULL, base_name(h5path), "/grains");
     fprintf(f, "  </Domain>\n</Xdmf>\n");
-    return text_close(f, tmp, path, e);
+    return text_close(&tmp, e);
 }
 
 /* One frame of a LAMMPS text dump: ITEM: TIME (s), ITEM: TIMESTEP (the
@@ -246,11 +234,11 @@ static void dump_frame(FILE *f, const snap_t *s, size_t step, double time, const
 static int write_dump(const snap_t *s, size_t k, const double *pos, const double *vel,
                       const uint8_t *fate, const int32_t *contacts, const char *path, err_t *e)
 {
-    char tmp[H5IO_PATH_MAX];
-    FILE *f = text_open(path, tmp, sizeof tmp, e);
-    if (!f) return ERR_RUNTIME;
+    ofile_t tmp;
+    FILE *f = text_open(path, &tmp, e);
+    if (!f) return e->code;
     dump_frame(f, s, k, s->frames[k].time, pos, vel, fate, contacts);
-    return text_close(f, tmp, path, e);
+    return text_close(&tmp, e);
 }
 
 int export_frame(snap_t *s, size_t k, const fate_params *fp, const char *stem,
@@ -285,8 +273,8 @@ done:
 int export_series(snap_t *s, const size_t *ks, size_t nk, const fate_params *fp, const char *stem,
                   const h5io_prov *prov, err_t *e)
 {
-    char h5[H5IO_PATH_MAX], xdmf[H5IO_PATH_MAX], dump[H5IO_PATH_MAX], dtmp[H5IO_PATH_MAX],
-        xtmp[H5IO_PATH_MAX];
+    char h5[H5IO_PATH_MAX], xdmf[H5IO_PATH_MAX], dump[H5IO_PATH_MAX];
+    ofile_t dtmp, xtmp;
     if (snprintf(h5, sizeof h5, "%s.h5", stem) >= (int)sizeof h5 - 8)
         return err_set(e, ERR_INPUT, "%s: output path too long", stem);
     snprintf(xdmf, sizeof xdmf, "%s.xdmf", stem);
@@ -313,10 +301,10 @@ int export_series(snap_t *s, const size_t *ks, size_t nk, const fate_params *fp,
     }
     ERR_TRY_GOTO(st, h5io_create(&f, h5, EXPORT_SERIES_SCHEMA, EXPORT_SCHEMA_VERSION, prov, e),
                  done);
-    df = text_open(dump, dtmp, sizeof dtmp, e);
-    xf = df ? text_open(xdmf, xtmp, sizeof xtmp, e) : NULL;
+    df = text_open(dump, &dtmp, e);
+    xf = df ? text_open(xdmf, &xtmp, e) : NULL;
     if (!df || !xf) {
-        st = ERR_RUNTIME;
+        st = e->code;
         goto fail;
     }
     ERR_TRY_GOTO(st, h5io_group(&f, "/grains", "per grain, the same in every frame", e), fail);
@@ -366,9 +354,10 @@ int export_series(snap_t *s, const size_t *ks, size_t nk, const fate_params *fp,
     ERR_TRY_GOTO(st, h5io_attr_str(&f, "/", "source", s->f.path, e), fail);
     ERR_TRY_GOTO(st, h5io_attr_f64(&f, "/", "chondrule_radius", s->chondrule_radius, e), fail);
     ERR_TRY_GOTO(st, h5io_commit(&f, e), fail);
-    st = text_close(df, dtmp, dump, e);
+    st = text_close(&dtmp, e);
     df = NULL;
-    if (st == ERR_OK) st = text_close(xf, xtmp, xdmf, e);
+    if (st == ERR_OK) st = text_close(&xtmp, e);
+    else ofile_abort(&xtmp);
     xf = NULL;
     if (st) {
         remove(h5);
@@ -377,8 +366,8 @@ int export_series(snap_t *s, const size_t *ks, size_t nk, const fate_params *fp,
     goto done;
 fail:
     h5io_abort(&f);
-    if (df) fclose(df), remove(dtmp);
-    if (xf) fclose(xf), remove(xtmp);
+    if (df) ofile_abort(&dtmp);
+    if (xf) ofile_abort(&xtmp);
     df = xf = NULL;
 done:
     free(pos);

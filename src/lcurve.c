@@ -7,6 +7,7 @@
 #include <gsl/gsl_rng.h>
 
 #include "lcurve.h"
+#include "ofile.h"
 #include "rng.h"
 
 #define LCURVE_STREAM "forest-learning"
@@ -192,10 +193,9 @@ static void lcurve_put(FILE *f, double v)
 int lcurve_write_table(const char *path, const learn_setup *s, const lcurve_result *r,
                        err_t *e)
 {
-    char tmp[4200];
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
-    FILE *f = fopen(tmp, "w");
-    if (!f) return err_set(e, ERR_RUNTIME, "%s: cannot write", tmp);
+    ofile_t of;
+    ERR_TRY(ofile_open(&of, path, e));
+    FILE *f = of.fp;
     fprintf(f, "# dustrim-forest: learning curve, %ld random subsets per size of the training "
                "rows, scored on the fixed test rows (docs/forest.md)\n", s->c.learning_repeats);
     fprintf(f, "# fit acc(n) = a - b / sqrt(n), a b rows_for_target: %.6g %.6g %.6g (target "
@@ -217,21 +217,15 @@ int lcurve_write_table(const char *path, const learn_setup *s, const lcurve_resu
         lcurve_put(f, p->mae_loss_sd);
         fprintf(f, "\n");
     }
-    int bad = ferror(f);
-    if (fclose(f) != 0 || bad || rename(tmp, path) != 0) {
-        remove(tmp);
-        return err_set(e, ERR_RUNTIME, "%s: write failed", path);
-    }
-    return ERR_OK;
+    return ofile_commit(&of, e);
 }
 
 int lcurve_write_macros(const char *path, const learn_setup *s, const lcurve_result *r,
                         err_t *e)
 {
-    char tmp[4200];
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
-    FILE *f = fopen(tmp, "w");
-    if (!f) return err_set(e, ERR_RUNTIME, "%s: cannot write", tmp);
+    ofile_t of;
+    ERR_TRY(ofile_open(&of, path, e));
+    FILE *f = of.fp;
     fprintf(f, "%% dustrim-forest: the learning curve (docs/forest.md)\n");
     fprintf(f, "\\newcommand{\\LearnRepeats}{%ld}\n", s->c.learning_repeats);
     if (isfinite(r->a)) fprintf(f, "\\newcommand{\\LearnAsymptotePct}{%.1f}\n", 100 * r->a);
@@ -255,10 +249,5 @@ int lcurve_write_macros(const char *path, const learn_setup *s, const lcurve_res
     if (isfinite(r->acc_without[best]))
         fprintf(f, "\\newcommand{\\LearnAccWithoutKeyPct}{%.1f}\n", 100 * r->acc_without[best]);
     else fprintf(f, "\\newcommand{\\LearnAccWithoutKeyPct}{n/a}\n");
-    int bad = ferror(f);
-    if (fclose(f) != 0 || bad || rename(tmp, path) != 0) {
-        remove(tmp);
-        return err_set(e, ERR_RUNTIME, "%s: write failed", path);
-    }
-    return ERR_OK;
+    return ofile_commit(&of, e);
 }

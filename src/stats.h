@@ -16,6 +16,7 @@
 
 #include "conf.h"
 #include "err.h"
+#include "ofile.h"
 #include "record.h"
 
 #define STATS_SHARD_SCHEMA "dustrim-shard"
@@ -120,7 +121,8 @@ typedef struct {
     size_t rows_in;              /* 1, rows read */
     size_t rows_out;             /* 1, distinct indices */
     size_t duplicates;           /* 1, rows dropped because their index came earlier */
-    size_t conflicts;            /* 1, of those, rows that differ from the kept one */
+    size_t conflicts;            /* 1, of those, rows that differ from the kept one (cpu_s aside) */
+    long long first_conflict;    /* 1, index of the first conflicting duplicate, -1 when none */
     size_t missing;              /* 1, indices absent (0..expected-1, or min..max) */
     long long dup_first[STATS_REPORT_LIST];   /* 1, first duplicated indices */
     size_t ndup_list;
@@ -173,9 +175,10 @@ typedef void (*stats_macro_hook)(void *ctx, FILE *f);
 int stats_write_macros(const stats_params *p, const stats_summary *s, int synthetic,
                        stats_macro_hook extra, void *ctx, const char *path, err_t *e);
 
-/* Text output helpers: open "<path>.tmp"; close, check and rename. */
-int stats_text_open(const char *path, FILE **f, err_t *e);
-int stats_text_commit(const char *path, FILE *f, err_t *e);
+/* Text output helpers: open a locked unique temporary (src/ofile.h); close,
+ * check and rename. */
+int stats_text_open(ofile_t *o, const char *path, FILE **f, err_t *e);
+int stats_text_commit(ofile_t *o, err_t *e);
 
 /* Read an outcomes.h5 (schema dustrim-outcomes v1). *rows malloc'd. */
 int stats_read_outcomes(const char *path, record_t **rows, size_t *n, err_t *e);

@@ -29,6 +29,14 @@ name, as are `inf` and `nan`; an integer key takes no exponent or fraction
 not have an empty or blank entry: `1,,2`, `1,` and `,1` are refused rather
 than read as shorter lists.  Make reads no config itself: it asks the
 programs (`dustrim-campaign --print-make`), so these rules hold everywhere.
+Quoting: a `#` outside double quotes starts a comment, so a value that holds
+`#` (a colour such as `#c9b48f`), a `"` or blanks at its ends is written in
+double quotes, `pile = "#c9b48f"  # the rim's colour`; inside the quotes `\"`
+is a quote and `\\` a backslash, and nothing but a comment may follow the
+closing quote.  A file must be text: a NUL byte or another control character
+(tab and the line ends aside) stops the program naming the line and column;
+a UTF-8 byte-order mark at the start is skipped; a folder given as a config
+is refused as such.
 
 HEAD
 for p in build/bin/dustrim-*; do

@@ -39,8 +39,8 @@ else bad "keys the docs name that no program has: $(echo $errs)"; fi
 # (src/cli.h: --help, --version, --config, --config-doc, --set); any other
 # option must be some program's, or one of these other tools'.
 global=" --help --version --config --config-doc --set "
-# git describe, h5diff, sbatch, apt-get, test_grow's own, the README's placeholder
-foreign=" --always --dirty --exclude-path --array --cpus-per-task --dependency --export --wrap --wait --no-install-recommends --write-library --opt "
+# debootstrap, git describe, h5diff, sbatch, apt-get, test_grow's own, the README's placeholder
+foreign=" --variant --always --dirty --exclude-path --array --cpus-per-task --dependency --export --wrap --wait --no-install-recommends --write-library --opt "
 errs=""
 while IFS= read -r hit; do
   f=${hit%%:*}; rest=${hit#*:}; l=${rest%%:*}; text=${rest#*:}

@@ -30,6 +30,10 @@ static record_t row(int64_t index, double ke, long npile, long disp, long lost)
     r.stratum = -1;
     r.w_log = 1;
     r.w_uniform = 1;
+    /* inputs a reader checks (record_read): one monomer at 1 m/s */
+    r.proj_count = 1;
+    r.speed = 1;
+    r.proj_mass = ke > 0 ? 2 * ke : 1e-15;
     return r;
 }
 
@@ -142,10 +146,18 @@ int main(void)
               copy[3].index == 7,
           "merged rows sorted by index, one per index");
     CHECK(copy[2].displaced_pile == 1, "the first row of a duplicated index is kept");
-    CHECK(rep.duplicates == 2 && rep.conflicts == 1, "2 duplicates, 1 conflicting (got %zu, %zu)",
-          rep.duplicates, rep.conflicts);
+    CHECK(rep.duplicates == 2 && rep.conflicts == 1 && rep.first_conflict == 3,
+          "2 duplicates, 1 conflicting, at index 3 (got %zu, %zu, %lld)", rep.duplicates,
+          rep.conflicts, rep.first_conflict);
     CHECK(rep.missing == 3 && rep.nmiss_list == 1 && rep.miss_lo[0] == 4 && rep.miss_hi[0] == 6,
           "gap 4-6 between smallest and largest index (got %zu)", rep.missing);
+    /* A rerun of one collision differs in cpu_s alone: not a conflict
+     * (dustrim-stats refuses conflicts unless --allow-mixed). */
+    record_t twice[2] = {row(4, 1, 10, 1, 1), row(4, 1, 10, 1, 1)};
+    twice[1].cpu_s = twice[0].cpu_s + 1.5;
+    CHECK(stats_merge(twice, 2, 0, &nout, &rep, &e) == ERR_OK && rep.duplicates == 1 &&
+              rep.conflicts == 0 && rep.first_conflict == -1,
+          "duplicates differing only in cpu_s are no conflict");
     memcpy(copy, rows, sizeof rows);
     CHECK(stats_merge(copy, 6, 10, &nout, &rep, &e) == ERR_OK && rep.missing == 6 &&
               rep.nmiss_list == 3 && rep.miss_lo[0] == 0 && rep.miss_hi[2] == 9,
@@ -244,7 +256,7 @@ int main(void)
     CHECK(st == ERR_OK, "write outcomes.h5 (%s)", e.msg);
     record_t *back = NULL;
     size_t nb = 0;
-    CHECK(stats_read_outcomes(path, &back, &nb, &e) == ERR_OK && nb == nc, "read outcomes.h5");
+    CHECK(stats_read_outcomes(path, &back, &nb, &e) == ERR_OK && nb == nc, "read outcomes.h5 (%s)", e.msg);
     int same = back != NULL;
     for (size_t i = 0; same && i < nc; i++)
         for (size_t c = 0; c < record_ncolumns; c++) {

@@ -197,35 +197,6 @@ static int parse_cores(const char *text, long *cores, int *n, err_t *e)
 
 /* --- fit ------------------------------------------------------------------ */
 
-/* The whole rows of a checkpoint (shard-K.h5.part: a header line, then raw
- * record rows, src/campaign.h); *rows malloc'd.  A torn last row is left. */
-static int part_read(const char *path, record_t **rows, size_t *n, err_t *e)
-{
-    *rows = NULL;
-    *n = 0;
-    FILE *f = fopen(path, "rb");
-    if (f == NULL) return err_set(e, ERR_INPUT, "%s: cannot open", path);
-    int c;
-    while ((c = fgetc(f)) != EOF && c != '\n') {}
-    size_t cap = 0;
-    record_t r;
-    int st = ERR_OK;
-    while (fread(&r, sizeof r, 1, f) == 1) {
-        if (*n == cap) {
-            cap = cap ? 2 * cap : 64;
-            record_t *nr = realloc(*rows, cap * sizeof *nr);
-            if (nr == NULL) {
-                st = err_set(e, ERR_RUNTIME, "out of memory for %s", path);
-                break;
-            }
-            *rows = nr;
-        }
-        (*rows)[(*n)++] = r;
-    }
-    fclose(f);
-    return st;
-}
-
 static int fit_run(const train_run *t, cost_sample **s, size_t *n, size_t *cap, long *nrec,
                    err_t *e)
 {
@@ -261,7 +232,7 @@ static int fit_run(const train_run *t, cost_sample **s, size_t *n, size_t *cap, 
         const char *gp = g.gl_pathv[q];
         size_t gl = strlen(gp);
         if (gl > 5 && !strcmp(gp + gl - 5, ".part")) {
-            ERR_TRY_GOTO(st, part_read(gp, &rows, &nr, e), done);
+            ERR_TRY_GOTO(st, campaign_part_read(gp, &rows, &nr, e), done);
         } else {
             h5io_file f;
             ERR_TRY_GOTO(st, h5io_open(&f, gp, CAMPAIGN_SHARD_SCHEMA, CAMPAIGN_SHARD_VERSION, e),
@@ -507,23 +478,18 @@ out:
 
 /* --- status: the campaign in one line --------------------------------------- */
 
-/* Rows of a checkpoint: its header line, then whole record rows. */
+/* Rows of a checkpoint and their CPU seconds (none when it is missing). */
 static long part_rows(const char *path, double *cpu, err_t *e)
 {
-    (void)e;
     *cpu = 0.0;
-    FILE *f = fopen(path, "rb");
-    if (f == NULL) return 0;
-    int c;
-    while ((c = fgetc(f)) != EOF && c != '\n') {}
-    long n = 0;
-    record_t r;
-    while (fread(&r, sizeof r, 1, f) == 1) {
-        *cpu += r.cpu_s;
-        n++;
-    }
-    fclose(f);
-    return n;
+    record_t *rows = NULL;
+    size_t n = 0;
+    err_t quiet = {0};
+    (void)e;
+    if (campaign_part_read(path, &rows, &n, &quiet) != ERR_OK) return 0;
+    for (size_t i = 0; i < n; i++) *cpu += rows[i].cpu_s;
+    free(rows);
+    return (long)n;
 }
 
 static int do_status(const opts *o, err_t *e)

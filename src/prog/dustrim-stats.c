@@ -5,12 +5,14 @@
  * writes the tables behind the paper's Figs. 3-11, a key = value summary and
  * LaTeX macros of the numbers the paper quotes (docs/analysis.md). */
 #include <errno.h>
+#include <dirent.h>
 #include <glob.h>
 #include <libgen.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "claims.h"
 #include "cli.h"
@@ -30,9 +32,105 @@ static void usage(const cli_opt *opts, FILE *f)
             "          [--tables DIR] [--summary FILE] [--macros FILE] SHARD.h5|DIR...\n"
             "Merge collision shards (files, or folders holding shard-*.h5) into OUTCOMES.h5,\n"
             "sorted by collision index (duplicates and missing indices are reported), and\n"
-            "write the section-3 tables, a key = value summary and LaTeX macros.\n",
+            "write the section-3 tables, a key = value summary and LaTeX macros.\n"
+            "Shards of different campaigns (seed, configuration, libraries) and duplicate\n"
+            "indices with different results are refused unless --allow-mixed is given.\n",
             PROG);
     cli_usage(opts, USAGE_COLUMN, f);
+}
+
+/* What makes two shards parts of one campaign (issue 16): the run seed, the
+ * configuration text apart from the campaign's size and shard count (a
+ * campaign can be regrown or resharded without changing a collision:
+ * campaign.collisions, campaign.shards, synthetic.collisions and
+ * synthetic.shards are left out), and the configuration hashes of the
+ * libraries it read (the "inputs" attribute, paths left out). */
+#define SHARD_CONFIG_MAX 65536
+typedef struct {
+    char seed[32];              /* 1, the run seed as stored */
+    char config[17];            /* 1, FNV-1a hex of the filtered configuration text */
+    char libraries[256];        /* 1, the libraries' hashes, in input order */
+} shard_id;
+
+static int shard_id_size_key(const char *section, const char *line)
+{
+    if (strcmp(section, "campaign") != 0 && strcmp(section, "synthetic") != 0) return 0;
+    return strncmp(line, "shards ", 7) == 0 || strncmp(line, "collisions ", 11) == 0;
+}
+
+static int shard_id_read(h5io_file *f, shard_id *id, err_t *e)
+{
+    memset(id, 0, sizeof *id);
+    char *text = malloc(SHARD_CONFIG_MAX);
+    if (!text) return err_set(e, ERR_RUNTIME, "out of memory");
+    err_t q = {0};
+    if (h5io_get_attr_str(f, "/", "seed", id->seed, sizeof id->seed, &q) != ERR_OK)
+        snprintf(id->seed, sizeof id->seed, "(none)");
+    err_clear(&q);
+    if (h5io_get_attr_str(f, "/", "config", text, SHARD_CONFIG_MAX, &q) != ERR_OK) text[0] = '\0';
+    uint64_t h = CONF_HASH_BASIS;
+    char section[128] = "";
+    for (char *line = text; *line;) {
+        size_t len = strcspn(line, "\n");
+        char one[512];
+        snprintf(one, sizeof one, "%.*s", (int)(len < sizeof one - 1 ? len : sizeof one - 1), line);
+        if (one[0] == '[') snprintf(section, sizeof section, "%.*s", (int)strcspn(one + 1, "]"),
+                                    one + 1);
+        if (!shard_id_size_key(section, one)) h = conf_hash_bytes(h, line, len + (line[len] != 0));
+        line += len + (line[len] != 0);
+    }
+    snprintf(id->config, sizeof id->config, "%016llx", (unsigned long long)h);
+    err_clear(&q);
+    if (h5io_get_attr_str(f, "/", "inputs", text, SHARD_CONFIG_MAX, &q) != ERR_OK) text[0] = '\0';
+    /* "path hash; path hash": keep the hashes */
+    for (char *part = strtok(text, ";"); part; part = strtok(NULL, ";")) {
+        char *sp = strrchr(part, ' ');
+        const char *hash = sp ? sp + 1 : part;
+        size_t used = strlen(id->libraries);
+        snprintf(id->libraries + used, sizeof id->libraries - used, "%s%s", used ? " " : "", hash);
+    }
+    free(text);
+    return ERR_OK;
+}
+
+/* Refuse a shard of another campaign than the first one read. */
+static int shard_id_same(const shard_id *a, const char *apath, const shard_id *b,
+                         const char *bpath, err_t *e)
+{
+    const char *what = NULL, *va = NULL, *vb = NULL;
+    if (strcmp(a->seed, b->seed) != 0) what = "run seed", va = a->seed, vb = b->seed;
+    else if (strcmp(a->config, b->config) != 0)
+        what = "configuration (hash of its text, shard count and size aside)", va = a->config,
+        vb = b->config;
+    else if (strcmp(a->libraries, b->libraries) != 0)
+        what = "pile/projectile libraries (their config hashes)", va = a->libraries,
+        vb = b->libraries;
+    if (!what) return ERR_OK;
+    return err_set(e, ERR_INPUT, "%s: from another campaign than %s: its %s differs (%s, not %s); "
+                                 "--allow-mixed merges them anyway", bpath, apath, what,
+                   vb[0] ? vb : "none", va[0] ? va : "none");
+}
+
+/* Move every file of the staging folder into dir (made if missing) when ok
+ * is ERR_OK, else delete them; the staging folder goes either way. */
+static int move_tables(const char *stage, const char *dir, int ok, err_t *e)
+{
+    int st = ok;
+    if (st == ERR_OK && mkdir(dir, 0777) != 0 && errno != EEXIST)
+        st = err_set(e, ofile_errno_status(errno), "%s: cannot create: %s", dir, strerror(errno));
+    DIR *d = opendir(stage);
+    for (struct dirent *de; d && (de = readdir(d)) != NULL;) {
+        if (!strcmp(de->d_name, ".") || !strcmp(de->d_name, "..")) continue;
+        char from[2 * H5IO_PATH_MAX], to[2 * H5IO_PATH_MAX];
+        snprintf(from, sizeof from, "%s/%s", stage, de->d_name);
+        snprintf(to, sizeof to, "%s/%s", dir, de->d_name);
+        if (st == ERR_OK && rename(from, to) != 0)
+            st = err_set(e, ERR_RUNTIME, "%s: cannot move into place: %s", to, strerror(errno));
+        if (st != ERR_OK) unlink(from);
+    }
+    if (d) closedir(d);
+    rmdir(stage);
+    return st;
 }
 
 static int cmp_str(const void *a, const void *b)
@@ -94,18 +192,23 @@ static int expand(const char **args, int nargs, char ***paths, size_t *np, err_t
     return ERR_OK;
 }
 
-int main(int argc, char **argv)
+/* The program; main owns the input list, so that every early error return
+ * here leaves nothing allocated (LeakSanitizer, issue 16). */
+static int stats_main(int argc, char **argv, const char **inputs)
 {
     int begin = cli_begin(PROG, &argc, &argv); /* --version, --opt=value */
     if (begin >= 0) return begin;
     err_t e = {0};
     cli_sets sets = {0};
     const char *conf = NULL, *out = NULL, *tables = NULL, *summary = NULL, *macros = NULL;
-    const char **inputs = calloc((size_t)argc, sizeof *inputs);
+    int allow_mixed = 0;
     int act = CLI_RUN;
     const cli_opt opts[] = {
         {"--config", CLI_STR, &conf, .help = "FILE\tstats.conf (docs/config.md)"},
         {"--set", CLI_SET, &sets, .help = "k=v\toverride a key (repeatable)"},
+        {"--allow-mixed", CLI_FLAG, &allow_mixed,
+         .help = "\tmerge shards of different campaigns; keep the first of\n"
+                 "conflicting duplicates (noted)"},
         {"--config-doc", CLI_ACTION, &act, .min = CLI_DOC, .help = "\tprint the key table"},
         {"--help", CLI_ACTION, &act, .min = CLI_HELP},
         {"-o", CLI_STR, &out, .help = "FILE\tmerged outcome table"},
@@ -153,13 +256,18 @@ int main(int argc, char **argv)
     size_t inlen = 1;
     char *inlist = calloc(1, 1);
     int st = ERR_OK;
+    shard_id first_id, id;
     for (size_t k = 0; k < np && st == ERR_OK; k++) {
         h5io_file f;
         st = h5io_open(&f, paths[k], STATS_SHARD_SCHEMA, STATS_SHARD_VERSION, &e);
         if (st) break;
         record_t *rows = NULL;
         size_t n = 0;
-        st = record_read(&f, &rows, &n, &e);
+        st = shard_id_read(&f, k == 0 ? &first_id : &id, &e);
+        if (st == ERR_OK && k > 0 && !allow_mixed)
+            st = shard_id_same(&first_id, paths[0], &id, paths[k], &e);
+        if (st == ERR_OK) st = record_read(&f, &rows, &n, &e);
+        if (st == ERR_OK) st = record_check(paths[k], rows, n, &e);
         char hash[64] = "unknown", lab[512];
         err_t quiet = {0};
         h5io_get_attr_str(&f, "/", "config_hash", hash, sizeof hash, &quiet);
@@ -203,6 +311,10 @@ int main(int argc, char **argv)
     size_t nrows = 0;
     stats_merge_report rep;
     st = stats_merge(all, nall, p.expected, &nrows, &rep, &e);
+    if (st == ERR_OK && rep.conflicts && !allow_mixed)
+        st = err_set(&e, ERR_INPUT, "%zu duplicate collision indices hold different results "
+                                    "(the first: index %lld): refusing to merge; --allow-mixed "
+                                    "keeps the first of each", rep.conflicts, rep.first_conflict);
     if (st == ERR_OK && rep.duplicates) {
         fprintf(stderr, "%s: note: %zu duplicate rows dropped (%zu differ from the kept row); "
                         "indices", PROG, rep.duplicates, rep.conflicts);
@@ -248,24 +360,53 @@ int main(int argc, char **argv)
              "(%zu with status != 0 excluded) from %zu shard files",
              synthetic ? "SYNTHETIC DATA (dustrim-synth-shards, not simulated): " : "",
              h5io_version(), h5io_git(), hash, nrows, sum.excluded, np);
-    if (st == ERR_OK) st = stats_write_tables(&p, all, nrows, tables, label, &e);
+    int wrote_outcomes = st == ERR_OK;
+    /* The tables are written into a fresh folder beside their own and moved
+     * in only when every output is written: a failure leaves none of them
+     * half-renewed (issue 16). */
+    char tstage[H5IO_PATH_MAX + 16] = "";
+    if (st == ERR_OK) {
+        snprintf(tstage, sizeof tstage, "%s.tmp-XXXXXX", tables);
+        if (mkdtemp(tstage) == NULL) {
+            st = err_set(&e, ofile_errno_status(errno), "%s: cannot create a folder beside it: %s",
+                         tables, strerror(errno));
+            tstage[0] = '\0';
+        }
+    }
+    if (st == ERR_OK) st = stats_write_tables(&p, all, nrows, tstage, label, &e);
     if (st == ERR_OK) st = stats_write_summary(&p, &sum, &rep, synthetic, summary, &e);
-    /* The paper's claims, tested: tables/claims.dat and their macros. */
+    /* The paper's claims, tested: tables/claims.dat (staged with the other
+     * tables) and their macros. */
     claims_row claims[CLAIMS_MAX];
     claims_out co = {claims, claims_ndefs};
     if (st == ERR_OK) st = claims_evaluate(&p, all, nrows, claims, &e);
     if (st == ERR_OK) {
-        char cpath[H5IO_PATH_MAX + 16];
-        snprintf(cpath, sizeof cpath, "%s/claims.dat", tables);
+        char cpath[H5IO_PATH_MAX + 32];
+        snprintf(cpath, sizeof cpath, "%s/claims.dat", tstage);
         st = claims_write_table(claims, claims_ndefs, label, cpath, &e);
     }
     if (st == ERR_OK) st = stats_write_macros(&p, &sum, synthetic, claims_hook, &co, macros, &e);
+    if (tstage[0]) st = move_tables(tstage, tables, st, &e);
+    /* A later output failed: take back outcomes.h5, so that a stage that
+     * failed does not leave its main output looking finished. */
+    if (st != ERR_OK && wrote_outcomes) unlink(out);
     free(text);
     free(all);
     free(inlist);
     for (size_t k = 0; k < np; k++) free(paths[k]);
     free(paths);
-    free(inputs);
     if (st) return cli_fail(PROG, &e);
     return 0;
+}
+
+int main(int argc, char **argv)
+{
+    const char **inputs = calloc((size_t)argc, sizeof *inputs);
+    if (inputs == NULL) {
+        fprintf(stderr, "%s: out of memory\n", PROG);
+        return ERR_RUNTIME;
+    }
+    int st = stats_main(argc, argv, inputs);
+    free(inputs);
+    return st;
 }
