@@ -27,9 +27,19 @@ static const conf_key collide_keys[] = {
      offsetof(collide_params, law), "contact law (docs/physics.md lists them)"},
     {"model", "material", CONF_STR, "", "builtin", 0, 0, NULL, offsetof(collide_params, material),
      "material file (pipeline/config/materials/*.conf); builtin: the built-in paper ice"},
+    {"model", "eta_form", CONF_STR, "", "paper_dt", 0, 0, "contact_time|paper_dt",
+     offsetof(collide_params, eta_form),
+     "friction regularisation eta of the sliding, rolling and twisting friction: contact_time = "
+     "m_red / (eta_time x the pair's Hertz contact time at its adhesion-well speed), independent "
+     "of dt; paper_dt = the paper's eta_factor m_red / dt (docs/physics.md)"},
+    {"model", "eta_time", CONF_REAL, "1", "0.2", 1e-4, 100, NULL,
+     offsetof(collide_params, eta_time),
+     "eta_form contact_time: the friction's relaxation time m_red / eta in units of the pair's "
+     "Hertz contact time at its adhesion-well speed; 0.2 = the paper's eta at dt_factor 0.02 "
+     "(docs/physics.md)"},
     {"model", "eta_factor", CONF_REAL, "1", "0.1", 1e-6, 10, NULL,
      offsetof(collide_params, eta_factor),
-     "friction regularisation eta = eta_factor m_red / dt (paper: 0.1)"},
+     "eta_form paper_dt: friction regularisation eta = eta_factor m_red / dt (paper: 0.1)"},
     {"model", "energy_max", CONF_REAL, "1", "0.05", 1e-9, 1e9, NULL,
      offsetof(collide_params, energy_max),
      "safety: stop (status 6) when the energy budget is off by more than this fraction of the "
@@ -197,10 +207,7 @@ void collide_hash_hex(const collide_params *P, const material_t *mat, char out[1
 /* The speed a pair reaches falling into the adhesion well. */
 static double well_speed(const contact_model *cm, double rred, double mred)
 {
-    double well = 0.0;
-    if (cm->gamma_eff > 0.0) well = contact_fadh(cm, rred) * contact_delta_eq(cm, rred);
-    else if (!strcmp(cm->law->name, "jkr")) well = contact_jkr_fc(cm, rred) * contact_jkr_dc(cm, rred);
-    return sqrt(2.0 * well / mred);
+    return contact_well_speed(cm, rred, mred);
 }
 
 double collide_timestep(const collide_params *P, const contact_model *cm, double r_min,
@@ -220,7 +227,8 @@ int collide_model(const collide_params *P, const material_t *mat, double stiffne
 {
     material_t m = *mat;
     m.Y *= stiffness;
-    return contact_setup(cm, &m, P->law, P->eta_factor, 1.0, e);
+    ERR_TRY(contact_setup(cm, &m, P->law, P->eta_factor, 1.0, e));
+    return contact_set_eta(cm, P->eta_form, P->eta_time, e);
 }
 
 /* Stiffness factor actually used: speed.stiffness, raised so that the Hertz

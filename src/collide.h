@@ -24,7 +24,9 @@ typedef struct {
     /* [model] */
     char law[CONF_STR_MAX];  /* contact law name (contact_laws) */
     char material[CONF_STR_MAX]; /* material file, "builtin" = the built-in paper ice */
-    double eta_factor;       /* 1, eta = eta_factor m_red / dt (paper: 0.1) */
+    char eta_form[CONF_STR_MAX]; /* friction regularisation form (contact_eta_forms) */
+    double eta_time;         /* 1, contact_time form: m_red / eta in well-speed contact times */
+    double eta_factor;       /* 1, paper_dt form: eta = eta_factor m_red / dt (paper: 0.1) */
     double energy_max;       /* 1, stop when the budget error exceeds this x the largest energy held */
     int eta_coordination;    /* 1, eta of a contact / the larger coordination number of its grains */
     double dt;               /* s, fixed timestep; 0 = the rule dt_factor x t_c */

@@ -224,6 +224,77 @@ const contact_law contact_laws[] = {
 };
 const int contact_nlaws = sizeof contact_laws / sizeof contact_laws[0];
 
+/* ---- the friction regularisation eta (docs/physics.md) ---- */
+
+double contact_well_speed(const contact_model *cm, double rred, double mred)
+{
+    double well = 0.0;
+    if (cm->gamma_eff > 0.0) well = contact_fadh(cm, rred) * contact_delta_eq(cm, rred);
+    else if (!strcmp(cm->law->name, "jkr")) well = contact_jkr_fc(cm, rred) * contact_jkr_dc(cm, rred);
+    return sqrt(2.0 * well / mred);
+}
+
+/* The paper's form (Method, eq. e_visc): eta = eta_factor m_red / dt. */
+static double eta_paper_dt(const contact_model *cm, double rred, double mred)
+{
+    (void)rred;
+    return cm->eta_factor * mred / cm->dt;
+}
+
+/* The contact-time form: eta = m_red / (eta_time t_w) with t_w the Hertz
+ * contact time of the pair at its adhesion-well speed v_w.  For both
+ * adhesive laws the well energy is W = K R^(4/3) (paper: f_adh delta_eq =
+ * 4 pi gamma_eff (3 pi gamma_eff / M)^(2/3) R^(4/3); JKR: F_c delta_c =
+ * 3 pi gamma a0^2 / (2 6^(1/3)), a0^2 ~ R^(4/3)), so v_w^2 = 2 W / m and
+ * t_w = 2.868 (m^2 / (R M^2 v_w))^(1/5) = C sqrt(m) / cbrt(R): eta =
+ * eta_k sqrt(m_red) cbrt(R_red), eta_k = 1 / (eta_time C) fixed once
+ * (contact_set_eta; test_contact checks it against the direct formula). */
+static double eta_contact_time(const contact_model *cm, double rred, double mred)
+{
+    return cm->eta_k * sqrt(mred) * cbrt(rred);
+}
+
+const contact_eta_form contact_eta_forms[] = {
+    {"contact_time",
+     "eta = m_red / (eta_time t_w), t_w the Hertz contact time of the pair at its adhesion-well "
+     "speed: a material constant per pair, independent of the timestep; eta_time 0.2 gives the "
+     "paper's 0.1 m_red / dt at the default dt_factor 0.02 for any pair struck below its well "
+     "speed",
+     eta_contact_time},
+    {"paper_dt",
+     "the paper's eta = eta_factor m_red / dt (eta_factor 0.1): the friction changes with the "
+     "timestep",
+     eta_paper_dt},
+};
+const int contact_neta_forms = sizeof contact_eta_forms / sizeof contact_eta_forms[0];
+
+const char *contact_eta_choices(void) { return "contact_time|paper_dt"; }
+
+int contact_set_eta(contact_model *cm, const char *form, double eta_time, err_t *e)
+{
+    if (!strcmp(form, "paper_dt")) {
+        cm->eta_form = &contact_eta_forms[1];
+        return ERR_OK;
+    }
+    if (strcmp(form, "contact_time"))
+        return err_set(e, ERR_INPUT, "model.eta_form: unknown friction regularisation '%s' "
+                       "(choices %s)", form, contact_eta_choices());
+    if (!(eta_time > 0.0) || !isfinite(eta_time))
+        return err_set(e, ERR_INPUT, "model.eta_time: must be a positive number (got %g)",
+                       eta_time);
+    cm->eta_form = &contact_eta_forms[0];
+    cm->eta_time = eta_time;
+    cm->eta_k = 0.0;
+    if (!cm->friction) return ERR_OK; /* no friction: eta is never used */
+    /* C from a unit reference pair (R = 1 m, m = 1 kg): t_w = C sqrt(m) / cbrt(R) */
+    double vw = contact_well_speed(cm, 1.0, 1.0);
+    if (!(vw > 0.0))
+        return err_set(e, ERR_INPUT, "model.eta_form: contact_time needs an adhesive law (law %s "
+                       "has no adhesion well)", cm->law->name);
+    cm->eta_k = 1.0 / (eta_time * contact_hertz_time(cm, 1.0, 1.0, vw));
+    return ERR_OK;
+}
+
 const contact_law *contact_find(const char *name)
 {
     for (int i = 0; i < contact_nlaws; i++)
@@ -244,6 +315,7 @@ int contact_setup(contact_model *cm, const material_t *mat, const char *law, dou
     cm->gamma = mat->gamma;
     cm->xi = mat->xi;
     cm->eta_factor = eta_factor;
+    cm->eta_form = &contact_eta_forms[1]; /* paper_dt until contact_set_eta */
     cm->dt = dt;
     cm->law->init(cm);
     cm->A = cm->damping ? mat->A : 0.0;

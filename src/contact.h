@@ -14,6 +14,7 @@
 #include "material.h"
 
 typedef struct contact_law contact_law;
+typedef struct contact_eta_form contact_eta_form;
 
 typedef struct {
     const contact_law *law;  /* the chosen row */
@@ -23,8 +24,13 @@ typedef struct {
     double gamma;            /* J/m^2, surface energy of one surface */
     double gamma_eff;        /* J/m^2, 2 gamma (0 when the law has no adhesion) */
     double xi;               /* m, rolling yield distance */
-    double eta_factor;       /* 1, eta = eta_factor * m_red / dt (paper: 0.1) */
-    double dt;               /* s, the run's timestep (sets eta) */
+    const contact_eta_form *eta_form; /* the friction regularisation's row (contact_eta_forms) */
+    double eta_factor;       /* 1, paper_dt form: eta = eta_factor * m_red / dt (paper: 0.1) */
+    double eta_time;         /* 1, contact_time form: eta = m_red / (eta_time t_w), t_w the
+                                pair's Hertz contact time at its adhesion-well speed */
+    double eta_k;            /* kg^(1/2) m^(-1/3) s^-1, contact_time form: eta =
+                                eta_k sqrt(m_red) cbrt(R_red) (fixed by contact_set_eta) */
+    double dt;               /* s, the run's timestep (sets eta in the paper_dt form) */
     int damping, adhesion, friction; /* 1 when the law has the channel */
 } contact_model;
 
@@ -37,6 +43,7 @@ typedef struct {
     double vr[3];            /* m/s, rolling velocity R_red (omega_i - omega_j) x n */
     double vtw;              /* m/s, twisting velocity R_red (omega_i - omega_j) . n */
     int state;               /* 1, pair state after this step's state rule */
+    double eta;              /* kg/s, the pair's friction regularisation (contact_eta) */
     double share;            /* 1, this contact's share of the friction regularisation eta
                                 (dem: 1 / the larger coordination number of its grains when
                                 model.eta_coordination is on; 0 counts as 1, the whole eta) */
@@ -79,6 +86,37 @@ struct contact_law {
     /* 1: force is contact_paper_force, which the engine may call inline */
     int force_inline;
 };
+
+/* The friction regularisation eta (kg/s) of a pair: how the paper's
+ * f = -v min(eta |v|, cap) / |v| fixes eta (docs/physics.md, "The friction
+ * regularisation").  One row per form: name, doc and the pair's eta. */
+struct contact_eta_form {
+    const char *name;
+    const char *doc;
+    double (*eta)(const contact_model *cm, double rred, double mred);
+};
+
+extern const contact_eta_form contact_eta_forms[];
+extern const int contact_neta_forms;
+
+/* "contact_time|paper_dt" for the config schema. */
+const char *contact_eta_choices(void);
+
+/* Choose the friction regularisation form by name with its constant
+ * eta_time (contact_time form; the paper_dt form uses cm->eta_factor and
+ * cm->dt); validates.  contact_setup leaves cm on paper_dt. */
+int contact_set_eta(contact_model *cm, const char *form, double eta_time, err_t *e);
+
+/* The pair's eta (kg/s) under cm's form. */
+static inline double contact_eta(const contact_model *cm, double rred, double mred)
+{
+    return cm->eta_form->eta(cm, rred, mred);
+}
+
+/* Speed (m/s) a pair reaches falling into its adhesion well (paper law:
+ * sqrt(2 f_adh delta_eq / m_red); JKR: sqrt(2 F_c delta_c / m_red); 0 without
+ * adhesion). */
+double contact_well_speed(const contact_model *cm, double rred, double mred);
 
 extern const contact_law contact_laws[];
 extern const int contact_nlaws;
@@ -128,7 +166,7 @@ static inline double contact_fadh(const contact_model *cm, double rred)
 }
 
 /* ---- friction shared by the paper law and JKR (paper eqs. e_sl, e_ro, e_tw,
- * e_visc): f = -v/|v| min(eta |v|, cap), eta = eta_factor m_red / dt; the
+ * e_visc): f = -v/|v| min(eta |v|, cap), eta the pair's (contact_eta); the
  * rolling and twisting torques act through the lever R_red, so their caps
  * become the pseudo-forces D_r / R_red and D_t / R_red. */
 static inline void contact_reg_friction(double eta, const double *v, double cap, double *f, double *p)
@@ -151,11 +189,12 @@ static inline void contact_reg_friction(double eta, const double *v, double cap,
 static inline __attribute__((always_inline)) void contact_friction(const contact_model *cm, const contact_in *in, double a, double froll,
                      contact_out *o)
 {
-    /* The paper's eta = eta_factor m_red / dt, times the contact's share: a
-     * grain with n_c contacts feels n_c such dampers, and their explicit sum
-     * is unstable above a few contacts (docs/physics.md, "Friction
-     * regularisation in packings"). */
-    double eta = cm->eta_factor * in->mred / cm->dt * (in->share > 0.0 ? in->share : 1.0);
+    /* The pair's eta (contact_eta: the paper's eta_factor m_red / dt or the
+     * contact-time form), times the contact's share: a grain with n_c
+     * contacts feels n_c such dampers, and their explicit sum is unstable
+     * above a few contacts (docs/physics.md, "Friction regularisation in
+     * packings"). */
+    double eta = in->eta * (in->share > 0.0 ? in->share : 1.0);
     double inv_lever = 1.0 / in->rred;
     double cap_slide = 0.5 * cm->G * M_PI * a * a;            /* eq. e_sl */
     double cap_roll = 2.0 * froll * cm->xi * inv_lever;       /* eq. e_ro, / lever */

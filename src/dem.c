@@ -67,7 +67,7 @@ static int pair_capacity(dem_t *d, size_t np, err_t *e)
 {
     if (np <= d->pcap) return ERR_OK;
     size_t cap = np + np / 4 + 64;
-    double **dd[] = {&d->prred, &d->pmred, &d->pd[0], &d->pd[1], &d->pg[0], &d->pg[1]};
+    double **dd[] = {&d->prred, &d->pmred, &d->peta, &d->pd[0], &d->pd[1], &d->pg[0], &d->pg[1]};
     for (size_t i = 0; i < sizeof dd / sizeof dd[0]; i++) {
         double *q = realloc(*dd[i], cap * sizeof(double));
         if (!q) return err_set(e, ERR_RUNTIME, "out of memory for %zu pairs", cap);
@@ -307,6 +307,7 @@ static int build_list(dem_t *d, err_t *e)
         int32_t i = d->nl.pi[k], j = d->nl.pj[k];
         d->prred[k] = DEM_R(d, i) * DEM_R(d, j) / (DEM_R(d, i) + DEM_R(d, j));
         d->pmred[k] = DEM_M(d, i) * DEM_M(d, j) / (DEM_M(d, i) + DEM_M(d, j));
+        d->peta[k] = d->cm.friction ? contact_eta(&d->cm, d->prred[k], d->pmred[k]) : 0.0;
         double ex = DEM_XP(d, i) - DEM_XP(d, j), ey = DEM_YP(d, i) - DEM_YP(d, j),
                ez = DEM_ZP(d, i) - DEM_ZP(d, j);
         double dl = DEM_R(d, i) + DEM_R(d, j) - sqrt(ex * ex + ey * ey + ez * ez);
@@ -356,7 +357,8 @@ static inline void cross3(const double *a, const double *b, double *c)
 /* One contact between grain i (velocity vi, spin wi, radius ri) and a
  * partner (vj, wj, rj; the wall has zero velocity and spin) along n. */
 static inline __attribute__((always_inline)) void
-one_contact(const contact_model *cm, double delta, double rred, double mred, double share, int s,
+one_contact(const contact_model *cm, double delta, double rred, double mred, double eta,
+            double share, int s,
             const double *n, const double *vi, const double *wi, double ri, const double *vj,
             const double *wj, double rj, contact_out *out, double *force, double *ti, double *tj)
 {
@@ -383,6 +385,7 @@ one_contact(const contact_model *cm, double delta, double rred, double mred, dou
     in.vtw = rred * (om[0] * n[0] + om[1] * n[1] + om[2] * n[2]);
     in.state = s;
     in.share = share;
+    in.eta = eta;
     if (cm->law->force_inline) contact_paper_force(cm, &in, out);
     else cm->law->force(cm, &in, out);
     double nxf[3], nxr[3];
@@ -426,6 +429,7 @@ typedef struct {
     double ex[DEM_LANES], ey[DEM_LANES], ez[DEM_LANES]; /* m, x_i - x_j */
     double dist[DEM_LANES], delta[DEM_LANES];   /* m */
     double rred[DEM_LANES], mred[DEM_LANES];    /* m, kg */
+    double eta[DEM_LANES];                      /* kg/s, friction regularisation (contact_eta) */
     double ri[DEM_LANES], rj[DEM_LANES];        /* m */
     double nc[DEM_LANES];                       /* 1, larger coordination number */
     double vix[DEM_LANES], viy[DEM_LANES], viz[DEM_LANES]; /* m/s, predicted */
@@ -483,7 +487,7 @@ static inline __attribute__((always_inline)) void lanes_paper_law(const contact_
                                                                   const int fric)
 {
     const double c43M = 4.0 / 3.0 * cm->M, A = cm->A;
-    const double gam = cm->gamma_eff, ef = cm->eta_factor, dt = cm->dt, xi = cm->xi;
+    const double gam = cm->gamma_eff, xi = cm->xi;
     const double cslide = 0.5 * cm->G * M_PI, ctwist = cm->G * (1.0 / (3.0 * M_PI));
     const int n = b->n;
     for (int l = 0; l < n; l++) {
@@ -522,7 +526,7 @@ static inline __attribute__((always_inline)) void lanes_paper_law(const contact_
         double ftx = 0.0, fty = 0.0, ftz = 0.0, frx = 0.0, fry = 0.0, frz = 0.0, ftw = 0.0;
         double ps = 0.0, pr = 0.0, pt = 0.0;
         if (fric) {
-            const double eta = ef * b->mred[l] / dt * lanes_pick(share > 0.0, share, 1.0);
+            const double eta = b->eta[l] * lanes_pick(share > 0.0, share, 1.0);
             const double inv_lever = 1.0 / rred;
             const double cap_slide = cslide * sd * sd;
             const double cap_roll = 2.0 * fadh * xi * inv_lever;
@@ -578,7 +582,8 @@ static void lanes_force(const contact_model *cm, int ecoord, dem_lanes *b)
         double wi[3] = {b->wix[l], b->wiy[l], b->wiz[l]}, wj[3] = {b->wjx[l], b->wjy[l], b->wjz[l]};
         double share = ecoord && b->nc[l] > 1.0 ? 1.0 / b->nc[l] : 1.0, f[3], ti[3], tj[3];
         contact_out out;
-        one_contact(cm, b->delta[l], b->rred[l], b->mred[l], share, b->s[l], nv, vi, wi, b->ri[l],
+        one_contact(cm, b->delta[l], b->rred[l], b->mred[l], b->eta[l], share, b->s[l], nv, vi,
+                    wi, b->ri[l],
                     vj, wj, b->rj[l], &out, f, ti, tj);
         b->fx[l] = f[0], b->fy[l] = f[1], b->fz[l] = f[2];
         b->tix[l] = ti[0], b->tiy[l] = ti[1], b->tiz[l] = ti[2];
@@ -617,7 +622,7 @@ static void pair_chunk(dem_t *d, size_t ch)
     const int ecoord = d->par.eta_coordination;
     /* the arrays, read once (the byte-sized stores below could alias d) */
     const double *const gx = d->gx, *const gv = d->gv;
-    const double *const prred = d->prred, *const pmred = d->pmred;
+    const double *const prred = d->prred, *const pmred = d->pmred, *const peta = d->peta;
     const int32_t *const pi = d->nl.pi, *const pj = d->nl.pj;
     const double *const pdo = d->pd[o];
     double *const pdc = d->pd[c], *const pgc = d->pg[c];
@@ -689,7 +694,7 @@ static void pair_chunk(dem_t *d, size_t ch)
             b.k[l] = k, b.s[l] = s;
             b.ex[l] = bex[q], b.ey[l] = bey[q], b.ez[l] = bez[q];
             b.dist[l] = bdist[q], b.delta[l] = delta;
-            b.rred[l] = rred, b.mred[l] = pmred[k];
+            b.rred[l] = rred, b.mred[l] = pmred[k], b.eta[l] = peta[k];
             b.ri[l] = gx[DEM_GX * (size_t)i + DEM_GX_R];
             b.rj[l] = gx[DEM_GX * (size_t)j + DEM_GX_R];
             const double *vi = gv + DEM_GV * (size_t)i, *vj = gv + DEM_GV * (size_t)j;
@@ -744,6 +749,7 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
     const int ecoord = d->par.eta_coordination;
     /* the arrays, read once (the byte-sized stores below could alias d) */
     const double *const gx = d->gx, *const sf = d->sf;
+    const uint8_t *const origin = d->origin;
     double *const gk = d->gk;
     double *const gv = d->gv;
     const int32_t *const start = d->nl.start;
@@ -827,6 +833,7 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
                     b.ex[l] = wex, b.ey[l] = wey, b.ez[l] = wez;
                     b.dist[l] = dist, b.delta[l] = delta;
                     b.rred[l] = rred, b.mred[l] = gk[DEM_GK * p + DEM_GK_M];
+                    b.eta[l] = d->g0[DEM_G0 * p + DEM_G0_WE];
                     b.ri[l] = rp, b.rj[l] = wr;
                     b.nc[l] = gvp[DEM_GV_NC];
                     b.vix[l] = gvp[DEM_GV_VX], b.viy[l] = gvp[DEM_GV_VY], b.viz[l] = gvp[DEM_GV_VZ];
@@ -852,7 +859,10 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
             }
             const double *const gxp = gx + DEM_GX * p;
             double *const g = gk + DEM_GK * p;
-            if (tau > 0.0 &&
+            /* the drag stands in for the rim beyond the patch: it acts on
+             * pile grains that moved out of the pile's radial extent, never
+             * on the incoming projectile (paper, Method; docs/physics.md) */
+            if (tau > 0.0 && origin[p] == DEM_ORIGIN_PILE &&
                 gxp[DEM_GX_X] * gxp[DEM_GX_X] + gxp[DEM_GX_Y] * gxp[DEM_GX_Y] > rdrag2) {
                 /* velocities predicted to the end of the step */
                 double v[3] = {gvp[DEM_GV_VX], gvp[DEM_GV_VY], gvp[DEM_GV_VZ]};
@@ -1082,6 +1092,7 @@ int dem_init(dem_t *d, size_t n, const double *pos, const double *vel, const dou
         }
         DEM_R(d, i) = radius[i];
         DEM_WRRED(d, i) = radius[i] * par->wall_radius / (radius[i] + par->wall_radius);
+        DEM_WETA(d, i) = cm->friction ? contact_eta(cm, DEM_WRRED(d, i), mass[i]) : 0.0;
         DEM_M(d, i) = mass[i];
         DEM_INVM(d, i) = 1.0 / mass[i];
         DEM_INVI(d, i) = 1.0 / (SPHERE_INERTIA * mass[i] * radius[i] * radius[i]);
@@ -1153,7 +1164,7 @@ void dem_free(dem_t *d)
     free(d->xlist), free(d->wxlist), free(d->chunk_nx);
     free(d->gx), free(d->gk), free(d->g0), free(d->gv);
     free(d->ain), free(d->alist), free(d->newg), free(d->plist), free(d->newp), free(d->pin);
-    free(d->prred), free(d->pmred), free(d->pd[0]), free(d->pd[1]), free(d->pg[0]);
+    free(d->prred), free(d->pmred), free(d->peta), free(d->pd[0]), free(d->pd[1]), free(d->pg[0]);
     free(d->pg[1]), free(d->ps[0]), free(d->ps[1]), free(d->pact), free(d->pcross);
     free(d->sf), free(d->sact), free(d->chunk_p), free(d->chunk_first);
     neigh_free(&d->nl);

@@ -28,6 +28,9 @@ enum {
     DEM_NDISS
 };
 
+/* Grain origin tags (dem_init's origin): the drag acts on pile grains only. */
+enum { DEM_ORIGIN_PILE = 0, DEM_ORIGIN_PROJECTILE = 1 };
+
 /* Failure codes (record status): 0 ok. */
 enum { DEM_OK = 0, DEM_FAIL_NAN = 3, DEM_FAIL_OVERLAP = 4, DEM_FAIL_DT = 5, DEM_FAIL_ENERGY = 6 };
 
@@ -39,7 +42,8 @@ typedef struct {
     double wall_radius;      /* m, chondrule radius R_ch */
     double wall_center[3];   /* m, chondrule centre */
     double drag_tau;         /* s, drag time F = -m v / tau (0: no drag) */
-    double drag_radius;      /* m, drag acts on grains with sqrt(x^2 + y^2) beyond this */
+    double drag_radius;      /* m, drag acts on pile grains (origin DEM_ORIGIN_PILE) with
+                                sqrt(x^2 + y^2) beyond this, never on the projectile */
     long sort_every;         /* 1, spatial sort every this many list rebuilds (0: never) */
     double overlap_max;      /* 1, stop when delta / R_red exceeds this */
     double dt_max_fraction;  /* 1, stop when dt exceeds this fraction of the shortest contact time */
@@ -58,7 +62,8 @@ typedef struct {
  *   gk: velocity (m/s), spin (rad/s), force (N), torque (N m), 1/m (1/kg),
  *       1/I (1/(kg m^2)) and m (kg): the drift and the closing kick;
  *   g0: position at the last list build, and before the last drift (m),
- *       and the reduced radius R r / (R + r) of the grain and the wall (m);
+ *       the reduced radius R r / (R + r) of the grain and the wall (m) and
+ *       that contact's friction regularisation eta (kg/s, contact_eta);
  *   gv: velocity (m/s) and spin (rad/s) predicted to the end of the step and
  *       the grain's active contacts (grains and wall) at the last step (1):
  *       the pair loop, for two grains at once.
@@ -69,7 +74,8 @@ enum {
     DEM_GK_FX, DEM_GK_FY, DEM_GK_FZ, DEM_GK_TX, DEM_GK_TY, DEM_GK_TZ,
     DEM_GK_IM, DEM_GK_II, DEM_GK_M, DEM_GK = 16
 };
-enum { DEM_G0_X0, DEM_G0_Y0, DEM_G0_Z0, DEM_G0_XP, DEM_G0_YP, DEM_G0_ZP, DEM_G0_WR, DEM_G0 = 8 };
+enum { DEM_G0_X0, DEM_G0_Y0, DEM_G0_Z0, DEM_G0_XP, DEM_G0_YP, DEM_G0_ZP, DEM_G0_WR, DEM_G0_WE,
+       DEM_G0 = 8 };
 enum { DEM_GV_VX, DEM_GV_VY, DEM_GV_VZ, DEM_GV_WX, DEM_GV_WY, DEM_GV_WZ, DEM_GV_NC, DEM_GV = 8 };
 
 #define DEM_ROW(d, a, n, p, f) ((d)->a[(size_t)(n) * (size_t)(p) + (f)])
@@ -99,6 +105,7 @@ enum { DEM_GV_VX, DEM_GV_VY, DEM_GV_VZ, DEM_GV_WX, DEM_GV_WY, DEM_GV_WZ, DEM_GV_
 #define DEM_YP(d, p) DEM_ROW(d, g0, DEM_G0, p, DEM_G0_YP)
 #define DEM_ZP(d, p) DEM_ROW(d, g0, DEM_G0, p, DEM_G0_ZP)
 #define DEM_WRRED(d, p) DEM_ROW(d, g0, DEM_G0, p, DEM_G0_WR)
+#define DEM_WETA(d, p) DEM_ROW(d, g0, DEM_G0, p, DEM_G0_WE)
 
 /* Grain activity (dem_freeze): active grains are integrated; frozen grains
  * stay at rest and cost no force evaluation until woken; pinned grains are
@@ -122,7 +129,7 @@ typedef struct {
     double *gx, *gk, *g0, *gv; /* the packed rows (see DEM_GX ...; units per field there) */
     double *calm;            /* s, how long the grain has been slower than sleep_speed */
     int64_t *id;             /* 1, original index of each grain (spatial sorting permutes) */
-    uint8_t *origin;         /* 1, caller's tag (0 pile, 1 projectile) */
+    uint8_t *origin;         /* 1, caller's tag (DEM_ORIGIN_PILE 0, DEM_ORIGIN_PROJECTILE 1) */
     uint8_t *wstate[2];      /* 1, wall contact state (prev, cur) */
     double *wd[2], *wg[2];   /* m, N: wall overlap and conservative force (prev, cur) */
     uint8_t *wact;           /* 1, wall contact active */
@@ -149,6 +156,7 @@ typedef struct {
     neigh_t nl;
     size_t pcap;             /* 1, allocated pair rows */
     double *prred, *pmred;   /* m, kg */
+    double *peta;            /* kg/s, the pair's friction regularisation (contact_eta) */
     double *pd[2], *pg[2];   /* m, N: overlap and conservative normal force (prev, cur) */
     uint8_t *ps[2];          /* 1, pair state (prev, cur) */
     uint8_t *pact, *pcross;  /* 1, active; regime changed during the last drift */

@@ -53,6 +53,7 @@ int main(void)
     in.mred = 2e-15;
     in.vn = 0.5;
     in.vt[0] = 1e-3;
+    in.eta = contact_eta(&cm, in.rred, in.mred);
     cm.law->force(&cm, &in, &out);
     double M = cm.M, a = sqrt(R * 2e-9);
     double want = 4.0 / 3.0 * M * a * (2e-9 + mat.A * 0.5) - contact_fadh(&cm, R);

@@ -145,6 +145,7 @@ static void scalar_one(const contact_model *cm, int ecoord, double delta, double
     in.vtw = rred * (om[0] * n[0] + om[1] * n[1] + om[2] * n[2]);
     in.state = 0;
     in.share = ecoord && nc > 1.0 ? 1.0 / nc : 1.0;
+    in.eta = contact_eta(cm, rred, mred);
     contact_out o;
     contact_paper_force(cm, &in, &o);
     double nxf[3] = {n[1] * o.ft[2] - n[2] * o.ft[1], n[2] * o.ft[0] - n[0] * o.ft[2],
@@ -158,7 +159,7 @@ static void scalar_one(const contact_model *cm, int ecoord, double delta, double
         tj[c] = -aj * nxf[c] - roll - twist;
     }
     /* a regime is capped when the force is below eta |v| (docs/physics.md) */
-    double eta = cm->eta_factor * mred / cm->dt * in.share;
+    double eta = in.eta * in.share;
     double vt = sqrt(in.vt[0] * in.vt[0] + in.vt[1] * in.vt[1] + in.vt[2] * in.vt[2]);
     double vl = sqrt(in.vr[0] * in.vr[0] + in.vr[1] * in.vr[1] + in.vr[2] * in.vr[2]);
     double ft = sqrt(o.ft[0] * o.ft[0] + o.ft[1] * o.ft[1] + o.ft[2] * o.ft[2]);
@@ -411,6 +412,75 @@ static void test_wall_and_drag(void)
     CHECK_CLOSE(g.diss[DEM_DISS_DRAG], 0.5 * m * (1 - DEM_VX(&d, 0) * DEM_VX(&d, 0)), 1e-5, 0,
                 "drag dissipation = kinetic energy lost");
     dem_free(&d);
+    /* the same grain tagged as the projectile's: no drag (issue 14: the drag
+     * stands in for the rim, so it never brakes the incoming projectile) */
+    uint8_t proj[1] = {DEM_ORIGIN_PROJECTILE};
+    dem_init(&d, 1, pos2, vel2, NULL, rad, mass, proj, &cm, &par, &e);
+    for (int s = 0; s < 1000; s++) dem_step(&d, &e);
+    dem_diag(&d, &g);
+    CHECK(DEM_VX(&d, 0) == 1.0 && g.diss[DEM_DISS_DRAG] == 0.0,
+          "drag: a projectile grain beyond the drag radius keeps its speed (v = %.17g)",
+          DEM_VX(&d, 0));
+    dem_free(&d);
+}
+
+/* Issue 14, item 0: a wide aggregate overhanging the drag cylinder arrives
+ * at its full launch speed.  The projectile is a hollow shell of 0.5 um
+ * monomers, 8 um in radius (so that every orientation overhangs alike: 93 %
+ * of its monomers start outside the 3 um cylinder of a small BPD pile whose
+ * radius is the drag radius); a drag time of 10 ns (10 % of the run) makes
+ * any braking before contact obvious. */
+static void test_drag_rim_only(void)
+{
+    reset("paper");
+    piles_t pl;
+    projectiles_t pr;
+    err_t e = {0};
+    piles_init(&pl);
+    projectiles_init(&pr);
+    collide_bpd_pile(&pl, 30, 0.5e-6, 1e-6, 3e-6, 500e-6, &mat, 7, &e);
+    enum { NCHAIN = 100 };
+    double rm = 0.5e-6, rs = 8e-6, q[3 * NCHAIN], rr[NCHAIN];
+    for (int k = 0; k < NCHAIN; k++) { /* Fibonacci points on the sphere */
+        double z = 1.0 - (2.0 * k + 1.0) / NCHAIN, rho = sqrt(1.0 - z * z);
+        double ph = k * M_PI * (3.0 - sqrt(5.0));
+        q[3 * k] = rs * rho * cos(ph), q[3 * k + 1] = rs * rho * sin(ph), q[3 * k + 2] = rs * z;
+        rr[k] = rm;
+    }
+    projectiles_append(&pr, q, rr, NCHAIN, PROJ_BCCA, 1, NCHAIN * smass(rm), rs, rs, &e);
+    P.t_end = 1e-7;
+    P.drag_tau = 1e-8;
+    P.gap = 1e-7;
+    collide_input in = {&pl, 0, &pr, 0, 10.0, 0.0, 0.0, 0.0, 5, 1};
+    collide_result r;
+    int st = collide_run(&P, &mat, &in, &r, &e);
+    CHECK(st == 0 && r.status == 0 && r.have_frame[COLLIDE_FRAME_FIRST],
+          "overhanging chain: the run finishes with a first contact (%s)", e.msg);
+    if (!st && r.status == 0 && r.have_frame[COLLIDE_FRAME_FIRST]) {
+        size_t out = 0;
+        double pz = 0.0, p0 = 0.0, mtot = 0.0;
+        for (size_t i = r.n_pile; i < r.n; i++) {
+            const double *x = r.pos0 + 3 * i;
+            if (x[0] * x[0] + x[1] * x[1] > pl.pile_radius * pl.pile_radius) out++;
+            pz += r.mass[i] * r.frame_vel[COLLIDE_FRAME_FIRST][3 * i + 2];
+            p0 += r.mass[i] * r.vel0[3 * i + 2];
+            mtot += r.mass[i];
+        }
+        double vcm = -pz / mtot, v0 = -p0 / mtot;
+        printf("# drag test: %zu of %d monomers start outside the %.3g m drag radius; centre-of-"
+               "mass speed at the first contact (t = %.3g s) %.9g m/s, launched at %.9g m/s\n",
+               out, NCHAIN, pl.pile_radius, r.frame_time[COLLIDE_FRAME_FIRST], vcm, v0);
+        CHECK(out > NCHAIN / 2, "most of the chain (%zu of %d monomers) overhangs the cylinder",
+              out, NCHAIN);
+        /* 1e-5: the first-contact step itself (its adhesion jump correction
+         * takes ~4e-6 of the speed); before the fix the same run arrived at
+         * 9.10 m/s */
+        CHECK_CLOSE(vcm, v0, 1e-5, 0,
+                    "the overhanging aggregate arrives at its launch speed at first contact");
+        collide_result_free(&r);
+    }
+    piles_free(&pl);
+    projectiles_free(&pr);
 }
 
 /* A small test scene: BPD pile + a compact 7-monomer projectile. */
@@ -649,6 +719,7 @@ int main(void)
     test_resting_pair();
     test_oblique();
     test_wall_and_drag();
+    test_drag_rim_only();
     test_nan();
     test_threads_and_extremes();
     CHECK_DONE();
