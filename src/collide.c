@@ -27,7 +27,7 @@ static const conf_key collide_keys[] = {
      offsetof(collide_params, law), "contact law (docs/physics.md lists them)"},
     {"model", "material", CONF_STR, "", "builtin", 0, 0, NULL, offsetof(collide_params, material),
      "material file (pipeline/config/materials/*.conf); builtin: the built-in paper ice"},
-    {"model", "eta_form", CONF_STR, "", "paper_dt", 0, 0, "contact_time|paper_dt",
+    {"model", "eta_form", CONF_STR, "", "contact_time", 0, 0, "contact_time|paper_dt",
      offsetof(collide_params, eta_form),
      "friction regularisation eta of the sliding, rolling and twisting friction: contact_time = "
      "m_red / (eta_time x the pair's Hertz contact time at its adhesion-well speed), independent "
@@ -873,7 +873,7 @@ static int collide_attempt(const collide_params *P, const material_t *mat,
             double dev = fabs(gd.total - g0.total);
             if (dev > dev_max) dev_max = dev;
             r->energy_error = dev_max / r->energy_scale;
-            if (dem_check(&d, &gd, &se) != ERR_OK) { /* NaN, overlap, timestep first */
+            if (dem_check(&d, &gd, &se) != ERR_OK) { /* NaN, timestep, overlap first */
                 r->status = d.fail;
                 snprintf(r->message, sizeof r->message, "%s", se.msg);
                 break;

@@ -1386,22 +1386,8 @@ int dem_check(dem_t *d, const dem_diag_t *g, err_t *e)
                            "position, velocity, spin or force", d->step, d->t, (long long)d->id[p]);
         }
     }
-    if (g->max_overlap_ratio > d->par.overlap_max) {
-        const int c = d->cur;
-        for (size_t k = 0; k < d->nl.np; k++)
-            if (d->pact[k] && d->pd[c][k] / d->prred[k] > d->par.overlap_max) {
-                d->fail = DEM_FAIL_OVERLAP;
-                return err_set(e, ERR_RUNTIME,
-                               "step %ld (t = %.6g s): grains %lld and %lld overlap by %.4g of "
-                               "R_red (limit model.overlap_max = %g)", d->step, d->t,
-                               (long long)d->id[d->nl.pi[k]], (long long)d->id[d->nl.pj[k]],
-                               d->pd[c][k] / d->prred[k], d->par.overlap_max);
-            }
-        d->fail = DEM_FAIL_OVERLAP;
-        return err_set(e, ERR_RUNTIME, "step %ld: a grain overlaps the chondrule wall by %.4g of "
-                       "R_red (limit model.overlap_max = %g)", d->step, g->max_overlap_ratio,
-                       d->par.overlap_max);
-    }
+    /* the timestep first: a step too long for the scene's speeds is the
+     * cause of whatever else goes wrong (and is retried at dt / 2) */
     double v = 2.0 * g->vmax;
     if (v > 0.0) {
         double tc = dem_min_contact_time(d, v);
@@ -1419,6 +1405,22 @@ int dem_check(dem_t *d, const dem_diag_t *g, err_t *e)
                            "contact time %.4g s (grain %lld moves at %.4g m/s)", d->step, d->t,
                            d->par.dt, d->par.dt_max_fraction, tc, (long long)d->id[pm], sqrt(best));
         }
+    }
+    if (g->max_overlap_ratio > d->par.overlap_max) {
+        const int c = d->cur;
+        for (size_t k = 0; k < d->nl.np; k++)
+            if (d->pact[k] && d->pd[c][k] / d->prred[k] > d->par.overlap_max) {
+                d->fail = DEM_FAIL_OVERLAP;
+                return err_set(e, ERR_RUNTIME,
+                               "step %ld (t = %.6g s): grains %lld and %lld overlap by %.4g of "
+                               "R_red (limit model.overlap_max = %g)", d->step, d->t,
+                               (long long)d->id[d->nl.pi[k]], (long long)d->id[d->nl.pj[k]],
+                               d->pd[c][k] / d->prred[k], d->par.overlap_max);
+            }
+        d->fail = DEM_FAIL_OVERLAP;
+        return err_set(e, ERR_RUNTIME, "step %ld: a grain overlaps the chondrule wall by %.4g of "
+                       "R_red (limit model.overlap_max = %g)", d->step, g->max_overlap_ratio,
+                       d->par.overlap_max);
     }
     return ERR_OK;
 }

@@ -215,7 +215,7 @@ int dem_step(dem_t *d, err_t *e);
 /* Energies and counts now (fixed summation order). */
 void dem_diag(const dem_t *d, dem_diag_t *out);
 
-/* Safety: NaN/inf, overlap, timestep.  Fills d->fail and e. */
+/* Safety: NaN/inf, timestep, overlap (in that order).  Fills d->fail and e. */
 int dem_check(dem_t *d, const dem_diag_t *g, err_t *e);
 
 /* State in the caller's original grain order (n x 3 rows each; any may be NULL). */

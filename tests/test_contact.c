@@ -108,5 +108,59 @@ int main(void)
     CHECK_CLOSE(contact_hertz_time(&cm, 2.5e-6, m5 / 2, 1.0), 2.0e-8, 0.03, 0,
                 "Hertz time for 5 um ice at 1 m/s (physics.md: 2.0e-8 s)");
     CHECK(cm.A == 0 && cm.gamma_eff == 0 && cm.friction == 0, "hertz law has no damping, adhesion, friction");
+    /* the friction regularisation forms (issue 14; docs/physics.md) */
+    {
+        contact_model cp, cj, ch;
+        err_t e2 = {0};
+        contact_setup(&cp, &mat, "paper", 0.1, 1e-11, &e2);
+        CHECK(!strcmp(cp.eta_form->name, "paper_dt") &&
+                  contact_eta(&cp, 0.5e-6, 2e-15) == 0.1 * 2e-15 / 1e-11,
+              "contact_setup leaves the paper's eta = eta_factor m_red / dt");
+        CHECK(contact_set_eta(&cp, "contact_time", 0.2, &e2) == ERR_OK, "contact_time sets up");
+        contact_setup(&cj, &mat, "jkr", 0.1, 1e-11, &e2);
+        CHECK(contact_set_eta(&cj, "contact_time", 0.2, &e2) == ERR_OK,
+              "contact_time sets up for jkr");
+        /* eta = m / (0.2 t_c(R, m, v_w)) by the direct formula, for several pairs */
+        double rs[] = {0.25e-6, 0.5e-6, 2.4e-6, 5e-6, 0.5e-6 * 500e-6 / 500.5e-6};
+        double worst = 0.0;
+        for (int k = 0; k < 5; k++)
+            for (int l = 0; l < 2; l++) {
+                const contact_model *c = l ? &cj : &cp;
+                double R2 = rs[k], m2 = 4.0 / 3.0 * M_PI * pow(2 * R2, 3) * mat.rho / 2;
+                double w2 = m2 / (0.2 * contact_hertz_time(c, R2, m2,
+                                                           contact_well_speed(c, R2, m2)));
+                double rel = fabs(contact_eta(c, R2, m2) / w2 - 1);
+                if (rel > worst) worst = rel;
+            }
+        CHECK(worst < 1e-12, "contact_time: eta = m_red / (eta_time t_c(v_well)) for 5 pairs of "
+              "two laws to %.2g", worst);
+        /* the calibration: a 1 um pair below its well speed, at the default
+         * dt = 0.02 t_c(v_well), gets the paper's 0.1 m_red / dt */
+        double R1 = 0.5e-6, m1 = 4.0 / 3.0 * M_PI * 1e-18 * mat.rho / 2;
+        double dt1 = 0.02 * contact_hertz_time(&cp, R1, m1, contact_well_speed(&cp, R1, m1));
+        CHECK_CLOSE(contact_eta(&cp, R1, m1), 0.1 * m1 / dt1, 1e-12, 0,
+                    "contact_time at eta_time 0.2 = the paper's eta at the default dt");
+        /* independent of dt */
+        double eta1 = contact_eta(&cp, R1, m1);
+        cp.dt = 1e-13;
+        CHECK(contact_eta(&cp, R1, m1) == eta1, "contact_time: eta does not depend on dt");
+        CHECK(contact_set_eta(&cp, "stokes", 0.2, &e2) == ERR_INPUT &&
+                  strstr(e2.msg, "model.eta_form") && strstr(e2.msg, "stokes"),
+              "unknown eta form refused (%s)", e2.msg);
+        e2 = (err_t){0};
+        CHECK(contact_set_eta(&cp, "contact_time", 0.0, &e2) == ERR_INPUT &&
+                  strstr(e2.msg, "model.eta_time"),
+              "eta_time 0 refused (%s)", e2.msg);
+        material_t mg = mat;
+        mg.gamma = 0.0;
+        contact_setup(&ch, &mg, "paper", 0.1, 1e-11, &e2);
+        e2 = (err_t){0};
+        CHECK(contact_set_eta(&ch, "contact_time", 0.2, &e2) == ERR_INPUT &&
+                  strstr(e2.msg, "adhesi"),
+              "contact_time without an adhesion well refused (%s)", e2.msg);
+        contact_setup(&ch, &mat, "hertz", 0.1, 1e-11, &e2);
+        CHECK(contact_set_eta(&ch, "contact_time", 0.2, &e2) == ERR_OK,
+              "a law without friction takes contact_time (eta unused)");
+    }
     CHECK_DONE();
 }

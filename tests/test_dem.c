@@ -176,7 +176,7 @@ static void scalar_one(const contact_model *cm, int ecoord, double delta, double
  * velocities and spins, its first forces (pair contacts in incidence order,
  * then the wall) against the reference; for the paper law (every friction
  * regime must occur) and for Hertz + damping (no friction). */
-static void lanes_exact(const char *law)
+static void lanes_exact(const char *law, const char *form)
 {
     reset(law);
     const size_t n = 150;
@@ -199,6 +199,7 @@ static void lanes_exact(const char *law)
     gsl_rng_free(g);
     contact_model cm;
     contact_setup(&cm, &mat, law, P.eta_factor, 1e-11, &e);
+    contact_set_eta(&cm, form, P.eta_time, &e);
     dem_params par = plain_params(1e-11, 0.2e-6);
     par.overlap_max = 10.0; /* a test of arithmetic, not of physics */
     par.eta_coordination = 1;
@@ -261,23 +262,24 @@ static void lanes_exact(const char *law)
             bad++;
     }
     CHECK(active > 200 && walls > 5 && bad == 0,
-          "%s: SIMD lanes = scalar law bit for bit: %zu of %zu grains differ (%ld pair and %ld "
-          "wall contacts)",
-          law, bad, n, active, walls);
+          "%s, eta %s: SIMD lanes = scalar law bit for bit: %zu of %zu grains differ (%ld pair "
+          "and %ld wall contacts)",
+          law, form, bad, n, active, walls);
     if (cm.friction)
         CHECK(capped[0] > 0 && capped[1] > 0 && capped[2] > 0 &&
                   capped[0] < active && capped[1] < active && capped[2] < active,
-              "%s: contacts at and below the sliding, rolling, twisting caps (capped: %ld, %ld, "
-              "%ld of %ld)",
-              law, capped[0], capped[1], capped[2], active + walls);
+              "%s, eta %s: contacts at and below the sliding, rolling, twisting caps (capped: "
+              "%ld, %ld, %ld of %ld)",
+              law, form, capped[0], capped[1], capped[2], active + walls);
     free(nc);
     dem_free(&d);
 }
 
 static void test_lanes_exact(void)
 {
-    lanes_exact("paper");
-    lanes_exact("hertz_damped");
+    lanes_exact("paper", "paper_dt");
+    lanes_exact("paper", "contact_time");
+    lanes_exact("hertz_damped", "contact_time");
 }
 
 static void test_resting_pair(void)
@@ -612,13 +614,14 @@ static void test_nan(void)
  * far more dissipation than the cluster ever held); with eta divided by the
  * coordination number the budget closes.  Then re-freezing puts every grain
  * back to rest, books its kinetic energy, and empties the active set. */
-static double cluster_run(int ecoord, double sleep_speed, long steps, dem_diag_t *g0,
-                          dem_diag_t *g1, double *held, dem_t *keep) {
+static double cluster_run(const char *form, int ecoord, double sleep_speed, long steps,
+                          dem_diag_t *g0, dem_diag_t *g1, double *held, dem_t *keep) {
     reset("paper");
     double r = 1e-6, m = smass(r);
     contact_model cm;
     err_t e = {0};
     contact_setup(&cm, &mat, "paper", P.eta_factor, 1.0, &e);
+    contact_set_eta(&cm, form, P.eta_time, &e);
     cm.dt = collide_timestep(&P, &cm, r, m, 0.1);
     double deq = contact_delta_eq(&cm, r / 2), a = (2 * r - deq) / sqrt(2.0);
     double pos[39] = {0}, vel[39], om[39], rad[13], mass[13];
@@ -666,20 +669,34 @@ static void test_packing(void)
 {
     dem_diag_t g0, g1;
     double held, err_paper, err_coord;
-    err_paper = cluster_run(0, 0, 4000, &g0, &g1, &held, NULL);
+    err_paper = cluster_run("paper_dt", 0, 0, 4000, &g0, &g1, &held, NULL);
     double booked_paper =
         g1.diss[DEM_DISS_SLIDE] + g1.diss[DEM_DISS_ROLL] + g1.diss[DEM_DISS_TWIST];
     CHECK(err_paper > 1.0 && booked_paper > 2 * held,
           "the paper's eta on all 12 contacts of a packed grain is unstable: friction books "
           "%.3g x the largest energy held, budget off by %.3g of it",
           booked_paper / held, err_paper);
-    err_coord = cluster_run(1, 0, 4000, &g0, &g1, &held, NULL);
+    err_coord = cluster_run("paper_dt", 1, 0, 4000, &g0, &g1, &held, NULL);
     double booked = g1.diss[DEM_DISS_SLIDE] + g1.diss[DEM_DISS_ROLL] + g1.diss[DEM_DISS_TWIST];
     CHECK(err_coord < 1e-3 && booked < held,
           "eta / coordination: budget closes to %.2g, friction books %.3g of the energy held",
           err_coord, booked / held);
+    /* The contact-time friction (issue 14) does not remove the need: these
+     * 1 um grains at 0.1 m/s sit at its calibration point (the timestep
+     * 0.02 t_c(v_well)), where it equals the paper's eta, so its explicit
+     * sum over 12 contacts is just as unstable; model.eta_coordination
+     * stays (docs/physics.md). */
+    double err_ct = cluster_run("contact_time", 0, 0, 4000, &g0, &g1, &held, NULL);
+    double booked_ct = g1.diss[DEM_DISS_SLIDE] + g1.diss[DEM_DISS_ROLL] + g1.diss[DEM_DISS_TWIST];
+    CHECK(err_ct > 1.0 && booked_ct > 2 * held,
+          "contact-time eta without the coordination division: unstable too (friction books "
+          "%.3g x the energy held)", booked_ct / held);
+    err_ct = cluster_run("contact_time", 1, 0, 4000, &g0, &g1, &held, NULL);
+    booked_ct = g1.diss[DEM_DISS_SLIDE] + g1.diss[DEM_DISS_ROLL] + g1.diss[DEM_DISS_TWIST];
+    CHECK(err_ct < 1e-3 && booked_ct < held,
+          "contact-time eta / coordination: budget closes to %.2g", err_ct);
     dem_t d;
-    double err_sleep = cluster_run(1, 1.5e-2, 5000, &g0, &g1, &held, &d);
+    double err_sleep = cluster_run("paper_dt", 1, 1.5e-2, 5000, &g0, &g1, &held, &d);
 
     CHECK(d.nactive == 0 && d.n_slept >= 13 && d.np_list == 0 && d.na_list == 0,
           "re-freezing: every grain back at rest (%ld put to rest), the active set empty "

@@ -101,6 +101,29 @@ int main(void)
     CHECK(o.max_overlap > contact_delta_eq(&cm, r / 2) && o.max_overlap < 2 * contact_delta_eq(&cm, r / 2),
           "stuck pair's max overlap %.3g lies between delta_eq and 2 delta_eq", o.max_overlap);
 
+    /* 4b. issue 14: the friction regularisation form (model.eta_form) leaves
+     * the two-body restitution and sticking as they were (paper_dt, the
+     * form before) within 1e-3 at the default dt: head-on, no friction acts */
+    {
+        double tv[] = {0.01, 0.1, 0.3, 1.0, 3.0, 10.0, 100.0};
+        double dmax = 0.0;
+        int same = 1;
+        for (int i = 0; i < 7; i++) {
+            reset("paper");
+            snprintf(P.eta_form, sizeof P.eta_form, "paper_dt");
+            collide_two_body_result a = run(r, tv[i]);
+            snprintf(P.eta_form, sizeof P.eta_form, "contact_time");
+            collide_two_body_result b = run(r, tv[i]);
+            same &= a.stuck == b.stuck;
+            if (!a.stuck && fabs(a.restitution - b.restitution) > dmax)
+                dmax = fabs(a.restitution - b.restitution);
+            printf("# two-body 1 um, %g m/s: paper_dt e = %.9f stuck %d, contact_time e = %.9f "
+                   "stuck %d\n", tv[i], a.restitution, a.stuck, b.restitution, b.stuck);
+        }
+        CHECK(same && dmax < 1e-3, "eta forms: the same sticking and restitution within 1e-3 "
+              "(largest difference %.3g) at 0.01-100 m/s", dmax);
+    }
+
     /* 5. JKR: sticking speed (physics.md: 0.684 m/s for 1 um ice at 70 GPa) and
      * e = sqrt(1 - (v_s / v)^2) above it (energy loss 0.9355 F_c delta_c) */
     reset("jkr");
