@@ -31,7 +31,8 @@ static const conf_key collide_keys[] = {
      offsetof(collide_params, eta_form),
      "friction regularisation eta of the sliding, rolling and twisting friction: contact_time = "
      "m_red / (eta_time x the pair's Hertz contact time at its adhesion-well speed), independent "
-     "of dt; paper_dt = the paper's eta_factor m_red / dt (docs/physics.md)"},
+     "of dt up to dt_factor 0.02 (capped at eta_factor m_red / dt for stability above); "
+     "paper_dt = the paper's eta_factor m_red / dt (docs/physics.md)"},
     {"model", "eta_time", CONF_REAL, "1", "0.2", 1e-4, 100, NULL,
      offsetof(collide_params, eta_time),
      "eta_form contact_time: the friction's relaxation time m_red / eta in units of the pair's "
@@ -39,7 +40,8 @@ static const conf_key collide_keys[] = {
      "(docs/physics.md)"},
     {"model", "eta_factor", CONF_REAL, "1", "0.1", 1e-6, 10, NULL,
      offsetof(collide_params, eta_factor),
-     "eta_form paper_dt: friction regularisation eta = eta_factor m_red / dt (paper: 0.1)"},
+     "eta_form paper_dt: friction regularisation eta = eta_factor m_red / dt (paper: 0.1); "
+     "contact_time: the stability cap of eta"},
     {"model", "energy_max", CONF_REAL, "1", "0.05", 1e-9, 1e9, NULL,
      offsetof(collide_params, energy_max),
      "safety: stop (status 6) when the energy budget is off by more than this fraction of the "

@@ -251,7 +251,12 @@ static double eta_paper_dt(const contact_model *cm, double rred, double mred)
  * (contact_set_eta; test_contact checks it against the direct formula). */
 static double eta_contact_time(const contact_model *cm, double rred, double mred)
 {
-    return cm->eta_k * sqrt(mred) * cbrt(rred);
+    /* capped at the paper's eta_factor m_red / dt, the explicit damper's
+     * stability ceiling: it binds only when dt > eta_factor eta_time t_w,
+     * i.e. never at dt_factor <= 0.02 with the defaults (the timestep rule
+     * gives dt <= 0.02 t_w for every pair of the scene; docs/physics.md) */
+    double eta = cm->eta_k * sqrt(mred) * cbrt(rred), cap = cm->eta_factor * mred / cm->dt;
+    return eta < cap ? eta : cap;
 }
 
 const contact_eta_form contact_eta_forms[] = {
@@ -259,7 +264,7 @@ const contact_eta_form contact_eta_forms[] = {
      "eta = m_red / (eta_time t_w), t_w the Hertz contact time of the pair at its adhesion-well "
      "speed: a material constant per pair, independent of the timestep; eta_time 0.2 gives the "
      "paper's 0.1 m_red / dt at the default dt_factor 0.02 for any pair struck below its well "
-     "speed",
+     "speed; capped at eta_factor m_red / dt (stability; binds only above dt_factor 0.02)",
      eta_contact_time},
     {"paper_dt",
      "the paper's eta = eta_factor m_red / dt (eta_factor 0.1): the friction changes with the "

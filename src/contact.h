@@ -26,8 +26,9 @@ typedef struct {
     double xi;               /* m, rolling yield distance */
     const contact_eta_form *eta_form; /* the friction regularisation's row (contact_eta_forms) */
     double eta_factor;       /* 1, paper_dt form: eta = eta_factor * m_red / dt (paper: 0.1) */
-    double eta_time;         /* 1, contact_time form: eta = m_red / (eta_time t_w), t_w the
-                                pair's Hertz contact time at its adhesion-well speed */
+    double eta_time;         /* 1, contact_time form: eta = min(m_red / (eta_time t_w),
+                                eta_factor m_red / dt), t_w the pair's Hertz contact time at
+                                its adhesion-well speed */
     double eta_k;            /* kg^(1/2) m^(-1/3) s^-1, contact_time form: eta =
                                 eta_k sqrt(m_red) cbrt(R_red) (fixed by contact_set_eta) */
     double dt;               /* s, the run's timestep (sets eta in the paper_dt form) */

@@ -1410,12 +1410,24 @@ int dem_check(dem_t *d, const dem_diag_t *g, err_t *e)
         const int c = d->cur;
         for (size_t k = 0; k < d->nl.np; k++)
             if (d->pact[k] && d->pd[c][k] / d->prred[k] > d->par.overlap_max) {
+                const int32_t i = d->nl.pi[k], j = d->nl.pj[k];
+                double ex = DEM_X(d, i) - DEM_X(d, j), ey = DEM_Y(d, i) - DEM_Y(d, j),
+                       ez = DEM_Z(d, i) - DEM_Z(d, j), dist = sqrt(ex * ex + ey * ey + ez * ez);
+                double vn = -((DEM_VX(d, i) - DEM_VX(d, j)) * ex + (DEM_VY(d, i) - DEM_VY(d, j)) * ey +
+                              (DEM_VZ(d, i) - DEM_VZ(d, j)) * ez) / dist;
+                static const char *const oname[2] = {"pile", "projectile"};
                 d->fail = DEM_FAIL_OVERLAP;
+                /* the pair named with what tells the cause: radii, origins,
+                 * contacts (coordination at the last step), approach speed */
                 return err_set(e, ERR_RUNTIME,
                                "step %ld (t = %.6g s): grains %lld and %lld overlap by %.4g of "
-                               "R_red (limit model.overlap_max = %g)", d->step, d->t,
-                               (long long)d->id[d->nl.pi[k]], (long long)d->id[d->nl.pj[k]],
-                               d->pd[c][k] / d->prred[k], d->par.overlap_max);
+                               "R_red (limit model.overlap_max = %g; radii %.3g and %.3g m, %s "
+                               "and %s, %g and %g contacts, approaching at %.3g m/s)", d->step,
+                               d->t, (long long)d->id[i], (long long)d->id[j],
+                               d->pd[c][k] / d->prred[k], d->par.overlap_max, DEM_R(d, i),
+                               DEM_R(d, j), oname[d->origin[i] ? 1 : 0],
+                               oname[d->origin[j] ? 1 : 0], d->gv[DEM_GV * (size_t)i + DEM_GV_NC],
+                               d->gv[DEM_GV * (size_t)j + DEM_GV_NC], vn);
             }
         d->fail = DEM_FAIL_OVERLAP;
         return err_set(e, ERR_RUNTIME, "step %ld: a grain overlaps the chondrule wall by %.4g of "

@@ -7,6 +7,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "dem.h"
 #include "stats.h"
 
 #define P(field) offsetof(stats_params, field)
@@ -633,6 +634,11 @@ int stats_write_tables(const stats_params *p, const record_t *rows, size_t n, co
     return st;
 }
 
+/* Names of the stop kinds (summary keys stops_<name>): NaN or inf (status
+ * 3), overlap above model.overlap_max (4), timestep above dt_max_fraction
+ * (5), energy budget above model.energy_max (6), any other nonzero status. */
+const char *const stats_stop_names[STATS_NSTOP] = {"nan", "overlap", "dt", "energy", "other"};
+
 /* ---- summary ------------------------------------------------------------------ */
 
 int stats_summarise(const stats_params *p, const record_t *rows, size_t n, stats_summary *s,
@@ -640,12 +646,22 @@ int stats_summarise(const stats_params *p, const record_t *rows, size_t n, stats
 {
     memset(s, 0, sizeof *s);
     s->collisions = n;
+    s->stop_ke_max = NAN;
     size_t por_up = 0, h_up = 0, nratio = 0;
     double loss = 0, ratio = 0;
     for (size_t i = 0; i < n; i++) {
         const record_t *r = &rows[i];
         if (r->status != 0) {
+            /* never dropped silently: counted by kind (a stop at high KE
+             * biases the high-energy bins) */
             s->excluded++;
+            int k = r->status == DEM_FAIL_NAN       ? STATS_STOP_NAN
+                    : r->status == DEM_FAIL_OVERLAP ? STATS_STOP_OVERLAP
+                    : r->status == DEM_FAIL_DT      ? STATS_STOP_DT
+                    : r->status == DEM_FAIL_ENERGY  ? STATS_STOP_ENERGY
+                                                    : STATS_STOP_OTHER;
+            s->stops[k]++;
+            if (!(r->ke <= s->stop_ke_max)) s->stop_ke_max = r->ke;
             continue;
         }
         s->used++;
@@ -721,6 +737,9 @@ int stats_write_summary(const stats_params *p, const stats_summary *s,
     fprintf(f, "synthetic = %s\n", synthetic ? "yes" : "no");
     fprintf(f, "collisions = %zu\nused = %zu\nexcluded_status = %zu\n", s->collisions, s->used,
             s->excluded);
+    for (int k = 0; k < STATS_NSTOP; k++)
+        fprintf(f, "stops_%s = %zu\n", stats_stop_names[k], s->stops[k]);
+    stats_kv(f, "stops_ke_max", s->stop_ke_max);
     fprintf(f, "rows_read = %zu\nduplicates = %zu\nconflicts = %zu\nmissing = %zu\n", m->rows_in,
             m->duplicates, m->conflicts, m->missing);
     stats_kv(f, "high_ke_cut", p->high_ke);

@@ -102,11 +102,19 @@ typedef struct {
 int stats_merge(record_t *rows, size_t n, long expected, size_t *nout, stats_merge_report *rep,
                 err_t *e);
 
+/* Kinds of engine stops counted by the summary (docs/analysis.md). */
+enum { STATS_STOP_NAN, STATS_STOP_OVERLAP, STATS_STOP_DT, STATS_STOP_ENERGY, STATS_STOP_OTHER,
+       STATS_NSTOP };
+extern const char *const stats_stop_names[STATS_NSTOP];
+
 /* The numbers the paper quotes (docs/analysis.md, "Summary"). */
 typedef struct {
     size_t collisions;           /* 1, rows in the outcome table */
     size_t used;                 /* 1, rows with status 0 */
     size_t excluded;             /* 1, rows with status != 0 */
+    size_t stops[STATS_NSTOP];   /* 1, those by kind (stats_stop_names: the engine's DEM_FAIL_*
+                                    codes, then any other status) */
+    double stop_ke_max;          /* J, the largest impact KE among them (NaN: none) */
     size_t high_count;           /* 1, used rows with KE > high_ke */
     double high_porosity_up;     /* 1, share of those whose porosity rose */
     double high_height_up;       /* 1, share of those whose thickness rose */

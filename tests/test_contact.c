@@ -140,10 +140,17 @@ int main(void)
         double dt1 = 0.02 * contact_hertz_time(&cp, R1, m1, contact_well_speed(&cp, R1, m1));
         CHECK_CLOSE(contact_eta(&cp, R1, m1), 0.1 * m1 / dt1, 1e-12, 0,
                     "contact_time at eta_time 0.2 = the paper's eta at the default dt");
-        /* independent of dt */
+        /* independent of dt up to the stability cap eta_factor m_red / dt,
+         * which binds only above dt = 0.02 t_w (eta_factor 0.1, eta_time 0.2) */
         double eta1 = contact_eta(&cp, R1, m1);
         cp.dt = 1e-13;
         CHECK(contact_eta(&cp, R1, m1) == eta1, "contact_time: eta does not depend on dt");
+        cp.dt = 0.99 * dt1;
+        CHECK(contact_eta(&cp, R1, m1) == eta1, "contact_time: the cap does not bind below "
+              "dt = 0.02 t_w");
+        cp.dt = 2 * dt1;
+        CHECK_CLOSE(contact_eta(&cp, R1, m1), 0.1 * m1 / (2 * dt1), 1e-15, 0,
+                    "contact_time: above it eta is capped at eta_factor m_red / dt");
         CHECK(contact_set_eta(&cp, "stokes", 0.2, &e2) == ERR_INPUT &&
                   strstr(e2.msg, "model.eta_form") && strstr(e2.msg, "stokes"),
               "unknown eta form refused (%s)", e2.msg);

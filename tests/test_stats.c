@@ -146,6 +146,27 @@ int main(void)
     stats_summary s;
     CHECK(stats_summarise(&p, camp, nc, &s, &e) == ERR_OK, "summary call");
     CHECK(s.collisions == 19 && s.used == 18 && s.excluded == 1, "status != 0 excluded and counted");
+    CHECK(s.stops[STATS_STOP_OVERLAP] == 1 && s.stops[STATS_STOP_NAN] == 0 &&
+              s.stops[STATS_STOP_DT] == 0 && s.stops[STATS_STOP_ENERGY] == 0 &&
+              s.stops[STATS_STOP_OTHER] == 0 && s.stop_ke_max == 1e-9,
+          "the stop is counted by kind (overlap) with its KE (%g J)", s.stop_ke_max);
+    {
+        /* every kind, and an unknown status as 'other' */
+        record_t k6[6];
+        int64_t codes[6] = {3, 4, 5, 6, 6, 9};
+        for (int i = 0; i < 6; i++) {
+            k6[i] = row(i, 1e-12 * (i + 1), 100, 0, 0);
+            k6[i].status = codes[i];
+        }
+        stats_summary sk;
+        stats_summarise(&p, k6, 6, &sk, &e);
+        CHECK(sk.excluded == 6 && sk.used == 0 && sk.stops[STATS_STOP_NAN] == 1 &&
+                  sk.stops[STATS_STOP_OVERLAP] == 1 && sk.stops[STATS_STOP_DT] == 1 &&
+                  sk.stops[STATS_STOP_ENERGY] == 2 && sk.stops[STATS_STOP_OTHER] == 1 &&
+                  fabs(sk.stop_ke_max - 6e-12) < 1e-24,
+              "stops by kind: nan 1, overlap 1, dt 1, energy 2, other 1 (KE max %g J)",
+              sk.stop_ke_max);
+    }
     CHECK_CLOSE(s.ke_cross, pow(10, -10.5 + 0.25), 1e-9, 0,
                 "KE where displaced overtake lost: log-linear between bins 5 and 6");
     /* KE > 1e-11 J: bins 4.5.. -> rows with ke > 1e-11: k = 5 (both), 6, 7, 8. */
