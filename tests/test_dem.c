@@ -160,6 +160,7 @@ static void scalar_one(const contact_model *cm, int ecoord, double delta, double
     in.vtw = rred * (om[0] * n[0] + om[1] * n[1] + om[2] * n[2]);
     in.state = 0;
     in.share = ecoord && nc > 1.0 ? 1.0 / nc : 1.0;
+    in.eta = contact_eta(cm, rred, mred);
     contact_out o;
     contact_paper_force(cm, &in, &o);
     double nxf[3] = {n[1] * o.ft[2] - n[2] * o.ft[1], n[2] * o.ft[0] - n[0] * o.ft[2],
@@ -173,7 +174,7 @@ static void scalar_one(const contact_model *cm, int ecoord, double delta, double
         tj[c] = -aj * nxf[c] - roll - twist;
     }
     /* a regime is capped when the force is below eta |v| (docs/physics.md) */
-    double eta = cm->eta_factor * mred / cm->dt * in.share;
+    double eta = in.eta * in.share;
     double vt = sqrt(in.vt[0] * in.vt[0] + in.vt[1] * in.vt[1] + in.vt[2] * in.vt[2]);
     double vl = sqrt(in.vr[0] * in.vr[0] + in.vr[1] * in.vr[1] + in.vr[2] * in.vr[2]);
     double ft = sqrt(o.ft[0] * o.ft[0] + o.ft[1] * o.ft[1] + o.ft[2] * o.ft[2]);
@@ -190,7 +191,7 @@ static void scalar_one(const contact_model *cm, int ecoord, double delta, double
  * velocities and spins, its first forces (pair contacts in incidence order,
  * then the wall) against the reference; for the paper law (every friction
  * regime must occur) and for Hertz + damping (no friction). */
-static void lanes_exact(const char *law)
+static void lanes_exact(const char *law, const char *form)
 {
     reset(law);
     const size_t n = 150;
@@ -213,6 +214,7 @@ static void lanes_exact(const char *law)
     gsl_rng_free(g);
     contact_model cm;
     contact_setup(&cm, &mat, law, P.eta_factor, 1e-11, &e);
+    contact_set_eta(&cm, form, P.eta_time, &e);
     dem_params par = plain_params(1e-11, 0.2e-6);
     par.overlap_max = 10.0; /* a test of arithmetic, not of physics */
     par.eta_coordination = 1;
@@ -275,23 +277,24 @@ static void lanes_exact(const char *law)
             bad++;
     }
     CHECK(active > 200 && walls > 5 && bad == 0,
-          "%s: SIMD lanes = scalar law bit for bit: %zu of %zu grains differ (%ld pair and %ld "
-          "wall contacts)",
-          law, bad, n, active, walls);
+          "%s, eta %s: SIMD lanes = scalar law bit for bit: %zu of %zu grains differ (%ld pair "
+          "and %ld wall contacts)",
+          law, form, bad, n, active, walls);
     if (cm.friction)
         CHECK(capped[0] > 0 && capped[1] > 0 && capped[2] > 0 &&
                   capped[0] < active && capped[1] < active && capped[2] < active,
-              "%s: contacts at and below the sliding, rolling, twisting caps (capped: %ld, %ld, "
-              "%ld of %ld)",
-              law, capped[0], capped[1], capped[2], active + walls);
+              "%s, eta %s: contacts at and below the sliding, rolling, twisting caps (capped: "
+              "%ld, %ld, %ld of %ld)",
+              law, form, capped[0], capped[1], capped[2], active + walls);
     free(nc);
     dem_free(&d);
 }
 
 static void test_lanes_exact(void)
 {
-    lanes_exact("paper");
-    lanes_exact("hertz_damped");
+    lanes_exact("paper", "paper_dt");
+    lanes_exact("paper", "contact_time");
+    lanes_exact("hertz_damped", "contact_time");
 }
 
 static void test_resting_pair(void)
@@ -426,6 +429,75 @@ static void test_wall_and_drag(void)
     CHECK_CLOSE(g.diss[DEM_DISS_DRAG], 0.5 * m * (1 - DEM_VX(&d, 0) * DEM_VX(&d, 0)), 1e-5, 0,
                 "drag dissipation = kinetic energy lost");
     dem_free(&d);
+    /* the same grain tagged as the projectile's: no drag (issue 14: the drag
+     * stands in for the rim, so it never brakes the incoming projectile) */
+    uint8_t proj[1] = {DEM_ORIGIN_PROJECTILE};
+    dem_init(&d, 1, pos2, vel2, NULL, rad, mass, proj, &cm, &par, &e);
+    for (int s = 0; s < 1000; s++) dem_step(&d, &e);
+    dem_diag(&d, &g);
+    CHECK(DEM_VX(&d, 0) == 1.0 && g.diss[DEM_DISS_DRAG] == 0.0,
+          "drag: a projectile grain beyond the drag radius keeps its speed (v = %.17g)",
+          DEM_VX(&d, 0));
+    dem_free(&d);
+}
+
+/* Issue 14, item 0: a wide aggregate overhanging the drag cylinder arrives
+ * at its full launch speed.  The projectile is a hollow shell of 0.5 um
+ * monomers, 8 um in radius (so that every orientation overhangs alike: 93 %
+ * of its monomers start outside the 3 um cylinder of a small BPD pile whose
+ * radius is the drag radius); a drag time of 10 ns (10 % of the run) makes
+ * any braking before contact obvious. */
+static void test_drag_rim_only(void)
+{
+    reset("paper");
+    piles_t pl;
+    projectiles_t pr;
+    err_t e = {0};
+    piles_init(&pl);
+    projectiles_init(&pr);
+    collide_bpd_pile(&pl, 30, 0.5e-6, 1e-6, 3e-6, 500e-6, &mat, 7, &e);
+    enum { NCHAIN = 100 };
+    double rm = 0.5e-6, rs = 8e-6, q[3 * NCHAIN], rr[NCHAIN];
+    for (int k = 0; k < NCHAIN; k++) { /* Fibonacci points on the sphere */
+        double z = 1.0 - (2.0 * k + 1.0) / NCHAIN, rho = sqrt(1.0 - z * z);
+        double ph = k * M_PI * (3.0 - sqrt(5.0));
+        q[3 * k] = rs * rho * cos(ph), q[3 * k + 1] = rs * rho * sin(ph), q[3 * k + 2] = rs * z;
+        rr[k] = rm;
+    }
+    projectiles_append(&pr, q, rr, NCHAIN, PROJ_BCCA, 1, NCHAIN * smass(rm), rs, rs, &e);
+    P.t_end = 1e-7;
+    P.drag_tau = 1e-8;
+    P.gap = 1e-7;
+    collide_input in = {&pl, 0, &pr, 0, 10.0, 0.0, 0.0, 0.0, 5, 1};
+    collide_result r;
+    int st = collide_run(&P, &mat, &in, &r, &e);
+    CHECK(st == 0 && r.status == 0 && r.have_frame[COLLIDE_FRAME_FIRST],
+          "overhanging chain: the run finishes with a first contact (%s)", e.msg);
+    if (!st && r.status == 0 && r.have_frame[COLLIDE_FRAME_FIRST]) {
+        size_t out = 0;
+        double pz = 0.0, p0 = 0.0, mtot = 0.0;
+        for (size_t i = r.n_pile; i < r.n; i++) {
+            const double *x = r.pos0 + 3 * i;
+            if (x[0] * x[0] + x[1] * x[1] > pl.pile_radius * pl.pile_radius) out++;
+            pz += r.mass[i] * r.frame_vel[COLLIDE_FRAME_FIRST][3 * i + 2];
+            p0 += r.mass[i] * r.vel0[3 * i + 2];
+            mtot += r.mass[i];
+        }
+        double vcm = -pz / mtot, v0 = -p0 / mtot;
+        printf("# drag test: %zu of %d monomers start outside the %.3g m drag radius; centre-of-"
+               "mass speed at the first contact (t = %.3g s) %.9g m/s, launched at %.9g m/s\n",
+               out, NCHAIN, pl.pile_radius, r.frame_time[COLLIDE_FRAME_FIRST], vcm, v0);
+        CHECK(out > NCHAIN / 2, "most of the chain (%zu of %d monomers) overhangs the cylinder",
+              out, NCHAIN);
+        /* 1e-5: the first-contact step itself (its adhesion jump correction
+         * takes ~4e-6 of the speed); before the fix the same run arrived at
+         * 9.10 m/s */
+        CHECK_CLOSE(vcm, v0, 1e-5, 0,
+                    "the overhanging aggregate arrives at its launch speed at first contact");
+        collide_result_free(&r);
+    }
+    piles_free(&pl);
+    projectiles_free(&pr);
 }
 
 /* A small test scene: BPD pile + a compact 7-monomer projectile. */
@@ -557,13 +629,14 @@ static void test_nan(void)
  * far more dissipation than the cluster ever held); with eta divided by the
  * coordination number the budget closes.  Then re-freezing puts every grain
  * back to rest, books its kinetic energy, and empties the active set. */
-static double cluster_run(int ecoord, double sleep_speed, long steps, dem_diag_t *g0,
-                          dem_diag_t *g1, double *held, dem_t *keep) {
+static double cluster_run(const char *form, int ecoord, double sleep_speed, long steps,
+                          dem_diag_t *g0, dem_diag_t *g1, double *held, dem_t *keep) {
     reset("paper");
     double r = 1e-6, m = smass(r);
     contact_model cm;
     err_t e = {0};
     contact_setup(&cm, &mat, "paper", P.eta_factor, 1.0, &e);
+    contact_set_eta(&cm, form, P.eta_time, &e);
     cm.dt = collide_timestep(&P, &cm, r, m, 0.1);
     double deq = contact_delta_eq(&cm, r / 2), a = (2 * r - deq) / sqrt(2.0);
     double pos[39] = {0}, vel[39], om[39], rad[13], mass[13];
@@ -611,20 +684,34 @@ static void test_packing(void)
 {
     dem_diag_t g0, g1;
     double held, err_paper, err_coord;
-    err_paper = cluster_run(0, 0, 4000, &g0, &g1, &held, NULL);
+    err_paper = cluster_run("paper_dt", 0, 0, 4000, &g0, &g1, &held, NULL);
     double booked_paper =
         g1.diss[DEM_DISS_SLIDE] + g1.diss[DEM_DISS_ROLL] + g1.diss[DEM_DISS_TWIST];
     CHECK(err_paper > 1.0 && booked_paper > 2 * held,
           "the paper's eta on all 12 contacts of a packed grain is unstable: friction books "
           "%.3g x the largest energy held, budget off by %.3g of it",
           booked_paper / held, err_paper);
-    err_coord = cluster_run(1, 0, 4000, &g0, &g1, &held, NULL);
+    err_coord = cluster_run("paper_dt", 1, 0, 4000, &g0, &g1, &held, NULL);
     double booked = g1.diss[DEM_DISS_SLIDE] + g1.diss[DEM_DISS_ROLL] + g1.diss[DEM_DISS_TWIST];
     CHECK(err_coord < 1e-3 && booked < held,
           "eta / coordination: budget closes to %.2g, friction books %.3g of the energy held",
           err_coord, booked / held);
+    /* The contact-time friction (issue 14) does not remove the need: these
+     * 1 um grains at 0.1 m/s sit at its calibration point (the timestep
+     * 0.02 t_c(v_well)), where it equals the paper's eta, so its explicit
+     * sum over 12 contacts is just as unstable; model.eta_coordination
+     * stays (docs/physics.md). */
+    double err_ct = cluster_run("contact_time", 0, 0, 4000, &g0, &g1, &held, NULL);
+    double booked_ct = g1.diss[DEM_DISS_SLIDE] + g1.diss[DEM_DISS_ROLL] + g1.diss[DEM_DISS_TWIST];
+    CHECK(err_ct > 1.0 && booked_ct > 2 * held,
+          "contact-time eta without the coordination division: unstable too (friction books "
+          "%.3g x the energy held)", booked_ct / held);
+    err_ct = cluster_run("contact_time", 1, 0, 4000, &g0, &g1, &held, NULL);
+    booked_ct = g1.diss[DEM_DISS_SLIDE] + g1.diss[DEM_DISS_ROLL] + g1.diss[DEM_DISS_TWIST];
+    CHECK(err_ct < 1e-3 && booked_ct < held,
+          "contact-time eta / coordination: budget closes to %.2g", err_ct);
     dem_t d;
-    double err_sleep = cluster_run(1, 1.5e-2, 5000, &g0, &g1, &held, &d);
+    double err_sleep = cluster_run("paper_dt", 1, 1.5e-2, 5000, &g0, &g1, &held, &d);
 
     CHECK(d.nactive == 0 && d.n_slept >= 13 && d.np_list == 0 && d.na_list == 0,
           "re-freezing: every grain back at rest (%ld put to rest), the active set empty "
@@ -664,6 +751,7 @@ int main(void)
     test_resting_pair();
     test_oblique();
     test_wall_and_drag();
+    test_drag_rim_only();
     test_nan();
     test_threads_and_extremes();
     CHECK_DONE();
