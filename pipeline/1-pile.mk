@@ -15,11 +15,19 @@ PIPELINE_OUT += $(DATA)/piles.h5 $(DATA)/tables/piles.dat \
 # with one row per pile for gnuplot, from one run (a grouped target).
 # Pile k has its own random stream: same config => byte-identical outputs for
 # any thread count, and adding piles never changes earlier ones.
-$(DATA)/piles.h5 $(DATA)/tables/piles.dat &: $(BIN)/dustrim-pile $(CONF)/pile.conf
+# The collide stage seats every pile before its impact (pile.seat: each
+# deposit contact brought to its adhesive equilibrium overlap); the library
+# stage seats each pile the same way, with the collide stage's contact law
+# and material, and fails when a grain would no longer be linked to the
+# chondrule surface, so a pile that seating would break never reaches the
+# campaign.  The table gets the seating's numbers per pile.
+PILE_SEAT_MATERIAL := $(filter-out builtin,$(shell sed -n 's/^[[:space:]]*material[[:space:]]*=[[:space:]]*\([^[:space:]#]*\).*/\1/p' $(CONF)/collide.conf 2>/dev/null | head -1))
+$(DATA)/piles.h5 $(DATA)/tables/piles.dat &: $(BIN)/dustrim-pile $(CONF)/pile.conf \
+        $(CONF)/collide.conf $(PILE_SEAT_MATERIAL)
 	@mkdir -p $(DATA)/tables
 	$(STAGE) "$^" "$(DATA)/piles.h5 $(DATA)/tables/piles.dat" -- \
 	  $(BIN)/dustrim-pile --config $(CONF)/pile.conf -o $(DATA)/piles.h5 \
-	    --table $(DATA)/tables/piles.dat
+	    --table $(DATA)/tables/piles.dat --seat-config $(CONF)/collide.conf
 
 # Figure: porosity against thickness, one point per pile, one colour per
 # deposition method, with the paper's ranges as a dashed box.  PNG for

@@ -141,6 +141,7 @@ int campaign_draw(const campaign_params *C, const collide_params *P, const piles
 static void campaign_outcome_nan(record_t *rec)
 {
     rec->displaced_pile = rec->lost_pile = rec->displaced_proj = rec->lost_proj = -1;
+    rec->loose_pile = -1;
     rec->range_displaced = rec->range_lost = NAN;
     rec->thickness1 = rec->porosity1 = rec->mass1 = rec->dmass = NAN;
     rec->mean_r_lost = rec->mean_r_kept = NAN;

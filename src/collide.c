@@ -81,13 +81,26 @@ static const conf_key collide_keys[] = {
      "the stiffness factor is raised (never above 1) so that the Hertz head-on overlap of the "
      "smallest pair at the impact speed stays below this x R_red"},
     {"pile", "seat", CONF_BOOL, "", "false", 0, 1, NULL, offsetof(collide_params, seat),
-     "before the impact, move every pile grain (library order: supports first) so that each of "
-     "its contacts with earlier grains and the chondrule sits at the law's equilibrium overlap "
-     "delta_eq, where the normal force vanishes: the library deposits contacts at delta = 0, "
-     "out of adhesive equilibrium (docs/piles.md)"},
+     "before the impact, bring every contact of the pile's library (grain-grain and "
+     "grain-chondrule) to the law's equilibrium overlap delta_eq, where the normal force "
+     "vanishes, by Gauss-Seidel sweeps that move both grains of a contact: the library deposits "
+     "contacts at delta = 0, out of adhesive equilibrium; a seating that would leave a grain "
+     "unlinked from the chondrule is an error (docs/piles.md, \"Seating\")"},
     {"pile", "seat_tol", CONF_REAL, "1", "1e-9", 0, 1e-3, NULL, offsetof(collide_params, seat_tol),
      "pile.seat: two grains (or a grain and the chondrule) are in contact in the library when "
      "their gap is below this x the sum of their radii"},
+    {"pile", "seat_res", CONF_REAL, "1", "1e-3", 1e-9, 0.9, NULL, offsetof(collide_params, seat_res),
+     "pile.seat: the seating sweeps stop when every contact's overlap is within this x its "
+     "delta_eq of delta_eq (1e-3: every contact force below 2e-3 of the adhesion force)"},
+    {"pile", "seat_sweeps", CONF_INT, "1", "3000", 1, 1e7, NULL,
+     offsetof(collide_params, seat_sweeps),
+     "pile.seat: the seating stops after this many sweeps over the contacts even when a few "
+     "over-constrained contacts are still off by more than seat_res (docs/piles.md, "
+     "\"Seating\": most default piles converge in 100-600 sweeps)"},
+    {"pile", "seat_omega", CONF_REAL, "1", "1.9", 0.1, 1.99, NULL,
+     offsetof(collide_params, seat_omega),
+     "pile.seat: over-relaxation factor of the Gauss-Seidel seating sweeps (1: plain "
+     "projection; 1.9 needs the fewest sweeps on the default library, docs/piles.md)"},
     {"speed", "settle", CONF_BOOL, "", "false", 0, 1, NULL, offsetof(collide_params, settle),
      "relax the pile alone with extra drag before the projectile arrives; the relaxed pile is "
      "the t = 0 state (its cost is reported apart)"},
@@ -412,139 +425,231 @@ static const double SETTLE_TAU_TC = 3.0;
 static const double DROP_SHELL_RADII = 4.0;
 static const double DROP_SHELL_MAX = 0.5;
 
-/* Seat the pile's contacts (pile.seat): grains in library order, each moved
- * by Gauss-Newton so that its contacts with earlier grains and with the
- * chondrule (found on the library positions, gap < tol (R_i + R_j)) sit at
- * delta_eq(R_red) from the partners' seated positions; least-norm steps for
- * up to three contacts, least squares beyond.  *shift_max: the largest move
- * (m). */
-static int seat_pile(const contact_model *cm, const dem_params *par, double tol, size_t np,
-                     double *pos, const double *radius, double *shift_max, long *kept, err_t *e)
+/* Seat the pile's contacts (pile.seat; docs/piles.md, "Seating").  The
+ * library contacts (pairs, and grain-chondrule pairs, whose library gap is
+ * below seat_tol x the sum of their radii) are brought to their equilibrium
+ * overlap delta_eq(R_red) together, by projected Gauss-Seidel sweeps with
+ * over-relaxation: each contact in turn moves its two grains along their
+ * line of centres, in inverse proportion to their masses (the chondrule does
+ * not move), so that the pair sits at delta_eq.  Contacts are visited in
+ * library order (supports first).  Pairs that the seating pushes into
+ * overlap join the set.  It stops when every contact is within seat_res x
+ * delta_eq of its equilibrium overlap; a pile not seated after seat_sweeps
+ * sweeps, or one whose seating opens a library contact (delta <= 0), is an
+ * error: seating never detaches a grain. */
+typedef struct {
+    int32_t i, j;           /* 1, grains (j = -1: the chondrule) */
+    double target;          /* m, centre distance at delta_eq */
+    double deq;             /* m, delta_eq of the pair */
+} seat_contact;
+
+typedef struct {
+    seat_contact *c;        /* contacts */
+    size_t n, cap;          /* 1 */
+} seat_set;
+
+static int seat_add(seat_set *s, int32_t i, int32_t j, double target, double deq, err_t *e)
 {
-    *kept = 0;
-    enum { SEAT_MAXC = 16, SEAT_ITER = 8 };
-    /* numerical guards, not physics: a pivot below this after elimination
-     * means nearly collinear contacts (seat the first alone); a step is at
-     * most twice the largest residual; a grain that would move more than
-     * SEAT_MAXMOVE x its largest delta_eq keeps its library position */
-    static const double SEAT_PIVOT = 1e-3, SEAT_MAXMOVE = 10.0;
-    *shift_max = 0.0;
-    /* the current positions and the radii, packed for neigh_build */
-    double *xr = malloc(4 * np * sizeof *xr);
-    if (!xr) return err_set(e, ERR_RUNTIME, "out of memory for %zu grains", np);
+    if (s->n == s->cap) {
+        size_t cap = s->cap ? 2 * s->cap : 1024;
+        seat_contact *q = realloc(s->c, cap * sizeof *q);
+        if (!q) return err_set(e, ERR_RUNTIME, "pile.seat: out of memory for %zu contacts", cap);
+        s->c = q;
+        s->cap = cap;
+    }
+    s->c[s->n++] = (seat_contact){i, j, target, deq};
+    return ERR_OK;
+}
+
+static double seat_dist(const double *a, const double *b)
+{
+    double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+    return sqrt(dx * dx + dy * dy + dz * dz);
+}
+
+static int seat_cmp(const void *pa, const void *pb)
+{
+    const seat_contact *a = pa, *b = pb;
+    if (a->i != b->i) return a->i < b->i ? -1 : 1;
+    return (a->j > b->j) - (a->j < b->j);
+}
+
+/* Add the pairs of the neighbour list nl (built on xr) that are library
+ * contacts (lib = 1: gap in the library positions lib_pos below tol x the
+ * radius sum) or, lib = 0, that are not library contacts but overlap in pos. */
+static int seat_collect(const contact_model *cm, const neigh_t *nl, const double *lib_pos,
+                        const double *pos, const double *radius, double tol, int lib,
+                        seat_set *s, long *added, err_t *e)
+{
+    for (size_t k = 0; k < nl->np; k++) {
+        int32_t i = nl->pi[k], j = nl->pj[k];
+        if (i < j) { int32_t t = i; i = j; j = t; } /* the later grain first */
+        double sr = radius[i] + radius[j];
+        int is_lib = seat_dist(lib_pos + 3 * i, lib_pos + 3 * j) - sr <= tol * sr;
+        if (lib ? !is_lib : (is_lib || seat_dist(pos + 3 * i, pos + 3 * j) >= sr)) continue;
+        seat_contact key = {i, j, 0, 0};
+        if (!lib && bsearch(&key, s->c, s->n, sizeof key, seat_cmp)) continue; /* seated already */
+        double deq = contact_delta_eq(cm, radius[i] * radius[j] / sr);
+        ERR_TRY(seat_add(s, i, j, sr - deq, deq, e));
+        if (added) (*added)++;
+    }
+    return ERR_OK;
+}
+
+static int seat_pile(const collide_params *P, const contact_model *cm, const dem_params *par,
+                     size_t np, double *pos, const double *radius, const double *mass,
+                     collide_seat_info *info, err_t *e)
+{
+    memset(info, 0, sizeof *info);
+    const double tol = P->seat_tol, rw = par->wall_radius, *wc = par->wall_center;
+    double *lib = malloc(3 * np * sizeof *lib), *xr = malloc(4 * np * sizeof *xr);
+    double *w = malloc(np * sizeof *w);
+    seat_set s = {0};
+    neigh_t nl;
+    neigh_init(&nl);
+    int st = ERR_OK;
+    if (!lib || !xr || !w) {
+        st = err_set(e, ERR_RUNTIME, "pile.seat: out of memory for %zu grains", np);
+        goto done;
+    }
+    memcpy(lib, pos, 3 * np * sizeof *lib);
     double rmean = 0.0, rmax = 0.0;
     for (size_t i = 0; i < np; i++) {
-        xr[4 * i] = pos[3 * i], xr[4 * i + 1] = pos[3 * i + 1], xr[4 * i + 2] = pos[3 * i + 2];
+        for (int c = 0; c < 3; c++) xr[4 * i + c] = pos[3 * i + c];
         xr[4 * i + 3] = radius[i];
         rmean += radius[i] / (double)np;
         if (radius[i] > rmax) rmax = radius[i];
+        w[i] = 1.0 / mass[i];
     }
-    neigh_t nl;
-    neigh_init(&nl);
-    double cut = 2.0 * tol * rmax;
-    int st = neigh_build(&nl, np, xr, 2.0 * rmean + cut, cut, e);
-    const double rw = par->wall_radius, *wc = par->wall_center;
-    for (size_t j = 0; !st && j < np; j++) {
-        double q[SEAT_MAXC][3], target[SEAT_MAXC], deq_max = 0.0;
-        int m = 0;
-        for (int32_t s = nl.start[j]; s < nl.start[j + 1] && m < SEAT_MAXC; s++) {
-            int32_t inc = nl.inc[s], k = inc >> 1, o = inc & 1 ? nl.pi[k] : nl.pj[k];
-            if ((size_t)o >= j) continue; /* seated when the later grain comes */
-            double sr = radius[j] + radius[o];
-            double dx = xr[4 * j] - xr[4 * o], dy = xr[4 * j + 1] - xr[4 * o + 1],
-                   dz = xr[4 * j + 2] - xr[4 * o + 2];
-            if (sqrt(dx * dx + dy * dy + dz * dz) - sr > tol * sr) continue;
-            for (int c = 0; c < 3; c++) q[m][c] = pos[3 * o + c];
-            double dq = contact_delta_eq(cm, radius[j] * radius[o] / sr);
-            if (dq > deq_max) deq_max = dq;
-            target[m++] = sr - dq;
+    /* the library contacts */
+    ERR_TRY_GOTO(st, neigh_build(&nl, np, xr, 2.0 * rmean, 2.0 * tol * rmax, e), done);
+    ERR_TRY_GOTO(st, seat_collect(cm, &nl, lib, pos, radius, tol, 1, &s, NULL, e), done);
+    if (par->wall)
+        for (size_t i = 0; i < np; i++) {
+            double sr = rw + radius[i];
+            if (seat_dist(pos + 3 * i, wc) - sr > tol * sr) continue;
+            double deq = contact_delta_eq(cm, radius[i] * rw / sr);
+            ERR_TRY_GOTO(st, seat_add(&s, (int32_t)i, -1, sr - deq, deq, e), done);
         }
-        if (par->wall && m < SEAT_MAXC) {
-            double dx = xr[4 * j] - wc[0], dy = xr[4 * j + 1] - wc[1], dz = xr[4 * j + 2] - wc[2],
-                   sr = rw + radius[j];
-            if (sqrt(dx * dx + dy * dy + dz * dz) - sr <= tol * sr) {
-                for (int c = 0; c < 3; c++) q[m][c] = wc[c];
-                double dq = contact_delta_eq(cm, radius[j] * rw / sr);
-                if (dq > deq_max) deq_max = dq;
-                target[m++] = sr - dq;
-            }
-        }
-        if (m == 0) continue;
-        double p0[3] = {pos[3 * j], pos[3 * j + 1], pos[3 * j + 2]}, *p = pos + 3 * j;
-        for (int it = 0; it < SEAT_ITER; it++) {
-            double J[SEAT_MAXC][3], f[SEAT_MAXC], dp[3] = {0, 0, 0};
-            for (int a = 0; a < m; a++) {
-                double d[3] = {p[0] - q[a][0], p[1] - q[a][1], p[2] - q[a][2]};
-                double L = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-                for (int c = 0; c < 3; c++) J[a][c] = d[c] / L;
-                f[a] = L - target[a];
-            }
-            if (m <= 3) { /* least-norm: dp = -J^T (J J^T)^-1 f */
-                double A[3][3] = {{0}}, lam[3] = {0};
-                for (int a = 0; a < m; a++)
-                    for (int b = 0; b < m; b++)
-                        A[a][b] = J[a][0] * J[b][0] + J[a][1] * J[b][1] + J[a][2] * J[b][2];
-                /* Gaussian elimination on the m x m system (A is SPD unless two
-                 * contacts are collinear: then fall back to the first alone) */
-                double M[3][4];
-                for (int a = 0; a < m; a++) {
-                    for (int b = 0; b < m; b++) M[a][b] = A[a][b];
-                    M[a][3] = f[a];
-                }
-                int ok = 1;
-                for (int c = 0; c < m && ok; c++) {
-                    if (fabs(M[c][c]) < SEAT_PIVOT) { ok = 0; break; }
-                    for (int r2 = c + 1; r2 < m; r2++) {
-                        double g = M[r2][c] / M[c][c];
-                        for (int b = c; b < m; b++) M[r2][b] -= g * M[c][b];
-                        M[r2][3] -= g * M[c][3];
-                    }
-                }
-                int mm = ok ? m : 1;
-                if (!ok) lam[0] = f[0];
-                else
-                    for (int c = m - 1; c >= 0; c--) {
-                        double v = M[c][3];
-                        for (int b = c + 1; b < m; b++) v -= M[c][b] * lam[b];
-                        lam[c] = v / M[c][c];
-                    }
-                for (int a = 0; a < mm; a++)
-                    for (int c = 0; c < 3; c++) dp[c] -= J[a][c] * lam[a];
-            } else { /* least squares: (J^T J) dp = -J^T f, by Cramer's rule */
-                double A[3][3] = {{0}}, bb[3] = {0};
-                for (int a = 0; a < m; a++)
-                    for (int c = 0; c < 3; c++) {
-                        bb[c] -= J[a][c] * f[a];
-                        for (int c2 = 0; c2 < 3; c2++) A[c][c2] += J[a][c] * J[a][c2];
-                    }
-                double det = A[0][0] * (A[1][1] * A[2][2] - A[1][2] * A[2][1]) -
-                             A[0][1] * (A[1][0] * A[2][2] - A[1][2] * A[2][0]) +
-                             A[0][2] * (A[1][0] * A[2][1] - A[1][1] * A[2][0]);
-                if (fabs(det) < 1e-12) break;
-                for (int c = 0; c < 3; c++) {
-                    double B[3][3];
-                    memcpy(B, A, sizeof B);
-                    for (int r2 = 0; r2 < 3; r2++) B[r2][c] = bb[r2];
-                    dp[c] = (B[0][0] * (B[1][1] * B[2][2] - B[1][2] * B[2][1]) -
-                             B[0][1] * (B[1][0] * B[2][2] - B[1][2] * B[2][0]) +
-                             B[0][2] * (B[1][0] * B[2][1] - B[1][1] * B[2][0])) / det;
+    qsort(s.c, s.n, sizeof *s.c, seat_cmp);
+    info->contacts = (long)s.n;
+    for (;;) {
+        double res = INFINITY;
+        while (res > P->seat_res && info->sweeps < P->seat_sweeps) {
+            res = 0.0;
+            for (size_t a = 0; a < s.n; a++) {
+                const seat_contact *c = &s.c[a];
+                double *pi = pos + 3 * c->i, *pj = c->j >= 0 ? pos + 3 * c->j : NULL;
+                const double *qj = pj ? pj : wc;
+                double d[3] = {pi[0] - qj[0], pi[1] - qj[1], pi[2] - qj[2]};
+                double L = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]), f = L - c->target;
+                if (fabs(f) > res * c->deq) res = fabs(f) / c->deq;
+                double wi = w[c->i], wj = pj ? w[c->j] : 0.0;
+                double k = P->seat_omega * f / (L * (wi + wj));
+                for (int q = 0; q < 3; q++) {
+                    pi[q] -= wi * k * d[q];
+                    if (pj) pj[q] += wj * k * d[q];
                 }
             }
-            double fmax = 0.0, len = sqrt(dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2]);
-            for (int a = 0; a < m; a++) fmax = fmax > fabs(f[a]) ? fmax : fabs(f[a]);
-            double k = len > 2.0 * fmax && len > 0.0 ? 2.0 * fmax / len : 1.0;
-            for (int c = 0; c < 3; c++) p[c] += k * dp[c];
+            info->sweeps++;
         }
-        double sh = sqrt(pow(p[0] - p0[0], 2) + pow(p[1] - p0[1], 2) + pow(p[2] - p0[2], 2));
-        if (sh > SEAT_MAXMOVE * deq_max) { /* no nearby seat: keep the library position */
-            for (int c = 0; c < 3; c++) p[c] = p0[c];
-            sh = 0.0;
-            (*kept)++;
-        }
-        if (sh > *shift_max) *shift_max = sh;
+        info->residual = res;
+        if (info->sweeps >= P->seat_sweeps) break; /* frustrated contacts: see the check below */
+        /* pairs pushed into overlap join the set, and the sweeps go on */
+        for (size_t i = 0; i < np; i++)
+            for (int c = 0; c < 3; c++) xr[4 * i + c] = pos[3 * i + c];
+        long added = 0;
+        ERR_TRY_GOTO(st, neigh_build(&nl, np, xr, 2.0 * rmean, 0.0, e), done);
+        ERR_TRY_GOTO(st, seat_collect(cm, &nl, lib, pos, radius, tol, 0, &s, &added, e), done);
+        if (added == 0) break;
+        info->added += added;
+        qsort(s.c, s.n, sizeof *s.c, seat_cmp);
     }
+    /* seating never detaches a grain: every grain is linked to the chondrule
+     * through closed contacts (delta > 0); union-find, node np the wall */
+    {
+        size_t *up = malloc((np + 1) * sizeof *up);
+        if (!up) {
+            st = err_set(e, ERR_RUNTIME, "pile.seat: out of memory");
+            goto done;
+        }
+        for (size_t i = 0; i <= np; i++) up[i] = i;
+        for (size_t a = 0; a < s.n; a++) {
+            const seat_contact *c = &s.c[a];
+            double L = seat_dist(pos + 3 * c->i, c->j >= 0 ? pos + 3 * c->j : wc);
+            if (L >= c->target + c->deq) {
+                info->open++;
+                continue;
+            }
+            size_t x = (size_t)c->i, y = c->j >= 0 ? (size_t)c->j : np;
+            while (up[x] != x) x = up[x] = up[up[x]];
+            while (up[y] != y) y = up[y] = up[up[y]];
+            if (x < y) up[x] = y; /* the larger root wins: the wall, np, stays a root */
+            else if (y < x) up[y] = x;
+        }
+        long loose = 0;
+        size_t first = np;
+        for (size_t i = 0; i < np; i++) {
+            size_t x = i;
+            while (up[x] != x) x = up[x];
+            if (x != np && !loose++) first = i;
+        }
+        free(up);
+        if (loose) {
+            st = err_set(e, ERR_RUNTIME, "pile.seat: %ld grains (the first: %zu) are no longer "
+                         "linked to the chondrule through closed contacts (%ld contacts open, "
+                         "worst %.3g delta_eq off after %ld sweeps)", loose, first, info->open,
+                         info->residual, info->sweeps);
+            goto done;
+        }
+    }
+    for (size_t i = 0; i < np; i++) {
+        double sh = seat_dist(pos + 3 * i, lib + 3 * i);
+        if (sh > info->shift) info->shift = sh;
+    }
+done:
     neigh_free(&nl);
-    free(xr);
+    free(s.c), free(lib), free(xr), free(w);
+    return st;
+}
+
+static int seat_law_check(const contact_model *cm, err_t *e)
+{
+    if (strcmp(cm->law->name, "paper"))
+        return err_set(e, ERR_INPUT, "pile.seat: needs law paper (the equilibrium overlap of "
+                       "law %s is not coded)", cm->law->name);
+    return ERR_OK;
+}
+
+static double collide_wall_radius(const collide_params *P, const piles_t *pl)
+{
+    return P->chondrule_radius > 0 ? P->chondrule_radius
+           : (pl->chondrule_radius > 0 ? pl->chondrule_radius : DEFAULT_CHONDRULE_RADIUS);
+}
+
+int collide_seat(const collide_params *P, const material_t *mat, double stiffness,
+                 const piles_t *pl, size_t k, double *pos, collide_seat_info *info, err_t *e)
+{
+    memset(info, 0, sizeof *info);
+    if (k >= pl->npiles)
+        return err_set(e, ERR_INPUT, "pile.seat: pile %zu out of range (%zu piles)", k,
+                       pl->npiles);
+    contact_model cm;
+    ERR_TRY(collide_model(P, mat, stiffness, &cm, e));
+    ERR_TRY(seat_law_check(&cm, e));
+    size_t np = (size_t)pl->count[k], off = (size_t)pl->offset[k];
+    memcpy(pos, pl->pos + 3 * off, 3 * np * sizeof *pos);
+    if (np < 2 && !P->wall) return ERR_OK;
+    double *m = malloc((np ? np : 1) * sizeof *m);
+    if (!m) return err_set(e, ERR_RUNTIME, "out of memory for %zu grains", np);
+    for (size_t i = 0; i < np; i++) m[i] = sphere_mass(pl->radius[off + i], mat->rho);
+    dem_params par = {0};
+    par.wall = P->wall;
+    par.wall_radius = collide_wall_radius(P, pl);
+    par.wall_center[2] = -par.wall_radius;
+    int st = seat_pile(P, &cm, &par, np, pos, pl->radius + off, m, info, e);
+    free(m);
+    if (st) err_prefix(e, "pile %zu: ", k);
     return st;
 }
 
@@ -687,8 +792,7 @@ static int collide_attempt(const collide_params *P, const material_t *mat,
     par.skin = P->skin_factor * rmin;
     par.cell_extra = par.skin;
     par.wall = P->wall;
-    par.wall_radius = P->chondrule_radius > 0 ? P->chondrule_radius
-                      : (pl->chondrule_radius > 0 ? pl->chondrule_radius : DEFAULT_CHONDRULE_RADIUS);
+    par.wall_radius = collide_wall_radius(P, pl);
     par.wall_center[2] = -par.wall_radius;
     par.drag_tau = P->drag_tau;
     par.drag_radius = P->drag_radius > 0 ? P->drag_radius : pl->pile_radius;
@@ -713,11 +817,9 @@ static int collide_attempt(const collide_params *P, const material_t *mat,
         goto fail;
     }
     if (P->seat && np > 1) {
-        if (strcmp(cm.law->name, "paper"))
-            ERR_TRY_GOTO(st, err_set(e, ERR_INPUT, "pile.seat: needs law paper (the equilibrium "
-                                     "overlap of law %s is not coded)", cm.law->name), fail);
-        ERR_TRY_GOTO(st, seat_pile(&cm, &par, P->seat_tol, np, r->pos0, r->radius, &r->seat_shift,
-                                   &r->seat_kept, e), fail);
+        ERR_TRY_GOTO(st, seat_law_check(&cm, e), fail);
+        ERR_TRY_GOTO(st, seat_pile(P, &cm, &par, np, r->pos0, r->radius, r->mass, &r->seat, e),
+                     fail);
     }
     if (P->settle && np > 1)
         ERR_TRY_GOTO(st, settle_pile(P, &cm, &par, np, r->pos0, r->radius, r->mass, rmin_pile,

@@ -51,6 +51,9 @@ typedef struct {
     int settle;              /* 1, relax the pile alone (damped) before the projectile arrives */
     int seat;                /* 1, put every touching contact of the pile at its equilibrium overlap */
     double seat_tol;         /* 1, contacts: pairs whose gap is below this x (R_i + R_j) */
+    double seat_res;         /* 1, seated when every contact is within this x delta_eq of delta_eq */
+    long seat_sweeps;        /* 1, most seating sweeps before the pile is an error */
+    double seat_omega;       /* 1, over-relaxation factor of the seating sweeps */
     double settle_tau;       /* s, drag time of the settling (0: settle_tau_tc x t_c) */
     double settle_ke;        /* 1, settling ends when KE < this x |pile potential energy| */
     double settle_tmax;      /* s, settling gives up after this long */
@@ -108,6 +111,23 @@ int collide_model(const collide_params *P, const material_t *mat, double stiffne
 int collide_two_body(const collide_params *P, const material_t *mat, double r1, double r2,
                      double v, collide_two_body_result *out, err_t *e);
 
+/* What pile.seat did to one pile (docs/piles.md, "Seating"). */
+typedef struct {
+    double shift;            /* m, largest move of a grain */
+    long contacts;           /* 1, library contacts seated (grain-grain and grain-chondrule) */
+    long added;              /* 1, pairs the seating pushed into overlap, seated too */
+    long sweeps;             /* 1, Gauss-Seidel sweeps */
+    double residual;         /* 1, largest |delta - delta_eq| / delta_eq in the last sweep */
+    long open;               /* 1, seated contacts left open (delta <= 0; over-constrained grains) */
+} collide_seat_info;
+
+/* Seat pile k of the library with the configuration's contact law and
+ * material at Young's modulus factor `stiffness` (pile.seat, whatever its
+ * value): pos (count[k] x 3) receives the seated positions.  An error when
+ * the pile cannot be seated or a contact opens. */
+int collide_seat(const collide_params *P, const material_t *mat, double stiffness,
+                 const piles_t *pl, size_t k, double *pos, collide_seat_info *info, err_t *e);
+
 enum { COLLIDE_FRAME_FIRST, COLLIDE_FRAME_MID, COLLIDE_FRAME_END, COLLIDE_NFRAMES };
 extern const char *const collide_frame_names[COLLIDE_NFRAMES];
 
@@ -149,8 +169,7 @@ typedef struct {
     double t_stop;           /* s, simulated time at the end of the run (t_end unless stopped early) */
     int quiet_stop;          /* 1, the run ended early because the scene was quiet */
     double stiffness;        /* 1, Young's modulus factor used (>= speed.stiffness, see there) */
-    double seat_shift;       /* m, largest move of a pile grain by pile.seat (0: off) */
-    long seat_kept;          /* 1, pile grains pile.seat left at their library position */
+    collide_seat_info seat;  /* what pile.seat did (zeros: off) */
     uint8_t *dropped;        /* 1, per grain: 1 dropped from the scene (final = initial position) */
     size_t n_dropped, n_pinned; /* 1, dropped grains, pinned boundary grains */
     double reach;            /* m, reach of the impact (drop_radius > 0), else 0 */

@@ -230,9 +230,10 @@ int outcome_analyse(const outcome_params *p, const outcome_scene *s, record_t *r
             return err_set(e, ERR_INPUT, "outcome: grain %zu has origin %d (0 pile, 1 projectile)",
                            i, s->origin[i]);
     unsigned char *att = err_malloc(e, n ? n : 1, 1, "attached flags");
+    unsigned char *att0 = err_malloc(e, n ? n : 1, 1, "attached-before flags");
     unsigned char *pile = err_malloc(e, n ? n : 1, 1, "pile flags");
     int st = ERR_OK;
-    if (!att || !pile) {
+    if (!att || !att0 || !pile) {
         st = e->code;
         goto done;
     }
@@ -244,16 +245,21 @@ int outcome_analyse(const outcome_params *p, const outcome_scene *s, record_t *r
                              i);
                 goto done;
             }
+    /* lost means linked before and detached after: the reference state's links */
+    ERR_TRY_GOTO(st, outcome_attached(p, n, s->pos0, s->radius, s->chondrule_radius, att0, e),
+                 done);
 
     const double c[3] = {0, 0, -s->chondrule_radius};
-    long npile = 0, nproj = 0, dpile = 0, lpile = 0, dproj = 0, lproj = 0, nkept = 0;
+    long npile = 0, nproj = 0, dpile = 0, lpile = 0, dproj = 0, lproj = 0, nkept = 0, loose = 0;
     double range_d = 0, range_l = 0, sum_r_lost = 0, sum_r_kept = 0;
     for (size_t i = 0; i < n; i++) {
         const double *p0 = s->pos0 + 3 * i, *p1 = s->pos1 + 3 * i;
         const int is_pile = s->origin[i] == OUTCOME_PILE;
-        pile[i] = (unsigned char)is_pile;
+        /* the rim before: the pile grains linked to the surface */
+        pile[i] = (unsigned char)(is_pile && att0[i]);
         const int moved = outcome_dist(p1, p0) > p->displace_fraction * outcome_dist(p0, c);
         unsigned char k = att[i] ? (moved ? OUTCOME_DISPLACED : OUTCOME_UNDISTURBED) : OUTCOME_LOST;
+        if (is_pile && !att0[i]) k = OUTCOME_LOOSE;
         if (cls) cls[i] = k;
         if (att[i]) {
             nkept++;
@@ -269,6 +275,8 @@ int outcome_analyse(const outcome_params *p, const outcome_scene *s, record_t *r
             } else if (k == OUTCOME_DISPLACED) {
                 dpile++;
                 if (dist > range_d) range_d = dist;
+            } else if (k == OUTCOME_LOOSE) {
+                loose++;
             }
         } else {
             nproj++;
@@ -286,6 +294,7 @@ int outcome_analyse(const outcome_params *p, const outcome_scene *s, record_t *r
     rec->proj_count = nproj;
     rec->displaced_pile = dpile;
     rec->lost_pile = lpile;
+    rec->loose_pile = loose;
     rec->displaced_proj = dproj;
     rec->lost_proj = lproj;
     rec->range_displaced = range_d;
@@ -302,6 +311,7 @@ int outcome_analyse(const outcome_params *p, const outcome_scene *s, record_t *r
     rec->fate = outcome_fate(p, npile, dpile, lpile, nproj, lproj);
 done:
     free(att);
+    free(att0);
     free(pile);
     return st;
 }

@@ -7,8 +7,11 @@
  *    grains touch when |p_i - p_j| <= (r_i + r_j)(1 + tol); a grain touches
  *    the surface when its gap |p - c| - R_ch - r <= tol r.  Components are
  *    found by union-find over a sorted cell grid (cell edge 2 r_max (1 + tol)),
- *    so scattered grains far from the pile cost nothing extra.  Lost = not
- *    attached.
+ *    so scattered grains far from the pile cost nothing extra.  A pile grain
+ *    is lost when it is attached in the reference state and not at the end;
+ *    a pile grain not attached in the reference state is loose (counted
+ *    apart, never lost or displaced).  A projectile monomer is lost when it
+ *    is not attached at the end.
  *  - displaced: an attached grain whose position relative to the chondrule
  *    centre changed by more than the displacement fraction (paper: 1 %):
  *    |p1 - p0| > f |p0 - c|.  A displaced grain that is also lost counts as
@@ -16,8 +19,9 @@
  *  - ranges: the largest distance from the first-contact point to the
  *    reference position of a displaced (resp. lost) pile grain; 0 if none.
  *  - rim after: rim_measure over the attached grains (pile grains and
- *    projectile monomers); rim before: rim_measure over the pile grains at
- *    their reference positions; mass change = mass after - mass before.
+ *    projectile monomers); rim before: rim_measure over the attached pile
+ *    grains at their reference positions; mass change = mass after - mass
+ *    before.
  *  - mean radius of lost pile grains (NaN if none) and of the grains of the
  *    rim after (attached grains of both origins).
  *  - fate: fragmented, bounced, restructured or stuck (outcome_fate).
@@ -63,7 +67,9 @@ typedef struct {
 } outcome_scene;
 
 /* Per-grain classification (optional output of outcome_analyse). */
-enum { OUTCOME_UNDISTURBED = 0, OUTCOME_DISPLACED = 1, OUTCOME_LOST = 2 };
+enum { OUTCOME_UNDISTURBED = 0, OUTCOME_DISPLACED = 1, OUTCOME_LOST = 2, OUTCOME_LOOSE = 3 };
+/* "0 undisturbed, ..." for attributes and docs. */
+#define OUTCOME_CLASS_CODES "0 undisturbed, 1 displaced, 2 lost, 3 loose (not attached before)"
 
 /* The keys of the [outcome] section, offsets relative to an outcome_params.
  * A program whose parameter struct holds an outcome_params at offset base
@@ -81,10 +87,10 @@ void outcome_defaults(outcome_params *p);
 int outcome_attached(const outcome_params *p, size_t n, const double *pos, const double *radius,
                      double chondrule_radius, unsigned char *attached, err_t *e);
 
-/* Fill the outcome fields of rec (displaced_*, lost_*, ranges, thickness0/1,
+/* Fill the outcome fields of rec (displaced_*, lost_*, loose_pile, ranges, thickness0/1,
  * porosity0/1, mass0/1, dmass, mean radii, fate, pile_count, proj_count);
  * inputs and cost fields are left alone.  cls (NULL or n bytes) receives the
- * per-grain class OUTCOME_UNDISTURBED / DISPLACED / LOST. */
+ * per-grain class OUTCOME_UNDISTURBED / DISPLACED / LOST / LOOSE. */
 int outcome_analyse(const outcome_params *p, const outcome_scene *s, record_t *rec,
                     unsigned char *cls, err_t *e);
 

@@ -33,7 +33,8 @@ typedef struct {
     double mass0;             /* kg, rim mass before */
     /* --- outcome --- */
     int64_t displaced_pile;   /* 1, pile grains displaced but not lost */
-    int64_t lost_pile;        /* 1, pile grains lost */
+    int64_t lost_pile;        /* 1, pile grains lost: attached before, detached after */
+    int64_t loose_pile;       /* 1, pile grains not attached already before the impact */
     int64_t displaced_proj;   /* 1, projectile monomers displaced but kept */
     int64_t lost_proj;        /* 1, projectile monomers not attached at the end */
     double range_displaced;   /* m, largest distance first-contact point -> displaced grain */

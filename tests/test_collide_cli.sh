@@ -43,6 +43,8 @@ check "run end time t_stop recorded ($tst s, t_end 2e-8 s)" 'awk -v t="$tst" "BE
 # delta_eq is in equilibrium: left alone (the projectile lands far off on the
 # chondrule) it stays at rest with every deposit contact active, while the
 # unseated pile starts to move (its delta > 0 contacts snap into their wells).
+# Seated to pile.seat_res = 1e-3 of delta_eq, the pile keeps about 1e-8 of the
+# unseated kinetic energy (2.5e-23 J against 7.6e-15 J when written).
 build/bin/dustrim-pile --config pipeline/config/smoke/pile.conf --set library.count=1 \
   -o "$T/lib.h5" 2> /dev/null
 build/bin/dustrim-agg --config pipeline/config/smoke/agg.conf -o "$T/agg.h5" 2> /dev/null
@@ -55,7 +57,7 @@ ke1=$(last "$T/seat1.h5" ekin_trans); ke0=$(last "$T/seat0.h5" ekin_trans)
 c1=$(first "$T/seat1.h5" contacts); c0=$(first "$T/seat0.h5" contacts)
 ng=$(h5dump -d /piles/count "$T/lib.h5" | awk -F'[:,]' '/\(0\)/ {print $2; exit}')
 check "pile.seat: the seated pile stays at rest (KE $ke1 J after 0.1 us; unseated $ke0 J)" \
-  'awk -v a="$ke1" -v b="$ke0" "BEGIN {exit !(a < 1e-25 && b > 1e-16)}"'
+  'awk -v a="$ke1" -v b="$ke0" "BEGIN {exit !(a < 1e-21 && a < 1e-7 * b && b > 1e-16)}"'
 check "pile.seat: every deposit contact is active ($c1 contacts for $ng grains; unseated $c0)" \
   'awk -v a="$c1" -v b="$c0" -v n="$ng" "BEGIN {exit !(a >= n && b < a)}"'
 

@@ -259,7 +259,8 @@ int main(int argc, char **argv)
     add(&s, 0, 0, ztop, rp, OUTCOME_PROJECTILE);                /* stays */
     add(&s, 0, 0, ztop + 2 * rp, rp, OUTCOME_PROJECTILE);       /* leaves */
     s.pos1[3 * 4 + 2] += 20e-6;
-    add(&s, 30e-6, 0, RG, RG, OUTCOME_PILE);                    /* knocked off */
+    /* on the curved surface (its gap there is 0) */
+    add(&s, 30e-6, 0, sqrt((R_CH + RG) * (R_CH + RG) - 900e-12) - R_CH, RG, OUTCOME_PILE); /* knocked off */
     s.pos1[3 * 5 + 2] += 10e-6;
     const double fc2[3] = {0, 0, 6 * RG};
     CHECK(analyse(&p, &s, fc2, &rec, cls) == ERR_OK, "analyse the mixed scene");
@@ -272,6 +273,26 @@ int main(int argc, char **argv)
     CHECK_CLOSE(rec.mass1, s.m[0] + s.m[1] + s.m[2] + s.m[3], 1e-12, 0,
                 "mass after = kept pile grains + kept projectile monomer");
     CHECK_CLOSE(rec.mean_r_kept, (3 * RG + rp) / 4, 1e-12, 0, "mean radius of kept grains");
+
+    /* 5b. Lost means linked before and detached after (issue 13): a pile
+     * grain not linked to the surface already in the reference state (a
+     * grain 1 um above the surface, touching nothing) is loose, neither
+     * lost nor displaced, and not part of the rim before; a grain knocked
+     * off counts as lost as before. */
+    stack(&s, 3);
+    add(&s, 30e-6, 0, sqrt((R_CH + RG) * (R_CH + RG) - 900e-12) - R_CH + 1e-6, RG, OUTCOME_PILE);
+    s.pos1[3 * 3 + 2] += 10e-6;                                 /* and it moves away */
+    add(&s, -30e-6, 0, sqrt((R_CH + RG) * (R_CH + RG) - 900e-12) - R_CH, RG, OUTCOME_PILE);
+    s.pos1[3 * 4 + 2] += 10e-6;                                 /* knocked off */
+    CHECK(analyse(&p, &s, fc2, &rec, cls) == ERR_OK, "analyse the scene with a loose grain");
+    CHECK(rec.lost_pile == 1 && rec.loose_pile == 1 && rec.displaced_pile == 0 &&
+              cls[3] == OUTCOME_LOOSE && cls[4] == OUTCOME_LOST,
+          "unlinked before: loose, not lost (lost %ld, loose %ld, classes %d %d)",
+          (long)rec.lost_pile, (long)rec.loose_pile, cls[3], cls[4]);
+    CHECK_CLOSE(rec.mass0, s.m[0] + s.m[1] + s.m[2] + s.m[4], 1e-12, 0,
+                "rim before: the linked pile grains only");
+    CHECK_CLOSE(rec.range_lost, dist3(s.pos0 + 12, fc2), 1e-12, 0,
+                "range of lost: the knocked-off grain, not the loose one");
 
     /* 6. A projectile monomer that sticks: mass change = projectile mass. */
     stack(&s, 3);
@@ -345,7 +366,7 @@ int main(int argc, char **argv)
     {
         stack(&s, 3);
         add(&s, 0, 0, 6 * RG + 1e-6, 1e-6, OUTCOME_PROJECTILE);
-        add(&s, 30e-6, 0, RG, RG, OUTCOME_PILE);
+        add(&s, 30e-6, 0, sqrt((R_CH + RG) * (R_CH + RG) - 900e-12) - R_CH, RG, OUTCOME_PILE);
         s.pos1[3 * 4 + 2] += 10e-6;
         record_t direct, loaded;
         analyse(&p, &s, fc2, &direct, NULL);

@@ -21,4 +21,37 @@ args=$($b/dustrim-campaign --config $c/collide.conf --campaign $c/campaign.conf 
 $b/dustrim-collide --config $c/collide.conf "${S[@]}" --piles "$tmp/piles.h5" \
   --projectiles "$tmp/proj.h5" $args --frames -o "$tmp/c.h5" > /dev/null 2>&1
 set +e
-build/tests/test_outcome "$tmp/c.h5" "$tmp/shard.h5" 0
+build/tests/test_outcome "$tmp/c.h5" "$tmp/shard.h5" 0 || exit 1
+
+# Replays are bit for bit (issue 13): every collision of a six-collision
+# campaign, replayed alone from --print-args (reals as C99 hexadecimal
+# floats, the angle in radians: through degrees the angle came back an ulp
+# off in 7 of 23 collisions), gives a record identical in every column to
+# the campaign's, outcome columns included (dustrim-collide -o runs the same
+# outcome analysis), but for the collision index and the CPU time.
+K6=(--set collisions=6 --set shards=1)
+$b/dustrim-campaign --config $c/collide.conf --campaign $c/campaign.conf "${S[@]}" "${K6[@]}" \
+  --piles "$tmp/piles.h5" --projectiles "$tmp/proj.h5" --shard 0 -o "$tmp/six.h5" 2> /dev/null
+# every /collisions column of a file, one line each: name v0 v1 ... (exact, %a)
+cols() { h5dump -A 0 -m %a -w 0 -g /collisions "$1" | awk '
+  /DATASET "/ { split($0, q, "\""); name = q[2] }
+  /^ *\([0-9]+\):/ { sub(/^ *\([0-9]+\): */, ""); gsub(/,/, " "); vals = vals " " $0 }
+  /^ *DATA \{/ { vals = "" }
+  /^ *\}/ && name != "" && vals != "" { print name, vals; vals = ""; name = "" }'; }
+cols "$tmp/six.h5" > "$tmp/six.cols"
+bad=0
+for i in 0 1 2 3 4 5; do
+  a=$($b/dustrim-campaign --config $c/collide.conf --campaign $c/campaign.conf "${K6[@]}" \
+    --piles "$tmp/piles.h5" --projectiles "$tmp/proj.h5" --print-args $i)
+  $b/dustrim-collide --config $c/collide.conf "${S[@]}" --campaign $c/campaign.conf \
+    --piles "$tmp/piles.h5" --projectiles "$tmp/proj.h5" $a -o "$tmp/r$i.h5" > /dev/null 2>&1 || {
+    echo "not ok - replay $i failed: $a"; bad=1; continue; }
+  diff=$(cols "$tmp/r$i.h5" | awk -v i=$i 'NR == FNR { v[$1] = $(i + 2); next }
+    $1 != "index" && $1 != "cpu_s" && (!($1 in v) || v[$1] != $2) { printf " %s(%s vs %s)", $1, $2, v[$1] }
+    { n++ } END { if (n != length(v) || n < 30) printf " %d columns against %d", n, length(v) }' \
+    "$tmp/six.cols" -)
+  lost=$(awk -v i=$i '$1 == "lost_pile" { print $(i + 2) }' "$tmp/six.cols")
+  if [ -z "$diff" ]; then echo "ok - replay of collision $i: record identical (lost $lost)"
+  else echo "not ok - replay of collision $i differs:$diff"; bad=1; fi
+done
+exit $bad

@@ -120,4 +120,23 @@ expect 2 "no output file" "missing -o" -- --config "$T/small.conf"
 expect 2 "unknown option" "unknown option" -- --frobnicate -o "$T/out.h5"
 expect 1 "pile 0 (bpd.*max_grains" "runtime failure (grain limit)" -- --config "$T/small.conf" \
   --set limits.max_grains=20 -o "$T/out.h5" --table "$T/out.dat"
+# Seating (--seat-config, docs/piles.md "Seating"): a bam2 pile whose
+# seating used to detach a grain (the old grain-by-grain seating kept a grain
+# that could not be seated near its library position there, while its
+# supports had sunk by more than 10 delta_eq, and opened its contacts):
+# every grain stays linked to the surface, every contact closed.
+printf '[library]\ncount = 1\nmethods = bam2\n[bam2]\nthickness_min = 20e-6\nthickness_max = 20e-6\n[measure]\nsamples = 4096\n' > "$T/bam2.conf"
+OMP_NUM_THREADS=1 $B --config "$T/bam2.conf" -o "$T/s.h5" --table "$T/s.dat" \
+  --seat-config pipeline/config/default/collide.conf 2> "$T/s.err"; rc=$?
+row=$(grep -v '^#' "$T/s.dat")
+set -- $row
+ok $([ $rc = 0 ] && [ "${16}" = 0 ] && [ "${17}" = 0 ] && [ "${18}" = 0 ] && [ "${12}" -gt 7000 ]; echo $?) \
+  "seated bam2 pile: every grain linked, no contact open (exit $rc; ${12} contacts, open ${16}, unlinked ${17} / ${18}, ${14} sweeps, residual ${15})"
+grep -q 'seat_residual\[1\] seat_open\[1\] unlinked_library\[1\] unlinked_seated\[1\]' "$T/s.dat"
+ok $? "table: the seating columns named"
+printf '[model]\nlaw = jkr\n' > "$T/jkr.conf"
+expect 2 "pile.seat: needs law paper" "seating with a law without delta_eq" -- --config "$T/bam2.conf" \
+  -o "$T/out.h5" --table "$T/out.dat" --seat-config "$T/jkr.conf"
+expect 2 "$T/nope.conf" "missing seat config" -- --config "$T/bam2.conf" -o "$T/out.h5" \
+  --seat-config "$T/nope.conf"
 exit $fail

@@ -27,7 +27,8 @@ static void usage(void)
            "resumes from there, and OUT is written only when the shard is complete.\n"
            "--set goes to campaign.conf when the key is one of its keys, else to the collide\n"
            "config or the material. --stop-after N stops (resumably) after N new collisions.\n"
-           "--print-args I prints the dustrim-collide options that replay collision I.\n"
+           "--print-args I prints the dustrim-collide options that replay collision I bit for\n"
+           "bit (reals as C99 hexadecimal floats, the angle in radians).\n"
            "Threads: OMP_NUM_THREADS (results do not depend on it).\n"
            "Exit status: 0 ok (or stopped on request), 1 runtime failure, 2 bad input.\n",
            PROG, PROG, PROG);
@@ -111,7 +112,10 @@ static int run(const opts *o, err_t *e)
         return st;
     }
     if (o->have_print) {
-        /* The dustrim-collide options that replay collision I exactly. */
+        /* The dustrim-collide options that replay collision I exactly: every
+         * real as a C99 hexadecimal float, the angle in radians (a round trip
+         * through degrees is off by an ulp in a third of the cases, and the
+         * dynamics amplify that) */
         collide_input in;
         record_t rec;
         st = o->print_args < C.collisions
@@ -119,10 +123,10 @@ static int run(const opts *o, err_t *e)
                  : err_set(e, ERR_INPUT, "--print-args %ld: the campaign has %ld collisions",
                            o->print_args, C.collisions);
         if (st == ERR_OK)
-            printf("--pile %zu --projectile %zu --speed %.17g --angle %.17g --seed %llu "
-                   "--impact-x %.17g --impact-y %.17g\n",
-                   in.pile, in.projectile, in.speed, in.angle * 180.0 / M_PI,
-                   (unsigned long long)in.seed, in.impact_x, in.impact_y);
+            printf("--pile %zu --projectile %zu --speed %a --angle-rad %a --seed %llu "
+                   "--impact-x %a --impact-y %a\n",
+                   in.pile, in.projectile, in.speed, in.angle, (unsigned long long)in.seed,
+                   in.impact_x, in.impact_y);
         piles_free(&piles);
         projectiles_free(&proj);
         return st;

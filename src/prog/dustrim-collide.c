@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "campaign.h"
 #include "cli.h"
 #include "collide.h"
 #include "h5io.h"
@@ -19,8 +20,9 @@ static const char *PROG = "dustrim-collide";
 static void usage(void)
 {
     printf("usage: %s --piles FILE --pile K --projectiles FILE --projectile J --speed V\n"
-           "          --angle DEG --seed S [--config FILE] [--set key=value ...] -o OUT.h5\n"
-           "          [--frames] [--impact-x X --impact-y Y]\n"
+           "          --angle DEG|--angle-rad RAD --seed S [--config FILE] [--set key=value ...]\n"
+           "          -o OUT.h5\n"
+           "          [--frames] [--impact-x X --impact-y Y] [--campaign campaign.conf]\n"
            "       %s --two-body --radius R [--radius2 R2] --speed V [--config FILE]\n"
            "          [--set key=value ...]\n"
            "       %s --config-doc | --help\n\n"
@@ -28,18 +30,25 @@ static void usage(void)
            "azimuth from the seed, aimed at the impact point, incidence DEG from the pile axis)\n"
            "are integrated for run.t_end; the file holds grains, initial and final states,\n"
            "diagnostics, the record row and, with --frames, frames first_contact/mid/end.\n"
+           "The record's outcome columns come from the outcome analysis the campaign runs\n"
+           "(docs/analysis.md), with the [outcome] thresholds of --campaign (default: the\n"
+           "keys' defaults); its index column is 0.\n"
            "Two-body: prints restitution=E stuck=0|1 contact_time=T max_overlap=D (SI units).\n"
            "--set routes material keys (Y, nu, gamma, rho, A, xi) to the material.\n"
+           "--angle-rad gives the incidence in radians, exactly (dustrim-campaign --print-args\n"
+           "prints it and every other real as a C99 hexadecimal float, so a replay is bit for\n"
+           "bit).\n"
            "Exit status: 0 ok, 1 runtime failure (safety stop), 2 bad input.\n",
            PROG, PROG, PROG);
 }
 
 typedef struct {
-    const char *config, *out, *piles, *projs;
+    const char *config, *out, *piles, *projs, *campaign;
     long pile, proj;
-    double speed, angle_deg, r1, r2, ix, iy;
+    double speed, angle_deg, angle_rad, r1, r2, ix, iy;
     long seed;
-    int two_body, frames, have_speed, have_angle, have_seed, have_pile, have_proj, have_ix, have_iy;
+    int two_body, frames, have_speed, have_angle, have_angle_rad, have_seed, have_pile, have_proj,
+        have_ix, have_iy;
     cli_sets sets;
 } opts;
 
@@ -62,6 +71,7 @@ static int parse(int argc, char **argv, opts *o, err_t *e)
             const char *v = argv[++i];
             if (!strcmp(a, "--config")) o->config = v;
             else if (!strcmp(a, "-o")) o->out = v;
+            else if (!strcmp(a, "--campaign")) o->campaign = v;
             else if (!strcmp(a, "--set")) ERR_TRY(cli_add_set(&o->sets, v, e));
             else if (!strcmp(a, "--piles")) o->piles = v;
             else if (!strcmp(a, "--projectiles")) o->projs = v;
@@ -70,6 +80,7 @@ static int parse(int argc, char **argv, opts *o, err_t *e)
             else if (!strcmp(a, "--seed")) { ERR_TRY(cli_long(a, v, 0, (1L << 62), &o->seed, e)); o->have_seed = 1; }
             else if (!strcmp(a, "--speed")) { ERR_TRY(cli_real(a, v, &o->speed, e)); o->have_speed = 1; }
             else if (!strcmp(a, "--angle")) { ERR_TRY(cli_real(a, v, &o->angle_deg, e)); o->have_angle = 1; }
+            else if (!strcmp(a, "--angle-rad")) { ERR_TRY(cli_real(a, v, &o->angle_rad, e)); o->have_angle_rad = 1; }
             else if (!strcmp(a, "--radius")) ERR_TRY(cli_real(a, v, &o->r1, e));
             else if (!strcmp(a, "--radius2")) ERR_TRY(cli_real(a, v, &o->r2, e));
             else if (!strcmp(a, "--impact-x")) { ERR_TRY(cli_real(a, v, &o->ix, e)); o->have_ix = 1; }
@@ -153,13 +164,18 @@ static int collision(const opts *o, err_t *e)
     if (!o->have_pile) return err_set(e, ERR_INPUT, "--pile: an index is required");
     if (!o->have_proj) return err_set(e, ERR_INPUT, "--projectile: an index is required");
     if (!o->have_speed) return err_set(e, ERR_INPUT, "--speed: required");
-    if (!o->have_angle) return err_set(e, ERR_INPUT, "--angle: required");
+    if (!o->have_angle && !o->have_angle_rad)
+        return err_set(e, ERR_INPUT, "--angle: required (or --angle-rad)");
+    if (o->have_angle && o->have_angle_rad)
+        return err_set(e, ERR_INPUT, "--angle-rad: give --angle or --angle-rad, not both");
     if (!o->have_seed) return err_set(e, ERR_INPUT, "--seed: required");
     if (!o->out) return err_set(e, ERR_INPUT, "-o: an output file is required");
     if (o->have_ix != o->have_iy) return err_set(e, ERR_INPUT, "--impact-x/--impact-y: give both");
     collide_params P;
     material_t mat;
     ERR_TRY(collide_load(o->config, &o->sets, &P, &mat, e));
+    campaign_params C;
+    ERR_TRY(campaign_load(o->campaign, NULL, &C, e)); /* the [outcome] thresholds */
     piles_t pl;
     projectiles_t pr;
     piles_init(&pl);
@@ -177,9 +193,9 @@ static int collision(const opts *o, err_t *e)
     in.proj = &pr;
     in.projectile = (size_t)o->proj;
     in.speed = o->speed;
-    in.angle = o->angle_deg * M_PI / 180.0;
+    in.angle = o->have_angle_rad ? o->angle_rad : o->angle_deg * M_PI / 180.0;
     in.seed = (uint64_t)o->seed;
-    in.frames = o->frames;
+    in.frames = 1; /* the first-contact frame is the outcome's reference (written with --frames) */
     if (o->have_ix) {
         in.impact_x = o->ix;
         in.impact_y = o->iy;
@@ -220,7 +236,8 @@ static int collision(const opts *o, err_t *e)
     ERR_TRY_GOTO(st, h5io_write(&f, "/final/velocity", H5IO_F64, 2, d3, r.vel1, "m/s", "final velocities", e), fail);
     ERR_TRY_GOTO(st, h5io_write(&f, "/final/omega", H5IO_F64, 2, d3, r.omega1, "rad/s", "final spins", e), fail);
     if (o->frames) {
-        ERR_TRY_GOTO(st, h5io_group(&f, "/frames", "kept frames for rendering", e), fail);
+        ERR_TRY_GOTO(st, h5io_group(&f, "/frames", "kept frames for rendering and the outcome's "
+                                    "reference state", e), fail);
         for (int k = 0; k < COLLIDE_NFRAMES; k++) {
             if (!r.have_frame[k]) continue;
             char g[64], p[96];
@@ -235,34 +252,24 @@ static int collision(const opts *o, err_t *e)
     }
     ERR_TRY_GOTO(st, h5io_group(&f, "/diagnostics", "time series every run.diag_every steps", e), fail);
     ERR_TRY_GOTO(st, write_series(&f, &r, e), fail);
+    /* the record as the campaign writes it (src/campaign.c): inputs as
+     * campaign_draw fills them, then campaign_record_result */
     record_t row;
     memset(&row, 0, sizeof row);
     row.pile = o->pile;
     row.projectile = o->proj;
     row.proj_kind = pr.kind[o->proj];
     row.proj_count = pr.count[o->proj];
-    row.proj_mass = r.ke * 2 / (o->speed * o->speed);
+    row.proj_mass = pr.mass[o->proj];
     row.r_sigma = pr.r_sigma[o->proj];
     row.speed = o->speed;
     row.angle = in.angle;
     row.impact_x = in.impact_x;
     row.impact_y = in.impact_y;
-    row.ke = r.ke;
+    row.ke = 0.5 * pr.mass[o->proj] * o->speed * o->speed; /* paper: KE = m v^2 / 2 */
     row.seed = o->seed;
     row.pile_count = pl.count[o->pile];
-    row.thickness0 = pl.thickness[o->pile];
-    row.porosity0 = pl.porosity[o->pile];
-    row.mass0 = pl.pmass[o->pile];
-    /* outcome fields: computed by the outcome module later (NaN / 0 here) */
-    row.range_displaced = row.range_lost = row.thickness1 = row.porosity1 = NAN;
-    row.mass1 = row.dmass = row.mean_r_lost = row.mean_r_kept = NAN;
-    row.fate = -1;
-    row.steps = r.steps;
-    row.cpu_s = r.cpu_s;
-    row.particle_steps = r.particle_steps;
-    row.energy_error = r.energy_error;
-    row.status = r.status;
-    row.retries = r.retries;
+    ERR_TRY_GOTO(st, campaign_record_result(&C.outcome, &P, &pl, &r, &row, e), fail);
     ERR_TRY_GOTO(st, record_write(&f, &row, 1, e), fail);
     struct { const char *k; double v; } af[] = {
         {"speed", o->speed}, {"angle", in.angle}, {"impact_x", in.impact_x},
@@ -290,8 +297,11 @@ static int collision(const opts *o, err_t *e)
     ERR_TRY_GOTO(st, h5io_attr_i64(&f, "/", "n_pinned", (int64_t)r.n_pinned, e), fail);
     ERR_TRY_GOTO(st, h5io_attr_i64(&f, "/", "n_woken", (int64_t)r.n_woken, e), fail);
     ERR_TRY_GOTO(st, h5io_attr_i64(&f, "/", "n_slept", (int64_t)r.n_slept, e), fail);
-    ERR_TRY_GOTO(st, h5io_attr_f64(&f, "/", "seat_shift", r.seat_shift, e), fail); /* m */
-    ERR_TRY_GOTO(st, h5io_attr_i64(&f, "/", "seat_kept", (int64_t)r.seat_kept, e), fail);
+    ERR_TRY_GOTO(st, h5io_attr_f64(&f, "/", "seat_shift", r.seat.shift, e), fail); /* m */
+    ERR_TRY_GOTO(st, h5io_attr_f64(&f, "/", "seat_residual", r.seat.residual, e), fail);
+    ERR_TRY_GOTO(st, h5io_attr_i64(&f, "/", "seat_contacts", r.seat.contacts, e), fail);
+    ERR_TRY_GOTO(st, h5io_attr_i64(&f, "/", "seat_added", r.seat.added, e), fail);
+    ERR_TRY_GOTO(st, h5io_attr_i64(&f, "/", "seat_sweeps", r.seat.sweeps, e), fail);
     ERR_TRY_GOTO(st, h5io_commit(&f, e), fail);
     goto out;
 fail:

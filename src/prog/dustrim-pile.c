@@ -19,9 +19,11 @@
 #include <omp.h>
 
 #include "cli.h"
+#include "collide.h"
 #include "conf.h"
 #include "deposit.h"
 #include "h5io.h"
+#include "outcome.h"
 #include "piles.h"
 #include "progress.h"
 #include "rng.h"
@@ -105,11 +107,16 @@ static void usage(FILE *out)
 {
     fprintf(out,
             "usage: " PROGRAM " [--config FILE] -o OUT.h5 [--table FILE] [--set key=value]...\n"
+            "          [--seat-config COLLIDE.conf]\n"
             "       " PROGRAM " --config-doc | --help\n\n"
             "Build the library of porous dust piles on the chondrule surface by ballistic\n"
             "deposition and write it to OUT.h5 (schema dustrim-piles, docs/data.md); with\n"
             "--table also a text table (one row per pile) for gnuplot.  Without --config the\n"
-            "defaults are used.  Threads: OMP_NUM_THREADS (output independent of it).\n\n"
+            "defaults are used.  Threads: OMP_NUM_THREADS (output independent of it).\n"
+            "--seat-config: seat every pile as the collide stage does (pile.seat, with that\n"
+            "config's law and material) and check that every grain stays linked to the\n"
+            "chondrule surface by the outcome's touch rule (docs/piles.md, \"Seating\");\n"
+            "the table gets the seating columns; a detached grain is an error.\n\n"
             "Methods (library.methods):\n");
     for (int i = 0; i < DEPOSIT_NMETHODS; i++)
         fprintf(out, "  %-10s %s\n", deposit_methods[i].name, deposit_methods[i].doc);
@@ -214,8 +221,62 @@ static int build_one(const pile_conf *c, const deposit_params *dp, long k, pile_
     return st;
 }
 
+/* The seating check of one pile (--seat-config). */
+typedef struct {
+    collide_seat_info si;  /* what the seating did */
+    long loose_library;    /* 1, grains not linked to the surface in the library positions */
+    long loose_seated;     /* 1, grains not linked to the surface after seating */
+    err_t err;
+} pile_seat;
+
+/* Seat every pile of lib with the collide config at path (its speed.stiffness:
+ * the softest contacts, the largest delta_eq, a run can seat with) and count
+ * the grains the outcome's touch rule (outcome.contact_tol at its default)
+ * finds unlinked before and after. */
+static int seat_check(const char *path, const piles_t *lib, pile_seat *ps, err_t *e)
+{
+    collide_params P;
+    material_t mat;
+    ERR_TRY(collide_load(path, NULL, &P, &mat, e));
+    outcome_params op;
+    outcome_defaults(&op);
+    long n = (long)lib->npiles, first_fail = n;
+#pragma omp parallel for schedule(dynamic, 1)
+    for (long k = 0; k < n; k++) {
+        size_t np = (size_t)lib->count[k], off = (size_t)lib->offset[k];
+        double *pos = malloc((np ? 3 * np : 1) * sizeof *pos);
+        unsigned char *att = malloc(np ? np : 1);
+        err_t *pe = &ps[k].err;
+        int st = pos && att ? ERR_OK : err_set(pe, ERR_RUNTIME, "out of memory for pile %ld", k);
+        if (st == ERR_OK)
+            st = outcome_attached(&op, np, lib->pos + 3 * off, lib->radius + off,
+                                  lib->chondrule_radius, att, pe);
+        for (size_t i = 0; st == ERR_OK && i < np; i++) ps[k].loose_library += !att[i];
+        if (st == ERR_OK)
+            st = collide_seat(&P, &mat, P.stiffness, lib, (size_t)k, pos, &ps[k].si, pe);
+        if (st == ERR_OK)
+            st = outcome_attached(&op, np, pos, lib->radius + off, lib->chondrule_radius, att, pe);
+        for (size_t i = 0; st == ERR_OK && i < np; i++) ps[k].loose_seated += !att[i];
+        if (st == ERR_OK && (ps[k].loose_library || ps[k].loose_seated))
+            st = err_set(pe, ERR_RUNTIME, "pile %ld: %ld grains unlinked from the chondrule "
+                         "surface in the library, %ld after seating (%s)", k,
+                         ps[k].loose_library, ps[k].loose_seated, path);
+        free(pos);
+        free(att);
+        if (st != ERR_OK) {
+#pragma omp critical(seat_fail)
+            if (k < first_fail) first_fail = k;
+        }
+    }
+    if (first_fail < n) {
+        *e = ps[first_fail].err;
+        return e->code;
+    }
+    return ERR_OK;
+}
+
 static int write_table(const char *path, const pile_out *o, long n, const pile_conf *c,
-                       const char *hash, err_t *e)
+                       const char *hash, const pile_seat *ps, err_t *e)
 {
     char tmp[H5IO_PATH_MAX];
     snprintf(tmp, sizeof tmp, "%s.tmp", path);
@@ -226,12 +287,20 @@ static int write_table(const char *path, const pile_out *o, long n, const pile_c
                "# porosity: empty fraction of the coaxial cylinder of %.3g x the pile radius.\n",
             c->mass_fraction, c->core_fraction);
     fprintf(f, "# columns: pile method_code method porosity[1] thickness[um] target[um] "
-               "mass[ng] grains[1] units[1] seed[1]\n");
-    for (long k = 0; k < n; k++)
-        fprintf(f, "%ld %d %s %.6f %.4f %.4f %.6g %zu %zu %llu\n", k, o[k].method,
+               "mass[ng] grains[1] units[1] seed[1]%s\n",
+            ps ? " seat_shift[nm] seat_contacts[1] seat_added[1] seat_sweeps[1] "
+                 "seat_residual[1] seat_open[1] unlinked_library[1] unlinked_seated[1]" : "");
+    for (long k = 0; k < n; k++) {
+        fprintf(f, "%ld %d %s %.6f %.4f %.4f %.6g %zu %zu %llu", k, o[k].method,
                 deposit_methods[o[k].method].name, o[k].meas.porosity, 1e6 * o[k].meas.thickness,
                 1e6 * o[k].target, 1e12 * o[k].meas.mass, o[k].n, o[k].units,
                 (unsigned long long)o[k].seed);
+        if (ps)
+            fprintf(f, " %.4f %ld %ld %ld %.4f %ld %ld %ld", 1e9 * ps[k].si.shift,
+                    ps[k].si.contacts, ps[k].si.added, ps[k].si.sweeps, ps[k].si.residual,
+                    ps[k].si.open, ps[k].loose_library, ps[k].loose_seated);
+        fputc('\n', f);
+    }
     if (fclose(f) != 0) {
         remove(tmp);
         return err_set(e, ERR_RUNTIME, "%s: write failed", tmp);
@@ -241,7 +310,7 @@ static int write_table(const char *path, const pile_out *o, long n, const pile_c
 
 int main(int argc, char **argv)
 {
-    const char *config = NULL, *out = NULL, *table = NULL;
+    const char *config = NULL, *out = NULL, *table = NULL, *seat_config = NULL;
     cli_sets sets = {0};
     err_t e = {0};
     int act = CLI_RUN, doc = 0;
@@ -253,6 +322,7 @@ int main(int argc, char **argv)
         {"--config", CLI_STR, .target = &config},
         {"-o", CLI_STR, .target = &out},
         {"--table", CLI_STR, .target = &table},
+        {"--seat-config", CLI_STR, .target = &seat_config},
         {"--set", CLI_SET, .target = &sets},
         CLI_END,
     };
@@ -346,6 +416,12 @@ int main(int argc, char **argv)
                           (int64_t)o[k].seed, o[k].meas.porosity, o[k].meas.thickness,
                           o[k].meas.mass, &e);
     }
+    pile_seat *ps = NULL;
+    if (st == ERR_OK && seat_config) {
+        ps = calloc((size_t)(n > 0 ? n : 1), sizeof *ps);
+        st = ps ? seat_check(seat_config, &lib, ps, &e)
+                : err_set(&e, ERR_RUNTIME, "out of memory for %ld piles", n);
+    }
     char hash[17];
     conf_hash_hex(&pile_schema, &c, hash);
     char *text = NULL;
@@ -353,7 +429,7 @@ int main(int argc, char **argv)
         text = conf_canonical(&pile_schema, &c);
         if (!text) st = err_set(&e, ERR_RUNTIME, "out of memory for the config text");
     }
-    if (st == ERR_OK && table) st = write_table(table, o, n, &c, hash, &e);
+    if (st == ERR_OK && table) st = write_table(table, o, n, &c, hash, ps, &e);
     if (st == ERR_OK) {
         h5io_prov prov = {PROGRAM, hash, text, (uint64_t)c.seed, NULL};
         st = piles_write(&lib, out, &prov, &e);
@@ -387,7 +463,23 @@ int main(int argc, char **argv)
                 "porosity %.3f-%.3f, thickness %.1f-%.1f um -> %s\n", n, grains, wall,
                 wall > 0 ? (double)grains / wall : 0.0, omp_get_max_threads(), pmin, pmax,
                 1e6 * tlo, 1e6 * thi, out);
+        if (ps) {
+            long sweeps = 0, open = 0, contacts = 0;
+            double shift = 0, res = 0;
+            for (long k = 0; k < n; k++) {
+                contacts += ps[k].si.contacts;
+                open += ps[k].si.open;
+                if (ps[k].si.sweeps > sweeps) sweeps = ps[k].si.sweeps;
+                shift = fmax(shift, ps[k].si.shift);
+                res = fmax(res, ps[k].si.residual);
+            }
+            fprintf(stderr, PROGRAM ": seated (%s): %ld contacts, every grain linked to the "
+                    "surface before and after; largest move %.3g nm, up to %ld sweeps, worst "
+                    "contact %.3g delta_eq off, %ld contacts open\n", seat_config, contacts,
+                    1e9 * shift, sweeps, res, open);
+        }
     }
+    free(ps);
     free(text);
     piles_free(&lib);
     for (long k = 0; k < n; k++) {

@@ -528,6 +528,7 @@ static int write_file(const scene *s, const char *out, const h5io_prov *prov, er
     rec.range_displaced = rec.range_lost = rec.thickness1 = rec.porosity1 = NAN;
     rec.mass1 = rec.dmass = rec.mean_r_lost = rec.mean_r_kept = rec.energy_error = NAN;
     rec.displaced_pile = rec.lost_pile = rec.displaced_proj = rec.lost_proj = rec.fate = -1;
+    rec.loose_pile = -1;
     ERR_TRY_GOTO(st, record_write(&f, &rec, 1, e), fail);
     struct { const char *k; double v; } fa[] = {
         {"speed", c->speed}, {"angle", c->angle}, {"impact_x", c->impact_x}, {"impact_y", 0},
