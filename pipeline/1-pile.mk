@@ -21,13 +21,16 @@ PIPELINE_OUT += $(DATA)/piles.h5 $(DATA)/tables/piles.dat \
 # and material, and fails when a grain would no longer be linked to the
 # chondrule surface, so a pile that seating would break never reaches the
 # campaign.  The table gets the seating's numbers per pile.
-PILE_SEAT_MATERIAL := $(filter-out builtin,$(shell sed -n 's/^[[:space:]]*material[[:space:]]*=[[:space:]]*\([^[:space:]#]*\).*/\1/p' $(CONF)/collide.conf 2>/dev/null | head -1))
+# (COLLIDE_CONF and COLLIDE_MATERIAL, the collide stage's config and the
+# material file it names, are defined here, before 2-collide.mk uses them.)
+COLLIDE_CONF := $(CONF)/collide.conf
+COLLIDE_MATERIAL := $(filter-out builtin,$(shell sed -n 's/^[[:space:]]*material[[:space:]]*=[[:space:]]*\([^[:space:]#]*\).*/\1/p' $(COLLIDE_CONF) 2>/dev/null | head -1))
 $(DATA)/piles.h5 $(DATA)/tables/piles.dat &: $(BIN)/dustrim-pile $(CONF)/pile.conf \
-        $(CONF)/collide.conf $(PILE_SEAT_MATERIAL)
+        $(COLLIDE_CONF) $(COLLIDE_MATERIAL)
 	@mkdir -p $(DATA)/tables
 	$(STAGE) "$^" "$(DATA)/piles.h5 $(DATA)/tables/piles.dat" -- \
 	  $(BIN)/dustrim-pile --config $(CONF)/pile.conf -o $(DATA)/piles.h5 \
-	    --table $(DATA)/tables/piles.dat --seat-config $(CONF)/collide.conf
+	    --table $(DATA)/tables/piles.dat --seat-config $(COLLIDE_CONF)
 
 # Figure: porosity against thickness, one point per pile, one colour per
 # deposition method, with the paper's ranges as a dashed box.  PNG for

@@ -37,8 +37,8 @@ $(RENDER_DIR)/collision.h5: $(RENDER_DIR)/selected.txt $(BIN)/dustrim-campaign $
 	$(STAGE) "$^" "$@" -- sh -c 'args=$$($(BIN)/dustrim-campaign --config $(COLLIDE_CONF) \
 	    --campaign $(CAMPAIGN_CONF) --piles $(DATA)/piles.h5 --projectiles $(DATA)/projectiles.h5 \
 	    --print-args $$(cat $(RENDER_DIR)/selected.txt)) && \
-	  $(BIN)/dustrim-collide --config $(COLLIDE_CONF) --piles $(DATA)/piles.h5 \
-	    --projectiles $(DATA)/projectiles.h5 $$args --frames -o $@'
+	  $(BIN)/dustrim-collide --config $(COLLIDE_CONF) --campaign $(CAMPAIGN_CONF) \
+	    --piles $(DATA)/piles.h5 --projectiles $(DATA)/projectiles.h5 $$args --frames -o $@'
 
 # The synthetic collision: a ballistic-deposition pile on the chondrule cap,
 # a BPCA aggregate and a kinematic impact (grains pushed down and away,
@@ -50,19 +50,22 @@ $(RENDER_DIR)/testscene.h5: $(BIN)/dustrim-testscene $(CONF)/testscene.conf
 	$(STAGE) "$^" "$@" -- $(BIN)/dustrim-testscene --config $(CONF)/testscene.conf -o $@
 
 # The bare panels of Figs. 1 and 2: panel-a..f.png (side views a-c, top
-# views d-f of frames.snapshots), fate-a.png (fates against the initial
-# state: lost = not connected to the surface through touching grains,
-# displaced = moved by > 1 % relative to the chondrule centre) and fate-b.png
-# (displaced grains removed).  panels.gp, written last, carries the pixel
+# views d-f of frames.snapshots), fate-a.png (the outcome analysis's
+# classes, the record's, with campaign.conf's thresholds: lost = connected
+# to the surface through touching grains at first contact and no longer,
+# displaced = moved by > 1 % of its distance to the chondrule centre) and
+# fate-b.png (displaced grains removed).  panels.gp, written last, carries the pixel
 # size, scale-bar length, colours and counts for the gnuplot scripts.  One
 # run writes them all (a grouped target), through $(STAGE) (its record
 # beside panels.gp).
 RENDER_PANELS := $(addprefix $(RENDER_DIR)/panels/,panels.gp panel-a.png panel-b.png \
                    panel-c.png panel-d.png panel-e.png panel-f.png fate-a.png fate-b.png)
-$(RENDER_PANELS) &: $(BIN)/dustrim-render $(CONF)/render.conf $(RENDER_COLLISION)
+$(RENDER_PANELS) &: $(BIN)/dustrim-render $(CONF)/render.conf $(CAMPAIGN_CONF) \
+        $(RENDER_COLLISION)
 	@mkdir -p $(RENDER_DIR)/panels
 	$(STAGE) "$^" "$(RENDER_PANELS)" -- \
-	  $(BIN)/dustrim-render --config $(CONF)/render.conf -o $(RENDER_DIR)/panels $(RENDER_COLLISION)
+	  $(BIN)/dustrim-render --config $(CONF)/render.conf --campaign $(CAMPAIGN_CONF) \
+	    -o $(RENDER_DIR)/panels $(RENDER_COLLISION)
 
 # Fig. 1: six panels in two rows, letters (a)-(f), a scale bar in each.
 $(FIG)/snapshot-collision.png $(FIG)/snapshot-collision.pdf &: figures/snapshots.gp \
@@ -107,7 +110,8 @@ render: $(FIG)/snapshot-collision.png $(FIG)/snapshot-collision.pdf $(FIG)/snaps
 ## render-export: the rendered collision's end frame as XDMF + HDF5 and a LAMMPS dump
 render-export: $(RENDER_DIR)/export/end.dump
 RENDER_EXPORT := $(addprefix $(RENDER_DIR)/export/end.,dump h5 xdmf)
-$(RENDER_EXPORT) &: $(BIN)/dustrim-export $(RENDER_COLLISION)
+$(RENDER_EXPORT) &: $(BIN)/dustrim-export $(CAMPAIGN_CONF) $(RENDER_COLLISION)
 	@mkdir -p $(RENDER_DIR)/export
 	$(STAGE) "$^" "$(RENDER_EXPORT)" -- \
-	  $(BIN)/dustrim-export --set export.frame=end -o $(RENDER_DIR)/export/end $(RENDER_COLLISION)
+	  $(BIN)/dustrim-export --set export.frame=end --campaign $(CAMPAIGN_CONF) \
+	    -o $(RENDER_DIR)/export/end $(RENDER_COLLISION)

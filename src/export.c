@@ -45,7 +45,7 @@ static int write_h5(snap_t *s, size_t k, const double *pos, const double *vel,
                                 "grain velocities (zero for the initial frame: none stored)", e),
                  fail);
     ERR_TRY_GOTO(st, h5io_write(&f, "/grains/fate", H5IO_I32, 1, d1, f32, "1",
-                                "fate against the initial state: " FATE_CODES, e), fail);
+                                "outcome class against the outcome's reference state (docs/analysis.md): " OUTCOME_CLASS_CODES, e), fail);
     ERR_TRY_GOTO(st, h5io_attr_str(&f, "/", "frame", s->frames[k].name, e), fail);
     ERR_TRY_GOTO(st, h5io_attr_f64(&f, "/", "time", s->frames[k].time, e), fail);
     ERR_TRY_GOTO(st, h5io_attr_str(&f, "/", "source", s->f.path, e), fail);
@@ -152,7 +152,7 @@ static int write_dump(const snap_t *s, size_t k, const double *pos, const double
     return text_close(f, tmp, path, e);
 }
 
-int export_frame(snap_t *s, size_t k, const fate_params *fp, const char *stem,
+int export_frame(snap_t *s, size_t k, const outcome_params *op, const char *stem,
                  const h5io_prov *prov, err_t *e)
 {
     char h5[H5IO_PATH_MAX], xdmf[H5IO_PATH_MAX], dump[H5IO_PATH_MAX];
@@ -165,9 +165,8 @@ int export_frame(snap_t *s, size_t k, const fate_params *fp, const char *stem,
     uint8_t *fate = err_malloc(e, s->n, 1, "fates");
     int st = ERR_RUNTIME;
     if (!fate) goto done;
-    fate_params p = *fp;
-    p.chondrule_radius = s->chondrule_radius;
-    ERR_TRY_GOTO(st, fate_classify(&p, s->n, s->radius, s->pos0, pos, fate, e), done);
+    /* the outcome module's classes, against its reference state (docs/analysis.md) */
+    ERR_TRY_GOTO(st, outcome_classify_frame(op, s->f.path, s->n, pos, fate, NULL, e), done);
     ERR_TRY_GOTO(st, write_h5(s, k, pos, vel, fate, h5, prov, e), done);
     ERR_TRY_GOTO(st, write_xdmf(s, k, h5, xdmf, e), done);
     ERR_TRY_GOTO(st, write_dump(s, k, pos, vel, fate, dump, e), done);

@@ -13,21 +13,23 @@
  *              order), NUMBER OF ATOMS, BOX BOUNDS ff ff ff (the grains'
  *              extent), ATOMS id type x y z radius vx vy vz fate, with
  *              id = row + 1, type = origin + 1 (1 pile, 2 projectile).
- * Fates (FATE_CODES) compare the frame with the initial positions.  Every
+ * Fates are the outcome module's classes (OUTCOME_CLASS_CODES) of the
+ * frame against the outcome's reference state, the classes the record
+ * counts (src/outcome.h, outcome_classify_frame).  Every
  * file goes to "<name>.tmp" first and is renamed when complete.
  */
 #ifndef DUSTRIM_EXPORT_H
 #define DUSTRIM_EXPORT_H
 
 #include "err.h"
-#include "fate.h"
+#include "outcome.h"
 #include "h5io.h"
 #include "snap.h"
 
 #define EXPORT_SCHEMA "dustrim-export"
 #define EXPORT_SCHEMA_VERSION 1
 
-int export_frame(snap_t *s, size_t k, const fate_params *fp, const char *stem,
+int export_frame(snap_t *s, size_t k, const outcome_params *op, const char *stem,
                  const h5io_prov *prov, err_t *e);
 
 #endif

@@ -382,3 +382,19 @@ int outcome_load_collision(const char *path, outcome_loaded *out, err_t *e)
     s->origin = out->origin;
     return ERR_OK;
 }
+
+int outcome_classify_frame(const outcome_params *p, const char *path, size_t n, const double *pos,
+                           unsigned char *cls, record_t *rec, err_t *e)
+{
+    outcome_loaded L;
+    ERR_TRY(outcome_load_collision(path, &L, e));
+    int st = ERR_OK;
+    if (L.scene.n != n)
+        st = err_set(e, ERR_INPUT, "%s: %zu grains, the frame has %zu", path, L.scene.n, n);
+    record_t tmp;
+    memset(&tmp, 0, sizeof tmp);
+    L.scene.pos1 = pos;
+    if (st == ERR_OK) st = outcome_analyse(p, &L.scene, rec ? rec : &tmp, cls, e);
+    outcome_loaded_free(&L);
+    return st;
+}

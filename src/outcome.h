@@ -121,6 +121,15 @@ typedef struct {
 int outcome_load_collision(const char *path, outcome_loaded *out, err_t *e);
 void outcome_loaded_free(outcome_loaded *s);
 
+/* The outcome classification of one stored frame of a collision file (the
+ * renderer's and dustrim-export's, so that a picture shows the record's
+ * classes): the grains and the reference state of path as
+ * outcome_load_collision reads them, pos (n x 3, m) in place of the final
+ * positions.  cls (n bytes) gets the per-grain class, rec (NULL or a record)
+ * the counts; n must be the file's grain count. */
+int outcome_classify_frame(const outcome_params *p, const char *path, size_t n, const double *pos,
+                           unsigned char *cls, record_t *rec, err_t *e);
+
 /* Name of a fate code ("stuck", ...); "unknown" outside the range. */
 const char *outcome_fate_name(long fate);
 

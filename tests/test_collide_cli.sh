@@ -61,6 +61,25 @@ check "pile.seat: the seated pile stays at rest (KE $ke1 J after 0.1 us; unseate
 check "pile.seat: every deposit contact is active ($c1 contacts for $ng grains; unseated $c0)" \
   'awk -v a="$c1" -v b="$c0" -v n="$ng" "BEGIN {exit !(a >= n && b < a)}"'
 
+# A seated pile left alone for 5 us with every grain integrated (no freezing,
+# no far grains dropped, no quiet stop, no re-freezing; the projectile aimed
+# 1 cm away never arrives) loses no grain, displaces none and has none
+# unlinked before (issue 13: the compact bam2 piles used to shed 5-19 grains
+# at 1-6 cm/s, relaxing from the contacts the old seating had opened).  The
+# smoke library's bam2 pile (1137 grains), the default run's collide.conf;
+# the record comes from dustrim-collide's own outcome analysis.
+build/bin/dustrim-pile --config pipeline/config/smoke/pile.conf --set library.count=3 \
+  -o "$T/lib3.h5" 2> /dev/null
+$P --config pipeline/config/default/collide.conf --piles "$T/lib3.h5" --pile 2 \
+  --projectiles "$T/agg.h5" --projectile 0 --speed 0.01 --angle 0 --seed 1 --impact-x 1e-2 \
+  --impact-y 0 --set speed.freeze=false --set speed.drop_radius=0 --set speed.quiet_ke=0 \
+  --set speed.sleep_fraction=0 --set run.t_end=5e-6 -o "$T/alone.h5" 2> /dev/null
+col() { h5dump -A 0 -d "/collisions/$2" "$1" | awk -F'[:,]' '/\(0\)/ {gsub(/ /, ""); print $2; exit}'; }
+al=$(col "$T/alone.h5" lost_pile); ao=$(col "$T/alone.h5" loose_pile); ad=$(col "$T/alone.h5" displaced_pile)
+at=$(col "$T/alone.h5" t_stop); an=$(col "$T/alone.h5" pile_count)
+check "a seated bam2 pile left alone 5 us, every grain integrated: lost $al, loose $ao, displaced $ad of $an (t_stop $at s)" \
+  '[ "$al" = 0 ] && [ "$ao" = 0 ] && [ "$ad" = 0 ] && [ "$an" = 1137 ] && awk -v t="$at" "BEGIN {exit !(t >= 5e-6)}"'
+
 expect2() { # $1 what, $2 message fragment, rest: command
   local what=$1 frag=$2
   shift 2

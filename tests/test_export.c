@@ -34,7 +34,10 @@ static void write_collision(const char *path)
     for (int i = 0; i < 3 * N; i++) vm[i] = 0.1 * i - 0.3;
     size_t d1[1] = {N}, d3[2] = {N, 3};
     h5io_group(&f, "/grains", "g", &e);
+    double m[N];
+    for (int i = 0; i < N; i++) m[i] = 1000.0 * 4.0 / 3.0 * M_PI * r[i] * r[i] * r[i];
     h5io_write(&f, "/grains/radius", H5IO_F64, 1, d1, r, "m", "r", &e);
+    h5io_write(&f, "/grains/mass", H5IO_F64, 1, d1, m, "kg", "m", &e);
     h5io_write(&f, "/grains/origin", H5IO_I64, 1, d1, o, "1", "o", &e);
     h5io_write(&f, "/grains/initial_position", H5IO_F64, 2, d3, p0, "m", "p", &e);
     h5io_group(&f, "/frames", "f", &e);
@@ -44,6 +47,14 @@ static void write_collision(const char *path)
     h5io_attr_f64(&f, "/frames/mid", "time", 1.5e-6, &e);
     h5io_attr_f64(&f, "/", "chondrule_radius", RCH, &e);
     h5io_attr_f64(&f, "/", "pile_radius", 50 * UM, &e);
+    /* what the outcome analysis reads besides (src/outcome.h); no /frames/first_contact:
+     * the reference is the initial state */
+    h5io_group(&f, "/final", "f", &e);
+    h5io_write(&f, "/final/position", H5IO_F64, 2, d3, pm, "m", "p", &e);
+    h5io_write(&f, "/final/velocity", H5IO_F64, 2, d3, vm, "m/s", "v", &e);
+    h5io_attr_f64(&f, "/", "first_contact_x", 0, &e);
+    h5io_attr_f64(&f, "/", "first_contact_y", 0, &e);
+    h5io_attr_f64(&f, "/", "first_contact_z", 4 * UM, &e);
     h5io_commit(&f, &e);
     if (e.code) printf("# writing the fixture failed: %s\n", e.msg);
 }
@@ -77,11 +88,13 @@ int main(void)
     snap_t s;
     int st = snap_open(&s, src, &e);
     CHECK(st == ERR_OK && s.n == N && s.n_pile == 3, "collision fixture opens (%s)", e.msg);
-    CHECK(s.nframes == 2 && !strcmp(s.frames[0].name, "initial") && !strcmp(s.frames[1].name, "mid"),
-          "frames listed: initial, mid (no /final in this file)");
-    fate_params fp = {0, 0.01, 0.02, fate_find_rule("distance")};
+    CHECK(s.nframes == 3 && !strcmp(s.frames[0].name, "initial") && !strcmp(s.frames[1].name, "mid") &&
+              !strcmp(s.frames[2].name, "final"),
+          "frames listed: initial, mid, final");
+    outcome_params op;
+    outcome_defaults(&op);
     h5io_prov prov = {"test_export", "0123456789abcdef", NULL, 1, src};
-    st = export_frame(&s, 1, &fp, stem, &prov, &e);
+    st = export_frame(&s, 1, &op, stem, &prov, &e);
     CHECK(st == ERR_OK, "export the mid frame (%s)", e.msg);
     double *pos, *vel;
     snap_read(&s, 1, &pos, &vel, &e);
@@ -120,10 +133,10 @@ int main(void)
     CHECK(ok && xr && !memcmp(xr, s.radius, sizeof(double) * N), "radii read back exactly");
     ok = item_ref(xml, "Name=\"fate\"", file, dset);
     h5io_read(&f, dset, H5IO_I32, 1, d, (void **)&xf, "1", &e);
-    CHECK(ok && xf && xf[0] == FATE_UNDISTURBED && xf[1] == FATE_LOST && xf[2] == FATE_LOST,
+    CHECK(ok && xf && xf[0] == OUTCOME_UNDISTURBED && xf[1] == OUTCOME_LOST && xf[2] == OUTCOME_LOST,
           "fates: resting grain undisturbed; 0.5 um lift and 9 um jump lost (%d %d %d %d)",
           xf ? xf[0] : -1, xf ? xf[1] : -1, xf ? xf[2] : -1, xf ? xf[3] : -1);
-    CHECK(xf && xf[3] == FATE_LOST, "projectile monomer resting on a lost grain is lost too");
+    CHECK(xf && xf[3] == OUTCOME_LOST, "projectile monomer resting on a lost grain is lost too");
     char frame[64] = "";
     h5io_get_attr_str(&f, "/", "frame", frame, sizeof frame, &e);
     CHECK(!strcmp(frame, "mid"), "export file names its frame");
@@ -163,7 +176,7 @@ int main(void)
 
     /* initial frame: zero velocities; no leftovers */
     snprintf(stem, sizeof stem, "%s/initial", dir);
-    st = export_frame(&s, 0, &fp, stem, &prov, &e);
+    st = export_frame(&s, 0, &op, stem, &prov, &e);
     snprintf(path, sizeof path, "%s.h5", stem);
     h5io_open(&f, path, EXPORT_SCHEMA, EXPORT_SCHEMA_VERSION, &e);
     double *iv = NULL;
@@ -171,7 +184,7 @@ int main(void)
     h5io_read(&f, "/grains/velocity", H5IO_F64, 2, d, (void **)&iv, "m/s", &e);
     h5io_read(&f, "/grains/fate", H5IO_I32, 1, d, (void **)&ifa, "1", &e);
     CHECK(st == ERR_OK && iv && iv[0] == 0 && iv[11] == 0, "initial frame exports zero velocities");
-    CHECK(ifa && ifa[0] == 0 && ifa[1] == 0 && ifa[2] == 0 && ifa[3] == FATE_LOST,
+    CHECK(ifa && ifa[0] == 0 && ifa[1] == 0 && ifa[2] == 0 && ifa[3] == OUTCOME_LOST,
           "initial frame: pile attached, the projectile in flight counts as lost");
     h5io_close(&f);
     snprintf(path, sizeof path, "%s.dump.tmp", stem);

@@ -23,6 +23,7 @@ $b/dustrim-collide --config $c/collide.conf "${S[@]}" --piles "$tmp/piles.h5" \
 set +e
 build/tests/test_outcome "$tmp/c.h5" "$tmp/shard.h5" 0 || exit 1
 
+
 # Replays are bit for bit (issue 13): every collision of a six-collision
 # campaign, replayed alone from --print-args (reals as C99 hexadecimal
 # floats, the angle in radians: through degrees the angle came back an ulp
@@ -54,4 +55,31 @@ for i in 0 1 2 3 4 5; do
   if [ -z "$diff" ]; then echo "ok - replay of collision $i: record identical (lost $lost)"
   else echo "not ok - replay of collision $i differs:$diff"; bad=1; fi
 done
+# The picture is the record (issue 13): dustrim-render's fate panels and
+# dustrim-export's fate column classify with the outcome module, so their
+# counts of the end frame equal the record's (the renderer used to have its
+# own rule: t = 0 reference, radial displacement, tolerance 0.02), on
+# collision 3 of the six (a 128-monomer aggregate at 14 m/s).
+# With thresholds of its own (displaced beyond 0.01 %, not 1 %), passed to the
+# collision's record and to both pictures with --campaign.
+a3=$($b/dustrim-campaign --config $c/collide.conf --campaign $c/campaign.conf "${K6[@]}" \
+  --piles "$tmp/piles.h5" --projectiles "$tmp/proj.h5" --print-args 3)
+sed 's/^displace_fraction.*/displace_fraction = 1e-4/' $c/campaign.conf > "$tmp/camp.conf"
+$b/dustrim-collide --config $c/collide.conf "${S[@]}" --campaign "$tmp/camp.conf" \
+  --piles "$tmp/piles.h5" --projectiles "$tmp/proj.h5" $a3 --frames -o "$tmp/c2.h5" > /dev/null 2>&1
+rec() { h5dump -w 0 -d "/collisions/$2" "$1" | awk -F'[:,]' '/\(0\)/ {gsub(/ /, ""); print $2; exit}'; }
+lost=$(rec "$tmp/c2.h5" lost_pile); disp=$(rec "$tmp/c2.h5" displaced_pile)
+mkdir -p "$tmp/panels"
+$b/dustrim-render --config $c/render.conf --campaign "$tmp/camp.conf" -o "$tmp/panels" "$tmp/c2.h5" \
+  2> /dev/null
+rl=$(sed -n 's/^n_lost = //p' "$tmp/panels/panels.gp"); rd=$(sed -n 's/^n_displaced = //p' "$tmp/panels/panels.gp")
+if [ -n "$lost" ] && [ "$rl" = "$lost" ] && [ "$rd" = "$disp" ] && [ "$lost" -gt 0 ] && [ "$disp" -gt 0 ]; then
+  echo "ok - render's fate panels count the record's classes (lost $rl, displaced $rd)"
+else echo "not ok - render counts lost $rl displaced $rd, the record $lost and $disp"; bad=1; fi
+$b/dustrim-export --set export.frame=end --campaign "$tmp/camp.conf" -o "$tmp/x" "$tmp/c2.h5" 2> /dev/null
+vals() { h5dump -w 0 -d "$2" "$1" | awk '/\([0-9]+\):/ {sub(/^ *\([0-9]+\): */, ""); gsub(/,/, " "); printf "%s ", $0}'; }
+xc=$(paste <(vals "$tmp/x.h5" /grains/origin | tr -s ' ' '\n') <(vals "$tmp/x.h5" /grains/fate | tr -s ' ' '\n') |
+  awk '$1 == 0 { n[$2]++ } END { printf "%d %d", n[2], n[1] }')
+if [ "$xc" = "$lost $disp" ]; then echo "ok - export's fate column counts the record's classes (lost, displaced: $xc)"
+else echo "not ok - export counts (lost, displaced) $xc, the record $lost $disp"; bad=1; fi
 exit $bad

@@ -44,7 +44,7 @@ cd "$(dirname "$0")/.."
 # stage | mk file | own configs | programs | other recipes | upstream stages | configs of other stages
 TABLE='
 agg       | 1-agg.mk      | agg.conf       | dustrim-agg       | projectile-library | -     | -
-pile      | 1-pile.mk     | pile.conf      | dustrim-pile      | pile-library       | -     | -
+pile      | 1-pile.mk     | pile.conf      | dustrim-pile      | pile-library       | -     | collide.conf material
 collide   | 2-collide.mk  | collide.conf campaign.conf material | dustrim-campaign | - | pile agg | -
 synth     | 3-stats.mk    | stats.conf     | dustrim-synth-shards | -               | -     | -
 stats     | 3-stats.mk    | stats.conf     | dustrim-stats     | -                  | synth collide | -

@@ -1,7 +1,8 @@
 /* dustrim-export: one stored frame of a collision as XDMF + HDF5 (ParaView)
  * and a LAMMPS text dump (OVITO), with radius, velocity and fate per grain.
  *
- *   dustrim-export [--config export.conf] [--set export.frame=end] -o STEM COLLISION.h5
+ *   dustrim-export [--config export.conf] [--set export.frame=end] [--campaign campaign.conf]
+ *                  -o STEM COLLISION.h5
  *   dustrim-export --list COLLISION.h5     print the stored frames and times
  * writes STEM.h5, STEM.xdmf and STEM.dump (src/export.h).
  */
@@ -12,29 +13,19 @@
 
 #include "cli.h"
 #include "conf.h"
+#include "campaign.h"
 #include "export.h"
-#include "fate.h"
 #include "snap.h"
 
 #define PROG "dustrim-export"
 
 typedef struct {
     char frame[CONF_STR_MAX];
-    double displaced_fraction;   /* 1 */
-    double contact_tol;          /* 1 */
-    char displaced_rule[CONF_STR_MAX];
 } xc;
 
 static const conf_key xc_keys[] = {
     {"export", "frame", CONF_STR, "", "end", 0, 0, NULL, offsetof(xc, frame),
      "stored frame to export: initial, a /frames member (first_contact, mid, end, ...) or final"},
-    {"fate", "displaced_fraction", CONF_REAL, "1", "0.01", 1e-6, 1, NULL,
-     offsetof(xc, displaced_fraction),
-     "displaced: position relative to the chondrule centre changed by more than this (paper: 1 %)"},
-    {"fate", "contact_tol", CONF_REAL, "1", "0.02", 0, 1, NULL, offsetof(xc, contact_tol),
-     "grains touch when closer than (r_i + r_j)(1 + contact_tol)"},
-    {"fate", "displaced_rule", CONF_STR, "", "distance", 0, 0, "distance|vector",
-     offsetof(xc, displaced_rule), "what 'changed by 1 %' measures (src/fate.h)"},
 };
 static const conf_schema xc_schema = {"export",
                                       "dustrim-export: one collision frame for OVITO (LAMMPS dump) "
@@ -46,12 +37,14 @@ static void usage(FILE *o)
     fprintf(o, "usage: " PROG " [--config export.conf] [--set key=value]... -o STEM COLLISION.h5\n"
                "       " PROG " --list COLLISION.h5 | --config-doc | --help\n"
                "Writes STEM.h5, STEM.xdmf (ParaView) and STEM.dump (LAMMPS text dump, OVITO)\n"
-               "of one stored frame, with radius, velocity and fate per grain.\n");
+               "of one stored frame, with radius, velocity and fate per grain: the outcome\n"
+               "analysis's class (docs/analysis.md) with the [outcome] thresholds of --campaign\n"
+               "(default: the keys' defaults), the classes the campaign's record counts.\n");
 }
 
 int main(int argc, char **argv)
 {
-    const char *conf_path = NULL, *out = NULL, *input = NULL;
+    const char *conf_path = NULL, *out = NULL, *input = NULL, *campaign = NULL;
     int list = 0;
     cli_sets sets = {0};
     err_t e = {0};
@@ -60,6 +53,7 @@ int main(int argc, char **argv)
         CLI_COMMON_ROWS(&act, &conf_path, &sets),
         {"-h", CLI_ACTION, &act, .min = CLI_HELP},
         {"-o", CLI_STR, .target = &out},
+        {"--campaign", CLI_STR, .target = &campaign},
         {"--list", CLI_FLAG, .target = &list},
         CLI_END,
     };
@@ -70,6 +64,8 @@ int main(int argc, char **argv)
     if (act != CLI_RUN) return 0;
     xc c;
     if (cli_config(&xc_schema, conf_path, &sets, &c, &e)) return cli_fail(PROG, &e);
+    campaign_params C;
+    if (campaign_load(campaign, NULL, &C, &e)) return cli_fail(PROG, &e);
     if (!input || (!out && !list)) {
         err_set(&e, ERR_INPUT, "need a collision file and an output stem (-o STEM)");
         return cli_fail(PROG, &e);
@@ -91,8 +87,6 @@ int main(int argc, char **argv)
         snap_close(&s);
         return cli_fail(PROG, &e);
     }
-    fate_params fp = {s.chondrule_radius, c.displaced_fraction, c.contact_tol,
-                      fate_find_rule(c.displaced_rule)};
     char hash[17], inputs[H5IO_PATH_MAX + 64], src_hash[64] = "unknown";
     conf_hash_hex(&xc_schema, &c, hash);
     err_t tmp = {0};
@@ -102,7 +96,7 @@ int main(int argc, char **argv)
     int64_t seed = 0;
     h5io_get_attr_i64(&s.f, "/", "seed", &seed, &tmp);
     h5io_prov prov = {PROG, hash, text, (uint64_t)seed, inputs};
-    int st = export_frame(&s, (size_t)k, &fp, out, &prov, &e);
+    int st = export_frame(&s, (size_t)k, &C.outcome, out, &prov, &e);
     free(text);
     snap_close(&s);
     if (st) return cli_fail(PROG, &e);

@@ -23,7 +23,8 @@
 
 #include "cli.h"
 #include "conf.h"
-#include "fate.h"
+#include "campaign.h"
+#include "outcome.h"
 #include "glctx.h"
 #include "h5io.h"
 #include "image.h"
@@ -46,9 +47,6 @@ typedef struct {
     double fate_slab;            /* m, the same for the fate panels */
     char c_bg[CONF_STR_MAX], c_pile[CONF_STR_MAX], c_proj[CONF_STR_MAX], c_chond[CONF_STR_MAX];
     char c_lost[CONF_STR_MAX], c_disp[CONF_STR_MAX], c_undist[CONF_STR_MAX];
-    double displaced_fraction;   /* 1 */
-    double contact_tol;          /* 1 */
-    char displaced_rule[CONF_STR_MAX];
     char fate_projectile[CONF_STR_MAX];
     char fate_view[CONF_STR_MAX];
     char snapshots[CONF_STR_MAX];
@@ -98,12 +96,6 @@ static const conf_key rc_keys[] = {
      "displaced grains (paper: yellow)"},
     {"colours", "undisturbed", CONF_STR, "", "#2e8b57", 0, 0, NULL, F(c_undist),
      "undisturbed grains (paper: green)"},
-    {"fate", "displaced_fraction", CONF_REAL, "1", "0.01", 1e-6, 1, NULL, F(displaced_fraction),
-     "displaced: position relative to the chondrule centre changed by more than this (paper: 1 %)"},
-    {"fate", "contact_tol", CONF_REAL, "1", "0.02", 0, 1, NULL, F(contact_tol),
-     "grains touch when closer than (r_i + r_j)(1 + contact_tol) (covers adhesive necks)"},
-    {"fate", "displaced_rule", CONF_STR, "", "distance", 0, 0, "distance|vector", F(displaced_rule),
-     "what 'changed by 1 %' measures (src/fate.h)"},
     {"fate", "projectile", CONF_STR, "", "purple", 0, 0, "purple|fate|hide", F(fate_projectile),
      "projectile monomers in the fate panels: purple, coloured by their fate, or hidden"},
     {"fate", "slab", CONF_REAL, "m", "0", 0, 1, NULL, F(fate_slab),
@@ -130,14 +122,14 @@ static const conf_schema rc_schema = {"render",
                                       rc_keys, sizeof rc_keys / sizeof rc_keys[0]};
 
 typedef struct {
-    uint8_t bg[4], pile[4], proj[4], chond[4], fate[FATE_NCODES][4];
+    uint8_t bg[4], pile[4], proj[4], chond[4], fate[OUTCOME_LOOSE + 1][4]; /* by outcome class */
 } palette;
 
 typedef struct {
     const char *conf_path;       /* for messages */
     rc c;
     palette pal;
-    fate_params fp;
+    outcome_params op;           /* the outcome analysis's thresholds (--campaign) */
     char snap_names[NSNAP][SNAP_NAME_MAX];
 } job;
 
@@ -151,9 +143,10 @@ static int setup(job *j, err_t *e)
     struct { const char *txt, *key; uint8_t *dst; } cols[] = {
         {c->c_bg, "colours.background", j->pal.bg}, {c->c_pile, "colours.pile", j->pal.pile},
         {c->c_proj, "colours.projectile", j->pal.proj}, {c->c_chond, "colours.chondrule", j->pal.chond},
-        {c->c_lost, "colours.lost", j->pal.fate[FATE_LOST]},
-        {c->c_disp, "colours.displaced", j->pal.fate[FATE_DISPLACED]},
-        {c->c_undist, "colours.undisturbed", j->pal.fate[FATE_UNDISTURBED]}};
+        {c->c_lost, "colours.lost", j->pal.fate[OUTCOME_LOST]},
+        {c->c_lost, "colours.lost", j->pal.fate[OUTCOME_LOOSE]}, /* unlinked before: as lost */
+        {c->c_disp, "colours.displaced", j->pal.fate[OUTCOME_DISPLACED]},
+        {c->c_undist, "colours.undisturbed", j->pal.fate[OUTCOME_UNDISTURBED]}};
     for (size_t k = 0; k < sizeof cols / sizeof cols[0]; k++)
         if (image_parse_colour(cols[k].txt, cols[k].key, cols[k].dst, e))
             return err_prefix(e, "%s: ", where(j));
@@ -172,10 +165,6 @@ static int setup(job *j, err_t *e)
     if (n != NSNAP)
         return err_set(e, ERR_INPUT, "%s: frames.snapshots: '%s' must name exactly %d frames",
                        where(j), c->snapshots, NSNAP);
-    j->fp.chondrule_radius = 0;  /* from the collision file */
-    j->fp.displaced_fraction = c->displaced_fraction;
-    j->fp.contact_tol = c->contact_tol;
-    j->fp.rule = fate_find_rule(c->displaced_rule);
     return ERR_OK;
 }
 
@@ -232,7 +221,7 @@ static void fill(const job *j, const snap_t *s, const double *pos, const uint8_t
             int proj = s->origin[i] != 0;
             if (!proj || !strcmp(j->c.fate_projectile, "fate")) col = p->fate[fate[i]];
             if (proj && !strcmp(j->c.fate_projectile, "hide")) show = 0;
-            if (fate_mode == 2 && fate[i] == FATE_DISPLACED && (!proj || col != p->proj)) show = 0;
+            if (fate_mode == 2 && fate[i] == OUTCOME_DISPLACED && (!proj || col != p->proj)) show = 0;
         }
         double slab = fate_mode ? j->c.fate_slab : j->c.slab;
         if (side && slab > 0 && fabs(pos[3 * i + 1]) > 0.5 * slab) show = 0;
@@ -329,9 +318,9 @@ static int panels(job *j, snap_t *s, render_t *r, const char *dir, err_t *e)
         st = ERR_RUNTIME;
         goto done;
     }
-    j->fp.chondrule_radius = s->chondrule_radius;
-    ERR_TRY_GOTO(st, fate_classify(&j->fp, s->n, s->radius, s->pos0, pos, fate, e), done);
-    size_t count[FATE_NCODES] = {0};
+    /* the outcome module's classes, the ones the record counts (docs/render.md) */
+    ERR_TRY_GOTO(st, outcome_classify_frame(&j->op, s->f.path, s->n, pos, fate, NULL, e), done);
+    size_t count[OUTCOME_LOOSE + 1] = {0};
     for (size_t i = 0; i < s->n; i++)
         if (!s->origin[i]) count[fate[i]]++;
     int fside = !strcmp(j->c.fate_view, "side");
@@ -350,22 +339,22 @@ static int panels(job *j, snap_t *s, render_t *r, const char *dir, err_t *e)
              "bar_um = %.6g     # scale bar length, um\n"
              "snap_frames = \"%s %s %s\"\nsnap_times_us = \"%.3g %.3g %.3g\"\n"
              "fate_frame = \"%s\"\nfate_view = \"%s\"\n"
-             "n_pile = %zu\nn_undisturbed = %zu\nn_displaced = %zu\nn_lost = %zu\n"
+             "n_pile = %zu\nn_undisturbed = %zu\nn_displaced = %zu\nn_lost = %zu\nn_loose = %zu\n"
              "colour_background = \"%s\"\ncolour_projectile = \"%s\"\n"
              "colour_lost = \"%s\"\ncolour_displaced = \"%s\"\ncolour_undisturbed = \"%s\"\n"
              "fate_projectile = \"%s\"\n",
              s->f.path, j->c.r.width, j->c.r.height, px / 1e-6, bar / 1e-6, j->snap_names[0],
              j->snap_names[1], j->snap_names[2], s->frames[ks[0]].time / 1e-6,
              s->frames[ks[1]].time / 1e-6, s->frames[ks[2]].time / 1e-6, j->c.fate_frame,
-             j->c.fate_view, s->n_pile, count[FATE_UNDISTURBED], count[FATE_DISPLACED],
-             count[FATE_LOST], j->c.c_bg, j->c.c_proj, j->c.c_lost, j->c.c_disp, j->c.c_undist,
+             j->c.fate_view, s->n_pile, count[OUTCOME_UNDISTURBED], count[OUTCOME_DISPLACED],
+             count[OUTCOME_LOST], count[OUTCOME_LOOSE], j->c.c_bg, j->c.c_proj, j->c.c_lost, j->c.c_disp, j->c.c_undist,
              j->c.fate_projectile);
     char path[H5IO_PATH_MAX];
     snprintf(path, sizeof path, "%s/panels.gp", dir);
     ERR_TRY_GOTO(st, write_text(path, text, e), done);
     fprintf(stderr, PROG ": 8 panels of %zu spheres in %s, %.1f ms per panel drawn (%s); pile "
             "grains: %zu undisturbed, %zu displaced, %zu lost\n", s->n + 1, dir, 1e3 * draw_s / 8,
-            render_gl_info(r), count[FATE_UNDISTURBED], count[FATE_DISPLACED], count[FATE_LOST]);
+            render_gl_info(r), count[OUTCOME_UNDISTURBED], count[OUTCOME_DISPLACED], count[OUTCOME_LOST]);
 done:
     image_free(&im);
     spheres_free(&b);
@@ -476,12 +465,15 @@ static void usage(FILE *o)
                "       " PROG " --config-doc | --help\n"
                "Renders Fig. 1 panels (DIR/panel-a..f.png), Fig. 2 panels (DIR/fate-a,b.png) and\n"
                "DIR/panels.gp; --sequence renders animation frames DIR/frame-NNNN.png; --select\n"
-               "prints the campaign index of the collision render.conf selects.\n");
+               "prints the campaign index of the collision render.conf selects.\n"
+               "The fate panels colour the outcome analysis's classes (docs/analysis.md) with\n"
+               "the [outcome] thresholds of --campaign campaign.conf (default: the keys'\n"
+               "defaults): the classes the campaign's record counts.\n");
 }
 
 int main(int argc, char **argv)
 {
-    const char *out = NULL, *input = NULL, *select = NULL;
+    const char *out = NULL, *input = NULL, *select = NULL, *campaign = NULL;
     int seq = 0;
     cli_sets sets = {0};
     err_t e = {0};
@@ -494,6 +486,7 @@ int main(int argc, char **argv)
         {"-o", CLI_STR, .target = &out},
         {"--sequence", CLI_FLAG, .target = &seq},
         {"--select", CLI_STR, .target = &select},
+        {"--campaign", CLI_STR, .target = &campaign},
         CLI_END,
     };
     cli_pos pos = {&input, 1, 0};
@@ -503,6 +496,9 @@ int main(int argc, char **argv)
     if (act != CLI_RUN) return 0;
     if (cli_config(&rc_schema, j.conf_path, &sets, &j.c, &e)) return cli_fail(PROG, &e);
     if (setup(&j, &e)) return cli_fail(PROG, &e);
+    campaign_params C;
+    if (campaign_load(campaign, NULL, &C, &e)) return cli_fail(PROG, &e);
+    j.op = C.outcome;
     if (select) {
         if (select_collision(&j, select, &e)) return cli_fail(PROG, &e);
         return 0;
