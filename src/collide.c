@@ -481,6 +481,7 @@ static int seat_collect(const contact_model *cm, const neigh_t *nl, const double
                         const double *pos, const double *radius, double tol, int lib,
                         seat_set *s, long *added, err_t *e)
 {
+    const size_t nsorted = s->n; /* s->c[0 .. nsorted) is sorted (seat_cmp) */
     for (size_t k = 0; k < nl->np; k++) {
         int32_t i = nl->pi[k], j = nl->pj[k];
         if (i < j) { int32_t t = i; i = j; j = t; } /* the later grain first */
@@ -488,7 +489,7 @@ static int seat_collect(const contact_model *cm, const neigh_t *nl, const double
         int is_lib = seat_dist(lib_pos + 3 * i, lib_pos + 3 * j) - sr <= tol * sr;
         if (lib ? !is_lib : (is_lib || seat_dist(pos + 3 * i, pos + 3 * j) >= sr)) continue;
         seat_contact key = {i, j, 0, 0};
-        if (!lib && bsearch(&key, s->c, s->n, sizeof key, seat_cmp)) continue; /* seated already */
+        if (!lib && bsearch(&key, s->c, nsorted, sizeof key, seat_cmp)) continue; /* seated already */
         double deq = contact_delta_eq(cm, radius[i] * radius[j] / sr);
         ERR_TRY(seat_add(s, i, j, sr - deq, deq, e));
         if (added) (*added)++;
