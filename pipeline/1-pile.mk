@@ -15,11 +15,23 @@ PIPELINE_OUT += $(DATA)/piles.h5 $(DATA)/tables/piles.dat \
 # with one row per pile for gnuplot, from one run (a grouped target).
 # Pile k has its own random stream: same config => byte-identical outputs for
 # any thread count, and adding piles never changes earlier ones.
-$(DATA)/piles.h5 $(DATA)/tables/piles.dat &: $(BIN)/dustrim-pile $(CONF)/pile.conf
+# The collide stage seats every pile before its impact (pile.seat: each
+# deposit contact brought to its adhesive equilibrium overlap); the library
+# stage seats each pile the same way, with the collide stage's contact law
+# and material, and fails when a grain would no longer be linked to the
+# chondrule surface, so a pile that seating would break never reaches the
+# campaign.  The table gets the seating's numbers per pile.
+# (COLLIDE_CONF and COLLIDE_MATERIAL, the collide stage's config and the
+# material file it names as dustrim-campaign resolves it: pipeline/0-pipeline.mk.)
+# A config folder without collide.conf (the stage tried alone) builds the
+# library without the seating check.
+PILE_SEAT_CONF := $(wildcard $(COLLIDE_CONF))
+$(DATA)/piles.h5 $(DATA)/tables/piles.dat &: $(BIN)/dustrim-pile $(CONF)/pile.conf \
+        $(PILE_SEAT_CONF) $(if $(PILE_SEAT_CONF),$(COLLIDE_MATERIAL))
 	@mkdir -p $(DATA)/tables
 	$(STAGE) "$^" "$(DATA)/piles.h5 $(DATA)/tables/piles.dat" -- \
 	  $(BIN)/dustrim-pile --config $(CONF)/pile.conf -o $(DATA)/piles.h5 \
-	    --table $(DATA)/tables/piles.dat
+	    --table $(DATA)/tables/piles.dat $(if $(PILE_SEAT_CONF),--seat-config $(COLLIDE_CONF))
 
 # Figure: porosity against thickness, one point per pile, one colour per
 # deposition method, with the paper's ranges as a dashed box.  PNG for

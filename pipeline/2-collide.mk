@@ -19,31 +19,9 @@
 # an array.  An interrupted shard keeps its finished collisions in
 # shard-K.h5.part and resumes from there when make runs again.
 #
-# Make reads no config itself: the number of shards, the material file and
-# the cost model come from dustrim-campaign --print-make, which parses
-# collide.conf and campaign.conf with the project's own parser (so
-# `shards = 010` is the decimal 10, `0x64` is an error, and a missing line
-# is the documented default, never a silent switch).  Its output is the
-# makefile $(DATA)/collisions/collide.mk, remade whenever either config or
-# the program changes (make then restarts with the new values).  Goals that
-# run no stage (check, programs, clean, ...) do not read it, so they neither
-# build nor write anything for a run.
-COLLIDE_CONF := $(CONF)/collide.conf
-CAMPAIGN_CONF := $(CONF)/campaign.conf
-COLLIDE_MK := $(DATA)/collisions/collide.mk
-COLLIDE_NO_RUN_GOALS := all smoke check programs tests clean distclean help docs bench stress check-cluster \
-                        check-fresh install uninstall
-# A config folder without the collide stage's configs (a single stage tried
-# alone) has no collide stage: nothing to ask.
-ifneq ($(filter-out $(COLLIDE_NO_RUN_GOALS),$(or $(MAKECMDGOALS),all)),)
-ifneq ($(wildcard $(COLLIDE_CONF)),)
-include $(COLLIDE_MK)
-endif
-endif
-$(COLLIDE_MK): $(BIN)/dustrim-campaign $(COLLIDE_CONF) $(CAMPAIGN_CONF)
-	@mkdir -p $(@D)
-	@$(BIN)/dustrim-campaign --config $(COLLIDE_CONF) --campaign $(CAMPAIGN_CONF) --print-make \
-	  > $@.tmp && mv $@.tmp $@ || { rm -f $@.tmp; exit 1; }
+# COLLIDE_CONF, CAMPAIGN_CONF and the values make asks dustrim-campaign for
+# (NSHARDS, SHARD_IDS, COLLIDE_MATERIAL, COST_MODEL) are set in
+# pipeline/0-pipeline.mk, for every stage that reads the collide configs.
 SHARDS := $(foreach k,$(SHARD_IDS),$(DATA)/collisions/shard-$(k).h5)
 COLLIDE_PLAN := $(DATA)/collisions/plan.txt
 

@@ -39,8 +39,8 @@ $(RENDER_DIR)/collision.h5: $(RENDER_DIR)/selected.txt $(RENDER_DIR)/sequence.tx
 	$(STAGE) "$^" "$@" -- sh -c 'args=$$($(BIN)/dustrim-campaign --config $(COLLIDE_CONF) \
 	    --campaign $(CAMPAIGN_CONF) --piles $(DATA)/piles.h5 --projectiles $(DATA)/projectiles.h5 \
 	    --print-args $$(cat $(RENDER_DIR)/selected.txt)) && \
-	  $(BIN)/dustrim-collide --config $(COLLIDE_CONF) --piles $(DATA)/piles.h5 \
-	    --projectiles $(DATA)/projectiles.h5 $$args --frames $$(cat $(RENDER_DIR)/sequence.txt) -o $@'
+	  $(BIN)/dustrim-collide --config $(COLLIDE_CONF) --campaign $(CAMPAIGN_CONF) \
+	    --piles $(DATA)/piles.h5 --projectiles $(DATA)/projectiles.h5 $$args --frames $$(cat $(RENDER_DIR)/sequence.txt) -o $@'
 
 # How many evenly spaced animation frames the replay keeps: render.conf's
 # frames.sequence_count, printed by dustrim-render into sequence.txt through
@@ -61,19 +61,22 @@ $(RENDER_DIR)/testscene.h5: $(BIN)/dustrim-testscene $(CONF)/testscene.conf
 	$(STAGE) "$^" "$@" -- $(BIN)/dustrim-testscene --config $(CONF)/testscene.conf -o $@
 
 # The bare panels of Figs. 1 and 2: panel-a..f.png (side views a-c, top
-# views d-f of frames.snapshots), fate-a.png (fates against the initial
-# state: lost = not connected to the surface through touching grains,
-# displaced = moved by > 1 % relative to the chondrule centre) and fate-b.png
-# (displaced grains removed).  panels.gp, written last, carries the pixel
+# views d-f of frames.snapshots), fate-a.png (the outcome analysis's
+# classes, the record's, with campaign.conf's thresholds: lost = connected
+# to the surface through touching grains at first contact and no longer,
+# displaced = moved by > 1 % of its distance to the chondrule centre) and
+# fate-b.png (displaced grains removed).  panels.gp, written last, carries the pixel
 # size, scale-bar length, colours and counts for the gnuplot scripts.  One
 # run writes them all (a grouped target), through $(STAGE) (its record
 # beside panels.gp).
 RENDER_PANELS := $(addprefix $(RENDER_DIR)/panels/,panels.gp panel-a.png panel-b.png \
                    panel-c.png panel-d.png panel-e.png panel-f.png fate-a.png fate-b.png)
-$(RENDER_PANELS) &: $(BIN)/dustrim-render $(CONF)/render.conf $(RENDER_COLLISION)
+$(RENDER_PANELS) &: $(BIN)/dustrim-render $(CONF)/render.conf $(CAMPAIGN_CONF) \
+        $(RENDER_COLLISION)
 	@mkdir -p $(RENDER_DIR)/panels
 	$(STAGE) "$^" "$(RENDER_PANELS)" -- \
-	  $(BIN)/dustrim-render --config $(CONF)/render.conf -o $(RENDER_DIR)/panels $(RENDER_COLLISION)
+	  $(BIN)/dustrim-render --config $(CONF)/render.conf --campaign $(CAMPAIGN_CONF) \
+	    -o $(RENDER_DIR)/panels $(RENDER_COLLISION)
 
 # Fig. 1: six panels in two rows, letters (a)-(f), a scale bar in each.
 $(FIG)/snapshot-collision.png $(FIG)/snapshot-collision.pdf &: figures/snapshots.gp \
@@ -121,12 +124,13 @@ render: $(FIG)/snapshot-collision.png $(FIG)/snapshot-collision.pdf $(FIG)/snaps
 ## render-export: the rendered collision's end frame and its time series as XDMF + HDF5 and LAMMPS dumps
 render-export: $(RENDER_DIR)/export/end.dump $(RENDER_DIR)/export/series.dump
 RENDER_EXPORT := $(addprefix $(RENDER_DIR)/export/end.,dump h5 xdmf)
-$(RENDER_EXPORT) &: $(BIN)/dustrim-export $(RENDER_COLLISION)
+$(RENDER_EXPORT) &: $(BIN)/dustrim-export $(CAMPAIGN_CONF) $(RENDER_COLLISION)
 	@mkdir -p $(RENDER_DIR)/export
 	$(STAGE) "$^" "$(RENDER_EXPORT)" -- \
-	  $(BIN)/dustrim-export --set export.frame=end -o $(RENDER_DIR)/export/end $(RENDER_COLLISION)
+	  $(BIN)/dustrim-export --set export.frame=end --campaign $(CAMPAIGN_CONF) \
+	    -o $(RENDER_DIR)/export/end $(RENDER_COLLISION)
 RENDER_SERIES := $(addprefix $(RENDER_DIR)/export/series.,dump h5 xdmf)
-$(RENDER_SERIES) &: $(BIN)/dustrim-export $(RENDER_COLLISION)
+$(RENDER_SERIES) &: $(BIN)/dustrim-export $(RENDER_COLLISION) $(CAMPAIGN_CONF)
 	@mkdir -p $(RENDER_DIR)/export
 	$(STAGE) "$^" "$(RENDER_SERIES)" -- \
-	  $(BIN)/dustrim-export --set export.series=seq_ -o $(RENDER_DIR)/export/series $(RENDER_COLLISION)
+	  $(BIN)/dustrim-export --set export.series=seq_ --campaign $(CAMPAIGN_CONF) -o $(RENDER_DIR)/export/series $(RENDER_COLLISION)

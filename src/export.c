@@ -41,10 +41,10 @@ static size_t export_cell_lower(const export_cell *v, size_t n, const int64_t ke
     return lo;
 }
 
-int export_contacts(const fate_params *p, size_t n, const double *radius, const double *pos,
-                    int32_t *contacts, err_t *e)
+int export_contacts(double contact_tol, double chondrule_radius, size_t n, const double *radius,
+                    const double *pos, int32_t *contacts, err_t *e)
 {
-    double rmax = 0, tol = 1 + p->contact_tol;
+    double rmax = 0, tol = 1 + contact_tol;
     for (size_t i = 0; i < n; i++) rmax = fmax(rmax, radius[i]);
     export_cell *v = err_malloc(e, n ? n : 1, sizeof *v, "contact cells");
     if (!v) return e->code;
@@ -54,13 +54,13 @@ int export_contacts(const fate_params *p, size_t n, const double *radius, const 
         v[i].i = i;
     }
     qsort(v, n, sizeof *v, export_cell_cmp);
-    const double c[3] = {0, 0, -p->chondrule_radius};
+    const double c[3] = {0, 0, -chondrule_radius};
     for (size_t q = 0; q < n; q++) {
         size_t i = v[q].i;
         const double *pi = pos + 3 * i;
         double dc = sqrt((pi[0] - c[0]) * (pi[0] - c[0]) + (pi[1] - c[1]) * (pi[1] - c[1]) +
                          (pi[2] - c[2]) * (pi[2] - c[2]));
-        int32_t count = dc - p->chondrule_radius <= radius[i] * tol; /* the chondrule surface */
+        int32_t count = dc - chondrule_radius <= radius[i] * tol; /* the chondrule surface */
         for (int dx = -1; dx <= 1; dx++)
             for (int dy = -1; dy <= 1; dy++)
                 for (int dz = -1; dz <= 1; dz++) {
@@ -115,9 +115,10 @@ static int write_h5(snap_t *s, size_t k, const double *pos, const double *vel,
                                 "grain velocities (zero for the initial frame: none stored)", e),
                  fail);
     ERR_TRY_GOTO(st, h5io_write(&f, "/grains/fate", H5IO_I32, 1, d1, f32, "1",
-                                "fate against the initial state: " FATE_CODES, e), fail);
+                                "outcome class against the outcome's reference state "
+                                "(docs/analysis.md): " OUTCOME_CLASS_CODES, e), fail);
     ERR_TRY_GOTO(st, h5io_write(&f, "/grains/contacts", H5IO_I32, 1, d1, contacts, "1",
-                                "touching grains and the chondrule surface (fate.contact_tol)", e),
+                                "touching grains and the chondrule surface (outcome.contact_tol)", e),
                  fail);
     ERR_TRY_GOTO(st, h5io_write(&f, "/grains/vertex", H5IO_I64, 2, (size_t[2]){n, 1}, vx, "1",
                                 "XDMF Polyvertex connectivity: row index", e), fail);
@@ -241,7 +242,7 @@ static int write_dump(const snap_t *s, size_t k, const double *pos, const double
     return text_close(&tmp, e);
 }
 
-int export_frame(snap_t *s, size_t k, const fate_params *fp, const char *stem,
+int export_frame(snap_t *s, size_t k, const outcome_params *op, const char *stem,
                  const h5io_prov *prov, err_t *e)
 {
     char h5[H5IO_PATH_MAX], xdmf[H5IO_PATH_MAX], dump[H5IO_PATH_MAX];
@@ -255,10 +256,10 @@ int export_frame(snap_t *s, size_t k, const fate_params *fp, const char *stem,
     int32_t *nc = err_malloc(e, s->n, sizeof *nc, "contact counts");
     int st = ERR_RUNTIME;
     if (!fate || !nc) goto done;
-    fate_params p = *fp;
-    p.chondrule_radius = s->chondrule_radius;
-    ERR_TRY_GOTO(st, fate_classify(&p, s->n, s->radius, s->pos0, pos, fate, e), done);
-    ERR_TRY_GOTO(st, export_contacts(&p, s->n, s->radius, pos, nc, e), done);
+    /* the outcome module's classes, against its reference state (docs/analysis.md) */
+    ERR_TRY_GOTO(st, outcome_classify_frame(op, s->f.path, s->n, pos, fate, NULL, e), done);
+    ERR_TRY_GOTO(st, export_contacts(op->contact_tol, s->chondrule_radius, s->n, s->radius, pos,
+                                     nc, e), done);
     ERR_TRY_GOTO(st, write_h5(s, k, pos, vel, fate, nc, h5, prov, e), done);
     ERR_TRY_GOTO(st, write_xdmf(s, k, h5, xdmf, e), done);
     ERR_TRY_GOTO(st, write_dump(s, k, pos, vel, fate, nc, dump, e), done);
@@ -270,8 +271,8 @@ done:
     return st;
 }
 
-int export_series(snap_t *s, const size_t *ks, size_t nk, const fate_params *fp, const char *stem,
-                  const h5io_prov *prov, err_t *e)
+int export_series(snap_t *s, const size_t *ks, size_t nk, const outcome_params *op,
+                  const char *stem, const h5io_prov *prov, err_t *e)
 {
     char h5[H5IO_PATH_MAX], xdmf[H5IO_PATH_MAX], dump[H5IO_PATH_MAX];
     ofile_t dtmp, xtmp;
@@ -280,8 +281,6 @@ int export_series(snap_t *s, const size_t *ks, size_t nk, const fate_params *fp,
     snprintf(xdmf, sizeof xdmf, "%s.xdmf", stem);
     snprintf(dump, sizeof dump, "%s.dump", stem);
     size_t n = s->n, d1[1] = {n}, d3[2] = {n, 3};
-    fate_params p = *fp;
-    p.chondrule_radius = s->chondrule_radius;
     double *pos = NULL, *vel = NULL;
     uint8_t *fate = err_malloc(e, n, 1, "fates");
     int32_t *nc = err_malloc(e, n, sizeof *nc, "contact counts");
@@ -322,8 +321,9 @@ int export_series(snap_t *s, const size_t *ks, size_t nk, const fate_params *fp,
     for (size_t q = 0; q < nk; q++) {
         size_t k = ks[q];
         ERR_TRY_GOTO(st, snap_read(s, k, &pos, &vel, e), fail);
-        ERR_TRY_GOTO(st, fate_classify(&p, n, s->radius, s->pos0, pos, fate, e), fail);
-        ERR_TRY_GOTO(st, export_contacts(&p, n, s->radius, pos, nc, e), fail);
+        ERR_TRY_GOTO(st, outcome_classify_frame(op, s->f.path, n, pos, fate, NULL, e), fail);
+        ERR_TRY_GOTO(st, export_contacts(op->contact_tol, s->chondrule_radius, n, s->radius, pos,
+                                         nc, e), fail);
         for (size_t i = 0; i < n; i++) f32[i] = fate[i];
         char g[64], path[96];
         snprintf(g, sizeof g, "/frames/%04zu", q);
@@ -338,10 +338,11 @@ int export_series(snap_t *s, const size_t *ks, size_t nk, const fate_params *fp,
                      fail);
         snprintf(path, sizeof path, "%s/fate", g);
         ERR_TRY_GOTO(st, h5io_write(&f, path, H5IO_I32, 1, d1, f32, "1",
-                                    "fate against the initial state: " FATE_CODES, e), fail);
+                                    "outcome class against the outcome's reference state: "
+                                    OUTCOME_CLASS_CODES, e), fail);
         snprintf(path, sizeof path, "%s/contacts", g);
         ERR_TRY_GOTO(st, h5io_write(&f, path, H5IO_I32, 1, d1, nc, "1",
-                                    "touching grains and the chondrule surface (fate.contact_tol)",
+                                    "touching grains and the chondrule surface (outcome.contact_tol)",
                                     e), fail);
         xdmf_grid(xf, n, s->frames[k].name, &s->frames[k].time, base_name(h5), g);
         dump_frame(df, s, q, s->frames[k].time, pos, vel, fate, nc);

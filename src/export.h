@@ -15,21 +15,23 @@
  *              grains' extent), ATOMS id type x y z radius vx vy vz fate
  *              contacts, with id = row + 1, type = origin + 1 (1 pile, 2
  *              projectile).
- * Fates (FATE_CODES) compare the frame with the initial positions.  Every
+ * Fates are the outcome module's classes (OUTCOME_CLASS_CODES) of the
+ * frame against the outcome's reference state, the classes the record
+ * counts (src/outcome.h, outcome_classify_frame).  Every
  * file goes to "<name>.tmp" first and is renamed when complete.
  */
 #ifndef DUSTRIM_EXPORT_H
 #define DUSTRIM_EXPORT_H
 
 #include "err.h"
-#include "fate.h"
+#include "outcome.h"
 #include "h5io.h"
 #include "snap.h"
 
 #define EXPORT_SCHEMA "dustrim-export"
 #define EXPORT_SCHEMA_VERSION 1
 
-int export_frame(snap_t *s, size_t k, const fate_params *fp, const char *stem,
+int export_frame(snap_t *s, size_t k, const outcome_params *op, const char *stem,
                  const h5io_prov *prov, err_t *e);
 
 /* A time series of the frames ks[0..nk) (time order) for OVITO and ParaView:
@@ -44,14 +46,15 @@ int export_frame(snap_t *s, size_t k, const fate_params *fp, const char *stem,
  *              ITEM: TIME (s) and ITEM: TIMESTEP (the frame index).
  * All three are written to temporary names and appear together. */
 #define EXPORT_SERIES_SCHEMA "dustrim-trajectory"
-int export_series(snap_t *s, const size_t *ks, size_t nk, const fate_params *fp, const char *stem,
-                  const h5io_prov *prov, err_t *e);
+int export_series(snap_t *s, const size_t *ks, size_t nk, const outcome_params *op,
+                  const char *stem, const h5io_prov *prov, err_t *e);
 
 /* Contact count per grain at positions pos (m): the grains closer than
  * (r_i + r_j)(1 + contact_tol), plus 1 when it touches the chondrule surface
- * (height |p - c| - R_ch <= r_i (1 + contact_tol)): the touching rule of
- * src/fate.h.  A cell list keeps it O(N log N). */
-int export_contacts(const fate_params *p, size_t n, const double *radius, const double *pos,
-                    int32_t *contacts, err_t *e);
+ * (height |p - c| - R_ch <= r_i (1 + contact_tol)): the outcome module's
+ * touching rule (src/outcome.h; contact_tol is outcome.contact_tol).  A cell
+ * list keeps it O(N log N). */
+int export_contacts(double contact_tol, double chondrule_radius, size_t n, const double *radius,
+                    const double *pos, int32_t *contacts, err_t *e);
 
 #endif

@@ -43,6 +43,8 @@ check "run end time t_stop recorded ($tst s, t_end 2e-8 s)" 'awk -v t="$tst" "BE
 # delta_eq is in equilibrium: left alone (the projectile lands far off on the
 # chondrule) it stays at rest with every deposit contact active, while the
 # unseated pile starts to move (its delta > 0 contacts snap into their wells).
+# Seated to pile.seat_res = 1e-3 of delta_eq, the pile keeps about 1e-8 of the
+# unseated kinetic energy (2.5e-23 J against 7.6e-15 J when written).
 build/bin/dustrim-pile --config pipeline/config/smoke/pile.conf --set library.count=1 \
   -o "$T/lib.h5" 2> /dev/null
 build/bin/dustrim-agg --config pipeline/config/smoke/agg.conf -o "$T/agg.h5" 2> /dev/null
@@ -55,9 +57,28 @@ ke1=$(last "$T/seat1.h5" ekin_trans); ke0=$(last "$T/seat0.h5" ekin_trans)
 c1=$(first "$T/seat1.h5" contacts); c0=$(first "$T/seat0.h5" contacts)
 ng=$(h5dump -d /piles/count "$T/lib.h5" | awk -F'[:,]' '/\(0\)/ {print $2; exit}')
 check "pile.seat: the seated pile stays at rest (KE $ke1 J after 0.1 us; unseated $ke0 J)" \
-  'awk -v a="$ke1" -v b="$ke0" "BEGIN {exit !(a < 1e-25 && b > 1e-16)}"'
+  'awk -v a="$ke1" -v b="$ke0" "BEGIN {exit !(a < 1e-21 && a < 1e-7 * b && b > 1e-16)}"'
 check "pile.seat: every deposit contact is active ($c1 contacts for $ng grains; unseated $c0)" \
   'awk -v a="$c1" -v b="$c0" -v n="$ng" "BEGIN {exit !(a >= n && b < a)}"'
+
+# A seated pile left alone for 5 us with every grain integrated (no freezing,
+# no far grains dropped, no quiet stop, no re-freezing; the projectile aimed
+# 1 cm away never arrives) loses no grain, displaces none and has none
+# unlinked before (issue 13: the compact bam2 piles used to shed 5-19 grains
+# at 1-6 cm/s, relaxing from the contacts the old seating had opened).  The
+# smoke library's bam2 pile (1137 grains), the default run's collide.conf;
+# the record comes from dustrim-collide's own outcome analysis.
+build/bin/dustrim-pile --config pipeline/config/smoke/pile.conf --set library.count=3 \
+  -o "$T/lib3.h5" 2> /dev/null
+$P --config pipeline/config/default/collide.conf --piles "$T/lib3.h5" --pile 2 \
+  --projectiles "$T/agg.h5" --projectile 0 --speed 0.01 --angle 0 --seed 1 --impact-x 1e-2 \
+  --impact-y 0 --set speed.freeze=false --set speed.drop_radius=0 --set speed.quiet_ke=0 \
+  --set speed.sleep_fraction=0 --set run.t_end=5e-6 -o "$T/alone.h5" 2> /dev/null
+col() { h5dump -A 0 -d "/collisions/$2" "$1" | awk -F'[:,]' '/\(0\)/ {gsub(/ /, ""); print $2; exit}'; }
+al=$(col "$T/alone.h5" lost_pile); ao=$(col "$T/alone.h5" loose_pile); ad=$(col "$T/alone.h5" displaced_pile)
+at=$(col "$T/alone.h5" t_stop); an=$(col "$T/alone.h5" pile_count)
+check "a seated bam2 pile left alone 5 us, every grain integrated: lost $al, loose $ao, displaced $ad of $an (t_stop $at s)" \
+  '[ "$al" = 0 ] && [ "$ao" = 0 ] && [ "$ad" = 0 ] && [ "$an" = 1137 ] && awk -v t="$at" "BEGIN {exit !(t >= 5e-6)}"'
 
 expect2() { # $1 what, $2 message fragment, rest: command
   local what=$1 frag=$2

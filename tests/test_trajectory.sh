@@ -51,10 +51,10 @@ check "dump: columns id type x y z radius vx vy vz fate contacts" \
   '[ "$(grep -c "^ITEM: ATOMS id type x y z radius vx vy vz fate contacts$" "$T/s.dump")" = 5 ]'
 check "dump: fates are 0, 1 or 2; pile grains undisturbed in frame 0" \
   'awk "/^ITEM: TIME\$/ {f++} /^ITEM: ATOMS/ {a = 1; next} /^ITEM/ {a = 0} a && (\$10 < 0 || \$10 > 2) {bad = 1} a && f == 1 && \$2 == 1 && \$10 != 0 {bad = 1} END {exit bad}" "$T/s.dump"'
-# Contact counts of the last frame by brute force (fate.contact_tol 0.02, the surface counts one).
+# Contact counts of the last frame by brute force (outcome.contact_tol at its default 0.01; the surface counts one).
 awk -v R="$rch" '/^ITEM: TIME$/ {f++; m = 0} /^ITEM: ATOMS/ {a = 1; next} /^ITEM/ {a = 0}
   a && f == 5 {m++; x[m] = $3; y[m] = $4; z[m] = $5; r[m] = $6; c[m] = $11}
-  END {tol = 1.02; for (i = 1; i <= m; i++) {k = 0
+  END {tol = 1.01; for (i = 1; i <= m; i++) {k = 0
          h = sqrt(x[i] ^ 2 + y[i] ^ 2 + (z[i] + R) ^ 2) - R; if (h <= r[i] * tol) k++
          for (j = 1; j <= m; j++) if (j != i) {d2 = (x[i] - x[j]) ^ 2 + (y[i] - y[j]) ^ 2 + (z[i] - z[j]) ^ 2
            if (d2 < ((r[i] + r[j]) * tol) ^ 2) k++}

@@ -1,7 +1,8 @@
 /* dustrim-export: one stored frame of a collision as XDMF + HDF5 (ParaView)
  * and a LAMMPS text dump (OVITO), with radius, velocity and fate per grain.
  *
- *   dustrim-export [--config export.conf] [--set export.frame=end] -o STEM COLLISION.h5
+ *   dustrim-export [--config export.conf] [--set export.frame=end] [--campaign campaign.conf]
+ *                  -o STEM COLLISION.h5
  *   dustrim-export --list COLLISION.h5     print the stored frames and times
  * writes STEM.h5, STEM.xdmf and STEM.dump (src/export.h).
  */
@@ -12,8 +13,8 @@
 
 #include "cli.h"
 #include "conf.h"
+#include "campaign.h"
 #include "export.h"
-#include "fate.h"
 #include "snap.h"
 
 #define PROG "dustrim-export"
@@ -21,9 +22,6 @@
 typedef struct {
     char frame[CONF_STR_MAX];
     char series[CONF_STR_MAX];
-    double displaced_fraction;   /* 1 */
-    double contact_tol;          /* 1 */
-    char displaced_rule[CONF_STR_MAX];
 } xc;
 
 static const conf_key xc_keys[] = {
@@ -33,13 +31,6 @@ static const conf_key xc_keys[] = {
      "a time series instead of one frame: every frame whose name starts with this (seq_: the "
      "frames of dustrim-collide --frames N; *: every stored frame), as an XDMF temporal "
      "collection and a multi-frame LAMMPS dump; none: export.frame alone"},
-    {"fate", "displaced_fraction", CONF_REAL, "1", "0.01", 1e-6, 1, NULL,
-     offsetof(xc, displaced_fraction),
-     "displaced: position relative to the chondrule centre changed by more than this (paper: 1 %)"},
-    {"fate", "contact_tol", CONF_REAL, "1", "0.02", 0, 1, NULL, offsetof(xc, contact_tol),
-     "grains touch when closer than (r_i + r_j)(1 + contact_tol)"},
-    {"fate", "displaced_rule", CONF_STR, "", "distance", 0, 0, "distance|vector",
-     offsetof(xc, displaced_rule), "what 'changed by 1 %' measures (src/fate.h)"},
 };
 static const conf_schema xc_schema = {"export",
                                       "dustrim-export: one collision frame for OVITO (LAMMPS dump) "
@@ -54,7 +45,9 @@ static void usage(FILE *o)
                "of one stored frame, with radius, velocity, fate and contact count per grain;\n"
                "with export.series = PREFIX (e.g. --set export.series=seq_) the frames whose\n"
                "names start with PREFIX as a time series (XDMF temporal collection, one HDF5\n"
-               "file, a multi-frame dump with ITEM: TIME).\n"
+               "file, a multi-frame dump with ITEM: TIME).  The fate is the outcome analysis's\n"
+               "class (docs/analysis.md) with the [outcome] thresholds of --campaign (default:\n"
+               "the keys' defaults), the classes the campaign's record counts.\n"
                "Exit status: 0 ok, 1 runtime failure, 2 bad input.\n");
 }
 
@@ -62,7 +55,7 @@ int main(int argc, char **argv)
 {
     int begin = cli_begin(PROG, &argc, &argv); /* --version, --opt=value */
     if (begin >= 0) return begin;
-    const char *conf_path = NULL, *out = NULL, *input = NULL;
+    const char *conf_path = NULL, *out = NULL, *input = NULL, *campaign = NULL;
     int list = 0;
     cli_sets sets = {0};
     err_t e = {0};
@@ -71,6 +64,7 @@ int main(int argc, char **argv)
         CLI_COMMON_ROWS(&act, &conf_path, &sets),
         {"-h", CLI_ACTION, &act, .min = CLI_HELP},
         {"-o", CLI_STR, .target = &out},
+        {"--campaign", CLI_STR, .target = &campaign},
         {"--list", CLI_FLAG, .target = &list},
         CLI_END,
     };
@@ -81,6 +75,8 @@ int main(int argc, char **argv)
     if (act != CLI_RUN) return 0;
     xc c;
     if (cli_config(&xc_schema, conf_path, &sets, &c, &e)) return cli_fail(PROG, &e);
+    campaign_params C;
+    if (campaign_load(campaign, NULL, &C, &e)) return cli_fail(PROG, &e);
     if (!input || (!out && !list)) {
         err_set(&e, ERR_INPUT, "need a collision file and an output stem (-o STEM)");
         return cli_fail(PROG, &e);
@@ -103,8 +99,6 @@ int main(int argc, char **argv)
         snap_close(&s);
         return cli_fail(PROG, &e);
     }
-    fate_params fp = {s.chondrule_radius, c.displaced_fraction, c.contact_tol,
-                      fate_find_rule(c.displaced_rule)};
     char hash[17], inputs[H5IO_PATH_MAX + 64], src_hash[64] = "unknown";
     conf_hash_hex(&xc_schema, &c, hash);
     err_t tmp = {0};
@@ -136,13 +130,13 @@ int main(int argc, char **argv)
                          "has: %s; dustrim-collide --frames N keeps seq_...)",
                          conf_path ? conf_path : "(defaults or --set)", input, c.series, names);
         }
-        if (st == ERR_OK) st = export_series(&s, ks, nk, &fp, out, &prov, &e);
+        if (st == ERR_OK) st = export_series(&s, ks, nk, &C.outcome, out, &prov, &e);
         if (st == ERR_OK)
             fprintf(stderr, PROG ": %zu frames, %.3g to %.3g s -> %s.{h5,xdmf,dump}\n", nk,
                     s.frames[ks[0]].time, s.frames[ks[nk - 1]].time, out);
         free(ks);
     } else {
-        st = export_frame(&s, (size_t)k, &fp, out, &prov, &e);
+        st = export_frame(&s, (size_t)k, &C.outcome, out, &prov, &e);
     }
     free(text);
     snap_close(&s);
