@@ -48,26 +48,7 @@ expect() {
 skip() { n=$((n+1)); skipped=$((skipped+1)); echo "ok $n - # SKIP $1"; }
 
 # --- valid inputs --------------------------------------------------------
-cat > "$IN/pile.conf" <<'EOF'
-[geometry]
-pile_radius = 25e-6
-[grains]
-r_max = 4e-6
-[library]
-count = 3
-methods = bpd, bam1, bam2
-[bpd]
-thickness_min = 12e-6
-thickness_max = 14e-6
-[bam1]
-thickness_min = 12e-6
-thickness_max = 14e-6
-[bam2]
-thickness_min = 12e-6
-thickness_max = 14e-6
-[measure]
-samples = 4096
-EOF
+cp tests/data/small-piles.conf "$IN/pile.conf"
 $B/dustrim-pile --config "$IN/pile.conf" -o "$IN/piles.h5" --table "$IN/piles.dat" 2> /dev/null
 $B/dustrim-agg --config $SM/agg.conf -o "$IN/proj.h5" --table "$IN/proj.dat" 2> /dev/null
 $B/dustrim-synth-shards --set synthetic.collisions=30 --set synthetic.shards=3 -o "$IN/shards" 2> /dev/null

@@ -15,26 +15,7 @@ n=0; fail=0
 check() { n=$((n+1)); if eval "$2"; then echo "ok $n - $1"; else echo "not ok $n - $1"; fail=1; fi; }
 
 mkdir -p "$T/conf" "$T/data/tables" "$T/direct"
-cat > "$T/conf/pile.conf" <<'CONF'
-[geometry]
-pile_radius = 25e-6
-[grains]
-r_max = 4e-6
-[library]
-count = 3
-methods = bpd, bam1, bam2
-[bpd]
-thickness_min = 12e-6
-thickness_max = 14e-6
-[bam1]
-thickness_min = 12e-6
-thickness_max = 14e-6
-[bam2]
-thickness_min = 12e-6
-thickness_max = 14e-6
-[measure]
-samples = 4096
-CONF
+cp tests/data/small-piles.conf "$T/conf/pile.conf"
 git=$(git describe --always --dirty 2>/dev/null || echo unknown)
 DUSTRIM_GIT=$git build/bin/dustrim-pile --config "$T/conf/pile.conf" -o "$T/direct/piles.h5" \
   --table "$T/direct/piles.dat" 2> /dev/null
