@@ -743,6 +743,22 @@ int forest_read(h5io_file *f, const char *name, forest_model *m, err_t *e)
     NEED(d[0] == m->n_features, "%s: %s: x_min has %zu rows", f->path, g, d[0]);
     RD("x_max", H5IO_F64, 1, m->x_max, "feature_units");
     NEED(d[0] == m->n_features, "%s: %s: x_max has %zu rows", f->path, g, d[0]);
+    /* Values (issue 16): every number a prediction or the domain check uses
+     * is finite, and each feature's range is ordered. */
+    for (size_t q = 0; q < N; q++) {
+        NEED(feat[q] < 0 || isfinite(thr[q]), "%s: %s/threshold row %zu: %g is not a finite number",
+             f->path, g, q, thr[q]);
+        for (size_t c = 0; c < K; c++)
+            NEED(isfinite(val[q * K + c]), "%s: %s/value row %zu: %g is not a finite number",
+                 f->path, g, q, val[q * K + c]);
+    }
+    for (size_t q = 0; q < m->n_features; q++) {
+        NEED(isfinite(imp[q]), "%s: %s/importance row %zu: %g is not a finite number", f->path, g,
+             q, imp[q]);
+        NEED(isfinite(m->x_min[q]) && isfinite(m->x_max[q]) && m->x_min[q] <= m->x_max[q],
+             "%s: %s/x_min, x_max row %zu: [%g, %g] is not a finite range", f->path, g, q,
+             m->x_min[q], m->x_max[q]);
+    }
     m->trees = calloc(T, sizeof *m->trees);
     NEED(m->trees != NULL, "out of memory reading %s", name);
     m->importance = imp;

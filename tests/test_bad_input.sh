@@ -197,6 +197,19 @@ expect 2 'nanmass\.h5: /projectiles/mass row 2' "grow: a NaN projectile mass" --
   $B/dustrim-grow --config $SM/grow.conf --projectiles "$IN/nanmass.h5" -o "$OUT/g.h5"
 expect 2 'text\.h5: not an HDF5 file' "grow: a text file as the forest" -- \
   $B/dustrim-grow --config $SM/grow.conf --projectiles "$IN/proj.h5" --forest "$IN/text.h5" -o "$OUT/g.h5"
+# a forest whose numbers are damaged: every reader checks its values (issue 16)
+$B/dustrim-forest --config $SM/forest.conf --outcomes "$IN/stats/outcomes.h5" -o "$IN/forest.h5" \
+  > /dev/null 2>&1
+dmg nanthr.h5 forest.h5 set /models/gain_loss/threshold 0 nan
+expect 2 'nanthr\.h5: /models/gain_loss/threshold row 0: nan is not a finite number' \
+  "grow: a NaN split threshold in the forest" -- \
+  $B/dustrim-grow --config $SM/grow.conf --projectiles "$IN/proj.h5" --forest "$IN/nanthr.h5" \
+    --set predictor.name=forest -o "$OUT/g.h5"
+dmg badrange.h5 forest.h5 set /models/dmass_gain/x_min 0 1e30
+expect 2 'badrange\.h5: /models/dmass_gain/x_min, x_max row 0: \[1e\+30, .*\] is not a finite range' \
+  "grow: a forest whose training range is upside down" -- \
+  $B/dustrim-grow --config $SM/grow.conf --projectiles "$IN/proj.h5" --forest "$IN/badrange.h5" \
+    --set predictor.name=forest -o "$OUT/g.h5"
 expect 2 'nanmass\.h5: /projectiles/mass row 2' "summary: a NaN projectile mass" -- \
   $B/dustrim-summary --run smoke --piles "$IN/piles.h5" --projectiles "$IN/nanmass.h5" \
     --outcomes "$IN/stats/outcomes.h5" --config $SM/collide.conf --campaign $SM/campaign.conf --stats $SM/stats.conf -o "$OUT/m.tex"

@@ -412,6 +412,10 @@ paper_of() { # "pdflatex" if the paper includes a figure of the scripts $@
   case " $all_scripts " in *" pdflatex "*) ;; *) return;; esac
   for u in "$@"; do awk -v l="gp:$u" '$2 == l {print $1}' "$T/labels" | grep -qxF -f "$T/paper.figs" && { echo pdflatex; return; }; done
 }
+# A second's pause: the outputs were just written (or touched by make -t),
+# and a file system with coarse time stamps could give style.gp the same
+# mtime as them, which make reads as up to date (a flake seen under load).
+sleep 1
 touch figures/style.gp
 same "figures/style.gp touched: every figure and the paper, no science stage" \
   "/ $(echo $gp_scripts $(paper_of $gp_scripts) | tr ' ' '\n' | sort -u | xargs)" "$(plan inplace)"
