@@ -146,13 +146,10 @@ static int piles_check_values(const piles_t *p, const char *path, err_t *e)
     ERR_TRY(valid_reals(path, "/piles/porosity", p->porosity, m, 1, 0, 0, 1, e));
     ERR_TRY(valid_reals(path, "/piles/thickness", p->thickness, m, 1, 0, 0, INFINITY, e));
     ERR_TRY(valid_reals(path, "/piles/mass", p->pmass, m, 1, 0, 0, INFINITY, e));
+    ERR_TRY(valid_owners(path, "/grains/pile", "pile", "/piles/offset, /piles/count", p->pile,
+                         p->offset, p->count, m, e));
     for (size_t k = 0; k < m; k++) {
         size_t o = (size_t)p->offset[k], c = (size_t)p->count[k];
-        for (size_t i = o; i < o + c; i++)
-            if (p->pile[i] != (int64_t)k)
-                return err_set(e, ERR_INPUT, "%s: /grains/pile row %zu: %lld, but the row lies in "
-                                             "pile %zu (/piles/offset, /piles/count)", path, i,
-                               (long long)p->pile[i], k);
         char what[64];
         snprintf(what, sizeof what, "pile %zu", k);
         ERR_TRY(valid_no_overlap(path, "/grains/position", what, p->pos + 3 * o, p->radius + o, c,

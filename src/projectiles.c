@@ -145,13 +145,11 @@ static int projectiles_check_values(const projectiles_t *p, const char *path, er
     ERR_TRY(valid_reals(path, "/projectiles/r_sigma", p->r_sigma, m, 1, 0, 1, INFINITY, e));
     ERR_TRY(valid_reals(path, "/projectiles/r_gyration", p->r_gyration, m, 1, 0, 0, INFINITY, e));
     ERR_TRY(valid_ints(path, "/projectiles/kind", p->kind, m, PROJ_MONOMER, PROJ_COMPACT, e));
+    ERR_TRY(valid_owners(path, "/monomers/projectile", "projectile",
+                         "/projectiles/offset, /projectiles/count", p->owner, p->offset, p->count,
+                         m, e));
     for (size_t k = 0; k < m; k++) {
         size_t o = (size_t)p->offset[k], c = (size_t)p->count[k];
-        for (size_t i = o; i < o + c; i++)
-            if (p->owner[i] != (int64_t)k)
-                return err_set(e, ERR_INPUT, "%s: /monomers/projectile row %zu: %lld, but the row "
-                                             "lies in projectile %zu", path, i,
-                               (long long)p->owner[i], k);
         char what[64];
         snprintf(what, sizeof what, "projectile %zu", k);
         ERR_TRY(valid_no_overlap(path, "/monomers/position", what, p->pos + 3 * o, p->radius + o,

@@ -48,6 +48,18 @@ int valid_ints(const char *file, const char *dset, const int64_t *x, size_t n, i
     return ERR_OK;
 }
 
+int valid_owners(const char *file, const char *dset, const char *group, const char *index_dsets,
+                 const int64_t *owner, const int64_t *offset, const int64_t *count, size_t m,
+                 err_t *e)
+{
+    for (size_t k = 0; k < m; k++)
+        for (size_t i = (size_t)offset[k]; i < (size_t)(offset[k] + count[k]); i++)
+            if (owner[i] != (int64_t)k)
+                return err_set(e, ERR_INPUT, "%s: %s row %zu: %lld, but the row lies in %s %zu (%s)",
+                               file, dset, i, (long long)owner[i], group, k, index_dsets);
+    return ERR_OK;
+}
+
 int valid_positive(const char *file, const char *name, double v, err_t *e)
 {
     if (!(isfinite(v) && v > 0))

@@ -25,6 +25,14 @@ int valid_reals(const char *file, const char *dset, const double *x, size_t n, s
 int valid_ints(const char *file, const char *dset, const int64_t *x, size_t n, int64_t lo,
                int64_t hi, err_t *e);
 
+/* Rows offset[k] .. offset[k]+count[k]-1 of the owner column dset all hold
+ * k, for the m groups named by group ("pile", "projectile"); the error
+ * names the row, its value and the group it lies in (from the index
+ * datasets index_dsets, e.g. "/piles/offset, /piles/count"). */
+int valid_owners(const char *file, const char *dset, const char *group, const char *index_dsets,
+                 const int64_t *owner, const int64_t *offset, const int64_t *count, size_t m,
+                 err_t *e);
+
 /* No two of the n spheres (centres pos, n x 3; radii r) overlap by more
  * than rel_tol of the sum of their radii (touching spheres, as deposition
  * and aggregation place them, pass).  A hashed grid of cells of the largest
