@@ -254,6 +254,8 @@ static void campaign_outcome_nan(record_t *rec)
     rec->thickness1 = rec->porosity1 = rec->mass1 = rec->dmass = NAN;
     rec->mean_r_lost = rec->mean_r_kept = NAN;
     rec->fate = -1;
+    rec->lost_pile_isolated = rec->displaced_pile_cluster = rec->displaced_pile_radial = -1;
+    rec->thickness1_pile = rec->porosity1_pile = NAN;
 }
 
 int campaign_record_result(const outcome_params *op, const collide_params *P,

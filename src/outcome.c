@@ -117,8 +117,12 @@ static size_t outcome_lower(const outcome_cell *cells, size_t n, const int64_t c
  * runaway state, refused). */
 #define OUTCOME_CELL_LIMIT 1e15
 
-int outcome_attached(const outcome_params *p, size_t n, const double *pos, const double *radius,
-                     double chondrule_radius, unsigned char *attached, err_t *e)
+/* The contact graph of a state: attached[i] = 1 when grain i is linked to
+ * the surface; touching (NULL or n bytes) gets 1 where grain i touches some
+ * other grain (whatever that grain is linked to). */
+static int outcome_graph(const outcome_params *p, size_t n, const double *pos,
+                         const double *radius, double chondrule_radius, unsigned char *attached,
+                         unsigned char *touching, err_t *e)
 {
     if (!(chondrule_radius > 0))
         return err_set(e, ERR_INPUT, "outcome: chondrule radius %g must be > 0", chondrule_radius);
@@ -147,6 +151,7 @@ int outcome_attached(const outcome_params *p, size_t n, const double *pos, const
         size[i] = 1;
     }
     const size_t surface = n;   /* virtual node: the chondrule surface */
+    if (touching) memset(touching, 0, n);
     for (size_t i = 0; i < n; i++) {
         cells[i].i = i;
         for (int d = 0; d < 3; d++) {
@@ -179,8 +184,10 @@ int outcome_attached(const outcome_params *p, size_t n, const double *pos, const
                         const double *pj = pos + 3 * j;
                         double ddx = pi[0] - pj[0], ddy = pi[1] - pj[1], ddz = pi[2] - pj[2];
                         double reach = (radius[i] + radius[j]) * (1 + tol);
-                        if (ddx * ddx + ddy * ddy + ddz * ddz <= reach * reach)
+                        if (ddx * ddx + ddy * ddy + ddz * ddz <= reach * reach) {
                             outcome_union(parent, size, i, j);
+                            if (touching) touching[i] = touching[j] = 1;
+                        }
                     }
                 }
     }
@@ -191,6 +198,12 @@ done:
     free(size);
     free(cells);
     return st;
+}
+
+int outcome_attached(const outcome_params *p, size_t n, const double *pos, const double *radius,
+                     double chondrule_radius, unsigned char *attached, err_t *e)
+{
+    return outcome_graph(p, n, pos, radius, chondrule_radius, attached, NULL, e);
 }
 
 /* ---- fate ------------------------------------------------------------------ */
@@ -232,12 +245,15 @@ int outcome_analyse(const outcome_params *p, const outcome_scene *s, record_t *r
     unsigned char *att = err_malloc(e, n ? n : 1, 1, "attached flags");
     unsigned char *att0 = err_malloc(e, n ? n : 1, 1, "attached-before flags");
     unsigned char *pile = err_malloc(e, n ? n : 1, 1, "pile flags");
+    unsigned char *touch = err_malloc(e, n ? n : 1, 1, "touching flags");
+    unsigned char *pile1 = err_malloc(e, n ? n : 1, 1, "kept pile flags");
     int st = ERR_OK;
-    if (!att || !att0 || !pile) {
+    if (!att || !att0 || !pile || !touch || !pile1) {
         st = e->code;
         goto done;
     }
-    ERR_TRY_GOTO(st, outcome_attached(p, n, s->pos1, s->radius, s->chondrule_radius, att, e), done);
+    ERR_TRY_GOTO(st, outcome_graph(p, n, s->pos1, s->radius, s->chondrule_radius, att, touch, e),
+                 done);
     for (size_t i = 0; i < n; i++)
         for (int d = 0; d < 3; d++)
             if (!isfinite(s->pos0[3 * i + d])) {
@@ -251,13 +267,17 @@ int outcome_analyse(const outcome_params *p, const outcome_scene *s, record_t *r
 
     const double c[3] = {0, 0, -s->chondrule_radius};
     long npile = 0, nproj = 0, dpile = 0, lpile = 0, dproj = 0, lproj = 0, nkept = 0, loose = 0;
+    long lone = 0, dcluster = 0, dradial = 0;   /* the alternative readings (outcome.h) */
     double range_d = 0, range_l = 0, sum_r_lost = 0, sum_r_kept = 0;
     for (size_t i = 0; i < n; i++) {
         const double *p0 = s->pos0 + 3 * i, *p1 = s->pos1 + 3 * i;
         const int is_pile = s->origin[i] == OUTCOME_PILE;
         /* the rim before: the pile grains linked to the surface */
         pile[i] = (unsigned char)(is_pile && att0[i]);
-        const int moved = outcome_dist(p1, p0) > p->displace_fraction * outcome_dist(p0, c);
+        const double r0 = outcome_dist(p0, c), limit = p->displace_fraction * r0;
+        const int moved = outcome_dist(p1, p0) > limit;
+        /* the rim after without the projectile's grains */
+        pile1[i] = (unsigned char)(is_pile && att[i]);
         unsigned char k = att[i] ? (moved ? OUTCOME_DISPLACED : OUTCOME_UNDISTURBED) : OUTCOME_LOST;
         if (is_pile && !att0[i]) k = OUTCOME_LOOSE;
         if (cls) cls[i] = k;
@@ -272,9 +292,17 @@ int outcome_analyse(const outcome_params *p, const outcome_scene *s, record_t *r
                 lpile++;
                 sum_r_lost += s->radius[i];
                 if (dist > range_l) range_l = dist;
-            } else if (k == OUTCOME_DISPLACED) {
-                dpile++;
-                if (dist > range_d) range_d = dist;
+                /* the literal reading: lost only if it touches nothing; a
+                 * grain of a detached cluster stays, displaced if it moved */
+                if (!touch[i]) lone++;
+                else if (moved) dcluster++;
+            } else if (k == OUTCOME_DISPLACED || k == OUTCOME_UNDISTURBED) {
+                if (k == OUTCOME_DISPLACED) {
+                    dpile++;
+                    if (dist > range_d) range_d = dist;
+                }
+                /* the radial reading: the change of the distance to the centre */
+                if (fabs(outcome_dist(p1, c) - r0) > limit) dradial++;
             } else if (k == OUTCOME_LOOSE) {
                 loose++;
             }
@@ -289,6 +317,9 @@ int outcome_analyse(const outcome_params *p, const outcome_scene *s, record_t *r
     rim_state before, after;
     ERR_TRY_GOTO(st, rim_measure(&g, s->pos0, s->radius, s->mass, pile, n, &before, e), done);
     ERR_TRY_GOTO(st, rim_measure(&g, s->pos1, s->radius, s->mass, att, n, &after, e), done);
+    rim_state after_pile;
+    ERR_TRY_GOTO(st, rim_measure(&g, s->pos1, s->radius, s->mass, pile1, n, &after_pile, e),
+                 done);
 
     rec->pile_count = npile;
     rec->proj_count = nproj;
@@ -309,10 +340,17 @@ int outcome_analyse(const outcome_params *p, const outcome_scene *s, record_t *r
     rec->mean_r_lost = lpile > 0 ? sum_r_lost / (double)lpile : NAN;
     rec->mean_r_kept = nkept > 0 ? sum_r_kept / (double)nkept : NAN;
     rec->fate = outcome_fate(p, npile, dpile, lpile, nproj, lproj);
+    rec->lost_pile_isolated = lone;
+    rec->displaced_pile_cluster = dcluster;
+    rec->displaced_pile_radial = dradial;
+    rec->thickness1_pile = after_pile.thickness;
+    rec->porosity1_pile = after_pile.porosity;
 done:
     free(att);
     free(att0);
     free(pile);
+    free(touch);
+    free(pile1);
     return st;
 }
 

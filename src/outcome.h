@@ -25,6 +25,17 @@
  *  - mean radius of lost pile grains (NaN if none) and of the grains of the
  *    rim after (attached grains of both origins).
  *  - fate: fragmented, bounced, restructured or stuck (outcome_fate).
+ *  - the alternative readings of the paper's words (docs/outcomes.md), from
+ *    the same states: lost_pile_isolated, the lost pile grains that touch no
+ *    grain at the end (the literal "in contact with no other dust grain":
+ *    a detached cluster is not lost), and displaced_pile_cluster, the lost
+ *    pile grains of detached clusters that moved (displaced under that
+ *    reading); displaced_pile_radial, the kept pile grains whose distance to
+ *    the centre changed by more than the fraction, ||p1 - c| - |p0 - c|| >
+ *    f |p0 - c| (the radial reading of "position relative to the core");
+ *    thickness1_pile and porosity1_pile, the rim after without the
+ *    projectile's monomers.  The records' default columns keep the readings
+ *    the paper most likely used.
  * Frame: docs/data.md (chondrule centre (0,0,-R_ch), pile axis +z). */
 #ifndef DUSTRIM_OUTCOME_H
 #define DUSTRIM_OUTCOME_H
@@ -88,7 +99,9 @@ int outcome_attached(const outcome_params *p, size_t n, const double *pos, const
                      double chondrule_radius, unsigned char *attached, err_t *e);
 
 /* Fill the outcome fields of rec (displaced_*, lost_*, loose_pile, ranges, thickness0/1,
- * porosity0/1, mass0/1, dmass, mean radii, fate, pile_count, proj_count);
+ * porosity0/1, mass0/1, dmass, mean radii, fate, pile_count, proj_count, and the
+ * alternative readings' lost_pile_isolated, displaced_pile_cluster,
+ * displaced_pile_radial, thickness1_pile, porosity1_pile);
  * inputs and cost fields are left alone.  cls (NULL or n bytes) receives the
  * per-grain class OUTCOME_UNDISTURBED / DISPLACED / LOST / LOOSE. */
 int outcome_analyse(const outcome_params *p, const outcome_scene *s, record_t *rec,

@@ -43,6 +43,15 @@ const record_column record_columns[] = {
     COL(mean_r_lost, F, "m", "mean radius of lost grains (NaN if none)"),
     COL(mean_r_kept, F, "m", "mean radius of grains that stay"),
     COL(fate, I, "1", "0 stuck, 1 bounced, 2 restructured, 3 fragmented"),
+    COL(lost_pile_isolated, I, "1", "lost pile grains that touch no other grain at the end "
+        "(lost under the literal reading; docs/outcomes.md)"),
+    COL(displaced_pile_cluster, I, "1", "lost pile grains in a detached cluster of touching "
+        "grains that moved > 1 % (displaced, not lost, under the literal reading)"),
+    COL(displaced_pile_radial, I, "1", "kept pile grains whose distance to the chondrule centre "
+        "changed by > 1 % of it (the radial reading of displaced)"),
+    COL(thickness1_pile, F, "m", "rim thickness after, of the kept pile grains alone (projectile "
+        "monomers left out)"),
+    COL(porosity1_pile, F, "1", "rim porosity after, of the kept pile grains alone"),
     COL(steps, I, "1", "integration steps"),
     COL(t_stop, F, "s", "end of the run: run.t_end unless the quiet stop ended it earlier"),
     COL(cpu_s, F, "s", "CPU time of the collision"),
@@ -133,6 +142,11 @@ static const record_check_rule record_checks[] = {
     {"porosity1", 0, 1, 0, 1},
     {"mass1", 0, INFINITY, 0, 1},
     {"dmass", -INFINITY, INFINITY, 0, 1},
+    {"lost_pile_isolated", 0, INFINITY, 0, 1},
+    {"displaced_pile_cluster", 0, INFINITY, 0, 1},
+    {"displaced_pile_radial", 0, INFINITY, 0, 1},
+    {"thickness1_pile", 0, INFINITY, 0, 1},
+    {"porosity1_pile", 0, 1, 0, 1},
     {"steps", 0, INFINITY, 0, 0},
     {"cpu_s", 0, INFINITY, 0, 0},
 };

@@ -49,6 +49,13 @@ typedef struct {
     double mean_r_lost;       /* m, mean radius of lost grains (NaN if none) */
     double mean_r_kept;       /* m, mean radius of grains that stay */
     int64_t fate;             /* 1, 0 stuck, 1 bounced, 2 restructured, 3 fragmented */
+    /* --- the same grain states under the alternative readings of the paper's
+     * definitions (outcome.h, docs/outcomes.md) --- */
+    int64_t lost_pile_isolated;     /* 1, lost pile grains that touch no grain at the end */
+    int64_t displaced_pile_cluster; /* 1, lost pile grains in a detached cluster that moved */
+    int64_t displaced_pile_radial;  /* 1, kept pile grains whose distance to the centre changed */
+    double thickness1_pile;   /* m, rim thickness after, pile grains only */
+    double porosity1_pile;    /* 1, rim porosity after, pile grains only */
     /* --- cost and health --- */
     int64_t steps;            /* 1, integration steps */
     double t_stop;            /* s, end of the run (run.t_end unless the quiet stop ended it) */

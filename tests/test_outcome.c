@@ -316,6 +316,88 @@ int main(int argc, char **argv)
         CHECK_CLOSE(rec.porosity1, rs.porosity, 1e-12, 0, "porosity after = rim of kept grains");
     }
 
+    /* 6b. The alternative readings of the paper's definitions
+     * (docs/outcomes.md), from the same grain states.  Each case gives the
+     * two readings different answers, so that swapping them fails. */
+    /* Lost with and without detached clusters: a stack of five; the top two
+     * leave together, still touching each other, 30 um up; a grain at the
+     * side is knocked off alone.  Transitive (default): 3 lost.  Literal
+     * ("in contact with no other grain"): 1 lost, the cluster's 2 grains
+     * displaced (they moved 30 um > 1 % of ~525 um). */
+    stack(&s, 5);
+    for (int i = 3; i < 5; i++) s.pos1[3 * i + 2] += 30e-6;
+    add(&s, 30e-6, 0, sqrt((R_CH + RG) * (R_CH + RG) - 900e-12) - R_CH, RG, OUTCOME_PILE);
+    s.pos1[3 * 5 + 2] += 10e-6;
+    CHECK(analyse(&p, &s, fc, &rec, cls) == ERR_OK, "analyse the two-grain detached cluster");
+    CHECK(rec.lost_pile == 3 && rec.displaced_pile == 0,
+          "transitive reading: the cluster and the lone grain lost, 3 (got %ld, displaced %ld)",
+          (long)rec.lost_pile, (long)rec.displaced_pile);
+    CHECK(rec.lost_pile_isolated == 1 && rec.displaced_pile_cluster == 2,
+          "literal reading: only the lone grain lost, the cluster displaced (got %ld lost, %ld "
+          "displaced in clusters)", (long)rec.lost_pile_isolated,
+          (long)rec.displaced_pile_cluster);
+    /* The same cluster lifted by only 1 um (below 1 % of its distance to the
+     * centre): lost (default) or neither lost nor displaced (literal). */
+    stack(&s, 5);
+    for (int i = 3; i < 5; i++) s.pos1[3 * i + 2] += 1e-6;
+    CHECK(analyse(&p, &s, fc, &rec, cls) == ERR_OK && rec.lost_pile == 2 &&
+              rec.lost_pile_isolated == 0 && rec.displaced_pile_cluster == 0,
+          "cluster lifted 1 um: 2 lost (transitive), 0 lost and 0 displaced (literal); got %ld, "
+          "%ld, %ld", (long)rec.lost_pile, (long)rec.lost_pile_isolated,
+          (long)rec.displaced_pile_cluster);
+    /* A detached pile grain that touches a detached projectile monomer is in
+     * contact with a grain: not lost under the literal reading. */
+    stack(&s, 3);
+    add(&s, 0, 0, ztop, rp, OUTCOME_PROJECTILE);
+    s.pos1[3 * 2 + 2] += 20e-6;
+    s.pos1[3 * 3 + 2] += 20e-6;
+    CHECK(analyse(&p, &s, fc2, &rec, cls) == ERR_OK && rec.lost_pile == 1 &&
+              rec.lost_proj == 1 && rec.lost_pile_isolated == 0 &&
+              rec.displaced_pile_cluster == 1,
+          "pile grain leaving with a projectile monomer: lost 1 / 0 (got %ld, %ld)",
+          (long)rec.lost_pile, (long)rec.lost_pile_isolated);
+    /* Displaced by the length of the move and by the radial change: the top
+     * grain of a stack rolls 90 degrees over the middle one (moves 14 um, its
+     * distance to the centre falls 9.9 um: both readings); a grain on the
+     * surface slides 10 um along it (distance to the centre unchanged:
+     * displaced by the length only). */
+    stack(&s, 3);
+    s.pos1[6] = 2 * RG;
+    s.pos1[8] = 3 * RG;
+    {
+        double x0 = -30e-6, x1 = -40e-6, rr = R_CH + RG;
+        add(&s, x0, 0, sqrt(rr * rr - x0 * x0) - R_CH, RG, OUTCOME_PILE);
+        s.pos1[9] = x1;
+        s.pos1[11] = sqrt(rr * rr - x1 * x1) - R_CH;
+    }
+    CHECK(analyse(&p, &s, fc, &rec, cls) == ERR_OK && rec.lost_pile == 0,
+          "analyse the rolled and the sliding grain (nothing lost)");
+    CHECK(rec.displaced_pile == 2 && rec.displaced_pile_radial == 1,
+          "displaced by the length of the move 2, by the radial change 1 (got %ld, %ld)",
+          (long)rec.displaced_pile, (long)rec.displaced_pile_radial);
+    /* A lost grain is not displaced under either reading. */
+    stack(&s, 3);
+    s.pos1[8] += 50e-6;
+    CHECK(analyse(&p, &s, fc, &rec, cls) == ERR_OK && rec.displaced_pile_radial == 0 &&
+              rec.displaced_pile == 0 && rec.lost_pile == 1,
+          "a lost grain moving radially is displaced under neither reading");
+    /* Rim height with and without the projectile's grains: a monomer of the
+     * grains' size sticks on the untouched stack.  With it (default) the
+     * height rises; without it the rim after is the rim before. */
+    stack(&s, 3);
+    add(&s, 0, 0, 6 * RG + RG, RG, OUTCOME_PROJECTILE);
+    CHECK(analyse(&p, &s, fc2, &rec, cls) == ERR_OK && rec.lost_proj == 0,
+          "analyse the stack with a stuck monomer on top");
+    CHECK(rec.thickness1 > rec.thickness0 * 1.2,
+          "with the projectile's grains the height rises (%.3g -> %.3g m)", rec.thickness0,
+          rec.thickness1);
+    CHECK_CLOSE(rec.thickness1_pile, rec.thickness0, 1e-12, 0,
+                "without them the height after is the height before");
+    CHECK_CLOSE(rec.porosity1_pile, rec.porosity0, 1e-12, 0,
+                "without them the porosity after is the porosity before");
+    CHECK(fabs(rec.porosity1 - rec.porosity1_pile) > 1e-3,
+          "with them the porosity differs (%.4f vs %.4f)", rec.porosity1, rec.porosity1_pile);
+
     /* 7. Fate thresholds. */
     CHECK(outcome_fate(&p, 1000, 0, 100, 1, 0) == OUTCOME_FRAGMENTED, "fate: 10 %% lost fragments");
     CHECK(outcome_fate(&p, 1000, 0, 99, 1, 1) == OUTCOME_BOUNCED, "fate: 9.9 %% lost, proj gone: bounced");

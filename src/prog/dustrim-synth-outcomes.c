@@ -151,6 +151,13 @@ static void synth_row(const synth_conf *c, long k, gsl_rng *r, record_t *o)
                    gsl_ran_gaussian(r, M.dporo_noise);
     o->mean_r_lost = o->lost_pile > 0 ? M.agg_mono_r : NAN;
     o->mean_r_kept = M.agg_mono_r;
+    /* the alternative readings (docs/outcomes.md): every lost grain alone, the
+     * projectile's grains not raising the rim (no extra draws: the stream is
+     * as before) */
+    o->lost_pile_isolated = o->lost_pile;
+    o->displaced_pile_radial = o->displaced_pile;
+    o->thickness1_pile = o->thickness1;
+    o->porosity1_pile = o->porosity1;
     o->status = gsl_rng_uniform(r) < c->failed_share ? 1 : 0;
 }
 

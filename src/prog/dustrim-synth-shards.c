@@ -153,6 +153,16 @@ static void synth_row(const stats_params *p, const outcome_params *op, int64_t k
                          ? M.grain_r * (1 + M.r_lost_gain * sig((s - M.r_lost_mid) / M.r_lost_w)) *
                                exp(gsl_ran_gaussian(g, 0.1))
                          : NAN;
+    /* The alternative readings (docs/outcomes.md), without further draws (the
+     * stream stays as it was): a third of the lost grains leave in clusters
+     * that count as displaced under the literal reading; the radial reading
+     * sees four in five of the displaced; without the projectile's grains
+     * the rim does not grow. */
+    r->displaced_pile_cluster = r->lost_pile / 3;
+    r->lost_pile_isolated = r->lost_pile - r->displaced_pile_cluster;
+    r->displaced_pile_radial = (4 * r->displaced_pile) / 5;
+    r->thickness1_pile = fmin(r->thickness1, r->thickness0 * fmax(0.01, 1 + dth - grow));
+    r->porosity1_pile = r->porosity1;
     r->fate = outcome_fate(op, (long)r->pile_count, (long)r->displaced_pile, (long)r->lost_pile,
                            (long)r->proj_count, (long)r->lost_proj);
     r->steps = 100000;

@@ -529,6 +529,8 @@ static int write_file(const scene *s, const char *out, const h5io_prov *prov, er
     rec.mass1 = rec.dmass = rec.mean_r_lost = rec.mean_r_kept = rec.energy_error = NAN;
     rec.displaced_pile = rec.lost_pile = rec.displaced_proj = rec.lost_proj = rec.fate = -1;
     rec.loose_pile = -1;
+    rec.lost_pile_isolated = rec.displaced_pile_cluster = rec.displaced_pile_radial = -1;
+    rec.thickness1_pile = rec.porosity1_pile = NAN;
     ERR_TRY_GOTO(st, record_write(&f, &rec, 1, e), fail);
     struct { const char *k; double v; } fa[] = {
         {"speed", c->speed}, {"angle", c->angle}, {"impact_x", c->impact_x}, {"impact_y", 0},
