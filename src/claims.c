@@ -9,14 +9,56 @@
 
 #define CLAIMS_STAGE "claims"
 
+/* ---- readings ----------------------------------------------------------- */
+
+static double rd_lost(const record_t *r) { return (double)r->lost_pile; }
+static double rd_displaced(const record_t *r) { return (double)r->displaced_pile; }
+static double rd_thickness1(const record_t *r) { return r->thickness1; }
+static double rd_porosity1(const record_t *r) { return r->porosity1; }
+static double rd_lost_isolated(const record_t *r) { return (double)r->lost_pile_isolated; }
+static double rd_displaced_literal(const record_t *r)
+{
+    return (double)(r->displaced_pile + r->displaced_pile_cluster);
+}
+static double rd_displaced_radial(const record_t *r) { return (double)r->displaced_pile_radial; }
+static double rd_thickness1_pile(const record_t *r) { return r->thickness1_pile; }
+static double rd_porosity1_pile(const record_t *r) { return r->porosity1_pile; }
+
+/* docs/outcomes.md argues each reading from the paper's words; the first is
+ * the default (the records' default columns). */
+const claims_reading claims_readings[] = {
+    {"", "default", "lost: no chain of contacts to the surface (detached clusters lost); "
+     "displaced: moved by more than 1 % of the distance to the centre; rim after: every kept "
+     "grain, the projectile's too; crossover of the mean fractions", 0,
+     rd_lost, rd_displaced, rd_thickness1, rd_porosity1, 0},
+    {"LostIsolated", "lost: touching nothing",
+     "lost only when a grain touches neither the surface nor any grain (the words read "
+     "literally); grains of detached clusters stay, displaced if they moved",
+     CLAIMS_USES_LOST, rd_lost_isolated, rd_displaced_literal, rd_thickness1, rd_porosity1, 0},
+    {"Radial", "displaced: radial change",
+     "displaced when the distance to the chondrule centre changes by more than 1 % of it",
+     CLAIMS_USES_DISPLACED, rd_lost, rd_displaced_radial, rd_thickness1, rd_porosity1, 0},
+    {"PileOnly", "rim without projectile",
+     "the rim after of the kept pile grains alone (height and porosity without the "
+     "projectile's grains)", CLAIMS_USES_RIM, rd_lost, rd_displaced, rd_thickness1_pile,
+     rd_porosity1_pile, 0},
+    {"Counts", "crossover in counts",
+     "the crossover of the mean numbers of displaced and lost grains (the text's \"average "
+     "number\") instead of the mean fractions (Fig. 3's axis)", CLAIMS_USES_CROSSOVER, rd_lost,
+     rd_displaced, rd_thickness1, rd_porosity1, 1},
+};
+const size_t claims_nreadings = sizeof claims_readings / sizeof claims_readings[0];
+
 /* ---- statistics over a sample ------------------------------------------- */
 
+typedef double (*claims_f)(const claims_reading *rd, const record_t *r);
+
 /* Weighted mean of f(row) over the rows where f is finite. */
-static double claims_wmean(const claims_sample *s, double (*f)(const record_t *))
+static double claims_wmean(const claims_sample *s, claims_f f)
 {
     double sw = 0, swy = 0;
     for (size_t i = 0; i < s->n; i++) {
-        double y = f(s->row[i]);
+        double y = f(s->rd, s->row[i]);
         if (!isfinite(y)) continue;
         sw += s->w[i];
         swy += s->w[i] * y;
@@ -24,22 +66,37 @@ static double claims_wmean(const claims_sample *s, double (*f)(const record_t *)
     return sw > 0 ? swy / sw : NAN;
 }
 
-static double f_dthick(const record_t *r) { return stats_thickness_change_pct(r); }
-static double f_abs_dthick(const record_t *r) { return fabs(stats_thickness_change_pct(r)); }
-static double f_dpor(const record_t *r) { return stats_porosity_change(r); }
-static double f_por_up(const record_t *r)
+/* %, 100 (t1 - t0) / t0 and phi1 - phi0 under the reading (stats.h's
+ * stats_thickness_change_pct and stats_porosity_change for the default). */
+static double claims_dthick(const claims_reading *rd, const record_t *r)
 {
-    double d = stats_porosity_change(r);
+    return r->thickness0 > 0 ? 100 * (rd->thickness1(r) - r->thickness0) / r->thickness0 : NAN;
+}
+static double claims_dpor(const claims_reading *rd, const record_t *r)
+{
+    return rd->porosity1(r) - r->porosity0;
+}
+
+static double f_dthick(const claims_reading *rd, const record_t *r) { return claims_dthick(rd, r); }
+static double f_abs_dthick(const claims_reading *rd, const record_t *r)
+{
+    return fabs(claims_dthick(rd, r));
+}
+static double f_dpor(const claims_reading *rd, const record_t *r) { return claims_dpor(rd, r); }
+static double f_por_up(const claims_reading *rd, const record_t *r)
+{
+    double d = claims_dpor(rd, r);
     return isfinite(d) ? d > 0 : NAN;
 }
-static double f_height_up(const record_t *r)
+static double f_height_up(const claims_reading *rd, const record_t *r)
 {
-    double d = stats_thickness_change_pct(r);
+    double d = claims_dthick(rd, r);
     return isfinite(d) ? d > 0 : NAN;
 }
-static double f_any_lost(const record_t *r) { return r->lost_pile > 0; }
-static double f_size_ratio(const record_t *r)
+static double f_any_lost(const claims_reading *rd, const record_t *r) { return rd->lost(r) > 0; }
+static double f_size_ratio(const claims_reading *rd, const record_t *r)
 {
+    (void)rd;   /* the mean radius is recorded for the default reading's lost grains */
     return r->lost_pile > 0 && r->mean_r_kept > 0 ? r->mean_r_lost / r->mean_r_kept : NAN;
 }
 
@@ -57,7 +114,7 @@ static double s_angle_slope(const claims_sample *s)
 {
     double sw = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
     for (size_t i = 0; i < s->n; i++) {
-        double y = stats_thickness_change_pct(s->row[i]);
+        double y = claims_dthick(s->rd, s->row[i]);
         if (!isfinite(y)) continue;
         double x = s->row[i]->angle * 180 / M_PI, w = s->w[i];
         sw += w;
@@ -77,13 +134,14 @@ static double s_agg_minus_mono(const claims_sample *s)
     for (size_t i = 0; i < s->n; i++) {
         int agg = s->row[i]->proj_kind != 0;
         sw[agg] += s->w[i];
-        swy[agg] += s->w[i] * (double)s->row[i]->lost_pile;
+        swy[agg] += s->w[i] * s->rd->lost(s->row[i]);
     }
     return sw[0] > 0 && sw[1] > 0 ? swy[1] / sw[1] - swy[0] / sw[0] : NAN;
 }
 
-/* The KE where the mean displaced fraction overtakes the mean lost one, on
- * the stats bins, as dustrim-stats' summary defines it (stats.h). */
+/* The KE where the mean displaced quantity overtakes the lost one, on the
+ * stats bins, as dustrim-stats' summary defines it (stats.h): fractions of
+ * the pile's grains, or counts under the "Counts" reading. */
 static double s_crossover(const claims_sample *s)
 {
     size_t n = s->n;
@@ -92,9 +150,10 @@ static double s_crossover(const claims_sample *s)
     double *yd = x + n, *yl = yd + n, *w = yl + n;
     for (size_t i = 0; i < n; i++) {
         const record_t *r = s->row[i];
+        double scale = s->rd->crossover_counts ? 1.0 : (double)r->pile_count;
         x[i] = r->ke;
-        yd[i] = r->pile_count > 0 ? (double)r->displaced_pile / (double)r->pile_count : NAN;
-        yl[i] = r->pile_count > 0 ? (double)r->lost_pile / (double)r->pile_count : NAN;
+        yd[i] = r->pile_count > 0 ? s->rd->displaced(r) / scale : NAN;
+        yl[i] = r->pile_count > 0 ? s->rd->lost(r) / scale : NAN;
         w[i] = s->w[i];
     }
     double v = stats_crossover(s->p, x, yd, yl, w, n);
@@ -106,33 +165,70 @@ static double s_crossover(const claims_sample *s)
 
 const claims_def claims_defs[] = {
     {"LittleChange", "Sec. 3 / conclusions", "below 1e-12 J the rim hardly changes",
-     "mean |thickness change|", "%", 0, 1e-12, CLAIMS_BELOW, 1.0, s_abs_dthick},
+     "mean |thickness change|", "%", 0, 1e-12, CLAIMS_BELOW, 1.0, s_abs_dthick,
+     CLAIMS_USES_RIM},
     {"CompactHeight", "Sec. 3", "1e-12 to 1e-10 J compacts the rim: its height falls",
-     "mean thickness change", "%", 1e-12, 1e-10, CLAIMS_BELOW, 0.0, s_dthick},
+     "mean thickness change", "%", 1e-12, 1e-10, CLAIMS_BELOW, 0.0, s_dthick, CLAIMS_USES_RIM},
     {"CompactPorosity", "Sec. 3", "1e-12 to 1e-10 J compacts the rim: its porosity falls",
-     "mean porosity change", "1", 1e-12, 1e-10, CLAIMS_BELOW, 0.0, s_dpor},
+     "mean porosity change", "1", 1e-12, 1e-10, CLAIMS_BELOW, 0.0, s_dpor, CLAIMS_USES_RIM},
     {"Disruption", "Sec. 3", "above 1e-8 J impacts disrupt the rim and expel grains",
-     "share of impacts losing pile grains", "1", 1e-8, INFINITY, CLAIMS_ABOVE, 0.5, s_any_lost},
+     "share of impacts losing pile grains", "1", 1e-8, INFINITY, CLAIMS_ABOVE, 0.5, s_any_lost,
+     CLAIMS_USES_LOST},
     {"CrushHeight", "Sec. 3", "above 2e-8 J more than 80 % of the rim height is lost",
-     "mean thickness change", "%", 2e-8, INFINITY, CLAIMS_BELOW, -80.0, s_dthick},
+     "mean thickness change", "%", 2e-8, INFINITY, CLAIMS_BELOW, -80.0, s_dthick,
+     CLAIMS_USES_RIM},
     {"Crossover", "Sec. 3", "displaced grains outnumber lost ones above 5e-9 J",
      "KE where the displaced fraction overtakes the lost one", "J", 0, INFINITY, CLAIMS_EQUAL,
-     5e-9, s_crossover},
+     5e-9, s_crossover, CLAIMS_USES_LOST | CLAIMS_USES_DISPLACED | CLAIMS_USES_CROSSOVER},
     {"LostLarger", "Sec. 3", "the grains lost are the larger ones (above 1e-11 J)",
-     "mean r_lost / r_kept", "1", 1e-11, INFINITY, CLAIMS_ABOVE, 1.0, s_size_ratio},
+     "mean r_lost / r_kept", "1", 1e-11, INFINITY, CLAIMS_ABOVE, 1.0, s_size_ratio, 0},
     {"HeadOnCrush", "Sec. 3, Fig. 11", "head-on impacts crush most (above 1e-11 J)",
      "slope of thickness change against incidence angle", "%/deg", 1e-11, INFINITY,
-     CLAIMS_ABOVE, 0.0, s_angle_slope},
+     CLAIMS_ABOVE, 0.0, s_angle_slope, CLAIMS_USES_RIM},
     {"PorosityUp", "Sec. 3", "31 % of impacts above 1e-11 J raise the porosity",
-     "share of impacts raising porosity", "1", 1e-11, INFINITY, CLAIMS_EQUAL, 0.31, s_por_up},
+     "share of impacts raising porosity", "1", 1e-11, INFINITY, CLAIMS_EQUAL, 0.31, s_por_up,
+     CLAIMS_USES_RIM},
     {"HeightUp", "Sec. 3", "3 % of impacts above 1e-11 J raise the height",
      "share of impacts raising thickness", "1", 1e-11, INFINITY, CLAIMS_EQUAL, 0.03,
-     s_height_up},
+     s_height_up, CLAIMS_USES_RIM},
     {"AggregatesMore", "Sec. 3, Fig. 5", "below 1e-10 J aggregates remove more grains than "
      "monomers", "mean lost grains, aggregates minus monomers", "1", 0, 1e-10, CLAIMS_ABOVE, 0.0,
-     s_agg_minus_mono},
+     s_agg_minus_mono, CLAIMS_USES_LOST},
 };
 const size_t claims_ndefs = sizeof claims_defs / sizeof claims_defs[0];
+
+/* Row k of claims_evaluate's output: its claim and reading (k <
+ * claims_nrows()); the bootstrap stream of a row is its claim's index for
+ * the default reading (as before readings existed) and claim + CLAIMS_MAX *
+ * reading otherwise, so that adding a reading changes no other row. */
+static void claims_row_of(size_t k, size_t *c, size_t *rd)
+{
+    if (k < claims_ndefs) {
+        *c = k;
+        *rd = 0;
+        return;
+    }
+    k -= claims_ndefs;
+    for (size_t i = 0; i < claims_ndefs; i++)
+        for (size_t j = 1; j < claims_nreadings; j++)
+            if (claims_readings[j].concerns & claims_defs[i].uses) {
+                if (k-- == 0) {
+                    *c = i;
+                    *rd = j;
+                    return;
+                }
+            }
+    *c = *rd = 0;   /* not reached for k < claims_nrows() */
+}
+
+size_t claims_nrows(void)
+{
+    size_t n = claims_ndefs;
+    for (size_t i = 0; i < claims_ndefs; i++)
+        for (size_t j = 1; j < claims_nreadings; j++)
+            n += (claims_readings[j].concerns & claims_defs[i].uses) != 0;
+    return n;
+}
 
 /* ---- bootstrap and verdict ---------------------------------------------------- */
 
@@ -184,11 +280,21 @@ int claims_evaluate(const stats_params *p, const record_t *rows, size_t n, claim
         st = err_set(e, ERR_RUNTIME, "out of memory for the claims' bootstrap");
         goto out;
     }
-    for (size_t c = 0; c < claims_ndefs && st == ERR_OK; c++) {
+    const size_t nrows = claims_nrows();
+    if (nrows > CLAIMS_MAX) {
+        st = err_set(e, ERR_RUNTIME, "claims: %zu rows exceed CLAIMS_MAX %d", nrows, CLAIMS_MAX);
+        goto out;
+    }
+    for (size_t row = 0; row < nrows && st == ERR_OK; row++) {
+        size_t c, ri;
+        claims_row_of(row, &c, &ri);
         const claims_def *d = &claims_defs[c];
-        claims_row *r = &out[c];
+        const claims_reading *rd = &claims_readings[ri];
+        claims_row *r = &out[row];
         memset(r, 0, sizeof *r);
         r->def = d;
+        r->reading = rd;
+        snprintf(r->id, sizeof r->id, "%s%s", d->id, rd->name);
         size_t m = 0;
         double sw = 0, sw2 = 0;
         for (size_t i = 0; i < n; i++) {
@@ -207,12 +313,13 @@ int claims_evaluate(const stats_params *p, const record_t *rows, size_t n, claim
         }
         r->n = m;
         r->n_eff = sw2 > 0 ? sw * sw / sw2 : 0;
-        claims_sample s = {sel, w, m, p};
+        claims_sample s = {sel, w, m, p, rd};
         r->ours = m ? d->stat(&s) : NAN;
         r->lo = r->hi = NAN;
         if (m > 0) {
             /* Each claim its own stream: adding a claim changes no other. */
-            gsl_rng *g = rng_stream((uint64_t)p->claims_seed, CLAIMS_STAGE, c, e);
+            gsl_rng *g = rng_stream((uint64_t)p->claims_seed, CLAIMS_STAGE,
+                                    c + (size_t)CLAIMS_MAX * ri, e);
             if (!g) {
                 st = e->code;
                 goto out;
@@ -224,7 +331,7 @@ int claims_evaluate(const stats_params *p, const record_t *rows, size_t n, claim
                     res[i] = sel[k];
                     wr[i] = w[k];
                 }
-                claims_sample t = {res, wr, m, p};
+                claims_sample t = {res, wr, m, p, rd};
                 double v = d->stat(&t);
                 if (isfinite(v)) boot[nb++] = v;
             }
@@ -270,12 +377,15 @@ int claims_write_table(const claims_row *r, size_t n, const char *label, const c
     fprintf(f, "# %s\n# the paper's claims, tested (docs/analysis.md, \"Claims\")\n", label);
     fprintf(f, "# 1 id  2 ke_lo (J)  3 ke_hi (J)  4 n  5 n_eff  6 ours  7 lo95  8 hi95  "
                "9 paper  10 test (equal: paper inside our interval; above/below: our interval "
-               "beyond the paper's bound)  11 verdict  12 n_needed\n");
-    for (size_t c = 0; c < n; c++)
-        fprintf(f, "# %s: %s (%s); %s, in %s\n", r[c].def->id, r[c].def->text, r[c].def->where,
-                r[c].def->statistic, r[c].def->units);
+               "beyond the paper's bound)  11 verdict  12 n_needed  13 reading (docs/outcomes.md)\n");
+    for (size_t c = 0; c < claims_ndefs; c++)
+        fprintf(f, "# %s: %s (%s); %s, in %s\n", claims_defs[c].id, claims_defs[c].text,
+                claims_defs[c].where, claims_defs[c].statistic, claims_defs[c].units);
+    for (size_t k = 0; k < claims_nreadings; k++)
+        fprintf(f, "# reading %s: %s\n", k ? claims_readings[k].name : "default",
+                claims_readings[k].doc);
     for (size_t c = 0; c < n; c++) {
-        fprintf(f, "%s", r[c].def->id);
+        fprintf(f, "%s", r[c].id);
         claims_put(f, r[c].def->ke_lo);
         claims_put(f, r[c].def->ke_hi);
         fprintf(f, " %zu", r[c].n);
@@ -286,7 +396,7 @@ int claims_write_table(const claims_row *r, size_t n, const char *label, const c
         claims_put(f, r[c].def->paper);
         fprintf(f, " %s %s", claims_test_name(r[c].def->test), r[c].verdict);
         claims_put(f, r[c].n_needed);
-        fprintf(f, "\n");
+        fprintf(f, " %s\n", r[c].reading->name[0] ? r[c].reading->name : "default");
     }
     return stats_text_commit(&of, e);
 }
@@ -326,24 +436,32 @@ static void claims_tex_macro(FILE *f, const char *id, const char *what, double v
 
 void claims_write_macros(const claims_row *r, size_t n, FILE *f)
 {
-    size_t agree = 0, disagree = 0, untest = 0;
+    size_t agree = 0, disagree = 0, untest = 0, depends = 0;
     for (size_t c = 0; c < n; c++) {
-        const char *id = r[c].def->id;
+        const char *id = r[c].id;
         claims_tex_macro(f, id, "Ours", r[c].ours);
         claims_tex_macro(f, id, "Lo", r[c].lo);
         claims_tex_macro(f, id, "Hi", r[c].hi);
         fprintf(f, "\\newcommand{\\Claim%sN}{%zu}\n", id, r[c].n);
         fprintf(f, "\\newcommand{\\Claim%sVerdict}{%s}\n", id, r[c].verdict);
+        if (r[c].reading->name[0]) continue;   /* the counts are the paper's claims' */
         agree += r[c].verdict[0] == 'a';
         disagree += r[c].verdict[0] == 'd';
         untest += r[c].verdict[0] == 'u';
+        int differs = 0;
+        for (size_t k = 0; k < n; k++)
+            differs |= r[k].def == r[c].def && strcmp(r[k].verdict, r[c].verdict) != 0;
+        depends += differs;
     }
     fprintf(f, "\\newcommand{\\ClaimsAgree}{%zu}\n\\newcommand{\\ClaimsDisagree}{%zu}\n"
                "\\newcommand{\\ClaimsUntestable}{%zu}\n", agree, disagree, untest);
+    fprintf(f, "\\newcommand{\\ClaimsReadingDependent}{%zu}\n", depends);
     /* The body of the paper's claims table: claim, range, n, ours [interval],
-     * paper, verdict. */
+     * paper, verdict; one line per claim of the default reading, with the
+     * verdicts under the other readings that concern it below its own. */
     fprintf(f, "\\newcommand{\\ClaimsTableRows}{%%\n");
     for (size_t c = 0; c < n; c++) {
+        if (r[c].reading->name[0]) continue;
         const claims_def *d = r[c].def;
         claims_tex_text(f, d->text);
         fprintf(f, " & ");
@@ -359,6 +477,12 @@ void claims_write_macros(const claims_row *r, size_t n, FILE *f)
         fprintf(f, " & %s", r[c].verdict);
         if (isfinite(r[c].n_needed) && r[c].verdict[0] == 'u')
             fprintf(f, "\\newline (n $\\approx$ %.0f)", r[c].n_needed);
+        for (size_t k = 0; k < n; k++) {
+            if (r[k].def != d || !r[k].reading->name[0]) continue;
+            fprintf(f, "\\newline {\\scriptsize ");
+            claims_tex_text(f, r[k].reading->label);
+            fprintf(f, ": %s}", r[k].verdict);
+        }
         fprintf(f, " \\\\\n");
     }
     fprintf(f, "}\n");

@@ -10,7 +10,13 @@
  * holds fewer than claims.min_n collisions, the statistic is undefined, or
  * the interval straddles the bound; an untestable row estimates the number
  * of collisions that would decide it (the interval shrinking as 1/sqrt(n)).
- * The table of claims is data from the paper, cited per row. */
+ * The table of claims is data from the paper, cited per row.
+ *
+ * Readings (claims_readings): where the paper's words allow two
+ * definitions (docs/outcomes.md), every claim that depends on one is
+ * evaluated under each: the default reading first (the records' default
+ * columns), then one row per alternative that concerns it, with the id
+ * <Id><Reading>.  A reader sees whether a verdict depends on the reading. */
 #ifndef DUSTRIM_CLAIMS_H
 #define DUSTRIM_CLAIMS_H
 
@@ -23,6 +29,31 @@
 
 typedef enum { CLAIMS_EQUAL, CLAIMS_ABOVE, CLAIMS_BELOW } claims_test;
 
+/* The definitions a claim depends on (claims_def.uses, claims_reading.concerns). */
+enum {
+    CLAIMS_USES_LOST = 1,       /* which pile grains are lost */
+    CLAIMS_USES_DISPLACED = 2,  /* which pile grains are displaced */
+    CLAIMS_USES_RIM = 4,        /* which grains make the rim after (height, porosity) */
+    CLAIMS_USES_CROSSOVER = 8   /* the displaced/lost crossover in counts or fractions */
+};
+
+/* One reading of the paper's definitions: the per-collision quantities the
+ * claims' statistics use, from the record's columns. */
+typedef struct {
+    const char *name;           /* id suffix, letters only; "" for the default */
+    const char *label;          /* a few words for the table */
+    const char *doc;            /* what it means and where the paper allows it */
+    unsigned concerns;          /* CLAIMS_USES_* of the claims it changes; 0: the default */
+    double (*lost)(const record_t *r);        /* 1, pile grains lost */
+    double (*displaced)(const record_t *r);   /* 1, pile grains displaced */
+    double (*thickness1)(const record_t *r);  /* m, rim thickness after */
+    double (*porosity1)(const record_t *r);   /* 1, rim porosity after */
+    int crossover_counts;       /* 1: crossover of the mean counts; 0: of the mean fractions */
+} claims_reading;
+
+extern const claims_reading claims_readings[];
+extern const size_t claims_nreadings;
+
 /* The collisions a statistic sees: rows with status 0 in the claim's KE
  * range, each with its design weight. */
 typedef struct {
@@ -30,6 +61,7 @@ typedef struct {
     const double *w;            /* 1, n design weights */
     size_t n;                   /* 1 */
     const stats_params *p;      /* the stats configuration (bins, cuts) */
+    const claims_reading *rd;   /* the definitions in use */
 } claims_sample;
 
 typedef double (*claims_stat)(const claims_sample *s);
@@ -44,10 +76,13 @@ typedef struct {
     claims_test test;
     double paper;               /* the paper's value or bound, in the statistic's units */
     claims_stat stat;
+    unsigned uses;              /* CLAIMS_USES_*: the definitions the statistic depends on */
 } claims_def;
 
 typedef struct {
     const claims_def *def;
+    const claims_reading *reading;
+    char id[64];                /* def->id followed by reading->name */
     size_t n;                   /* 1, collisions in the range */
     double n_eff;               /* 1, their effective sample size */
     double ours;                /* the statistic on the whole sample */
@@ -56,11 +91,16 @@ typedef struct {
     double n_needed;            /* 1, collisions that would decide an untestable row (NaN otherwise) */
 } claims_row;
 
-#define CLAIMS_MAX 32             /* room for every claim in claims_defs */
+#define CLAIMS_MAX 64             /* room for every row claims_evaluate writes */
 extern const claims_def claims_defs[];
 extern const size_t claims_ndefs;
 
-/* Evaluate every claim on the rows (out has claims_ndefs entries). */
+/* Rows claims_evaluate writes: every claim under the default reading (row c
+ * is claims_defs[c]), then every (claim, alternative reading) pair the
+ * reading concerns, claim by claim. */
+size_t claims_nrows(void);
+
+/* Evaluate every claim on the rows (out has claims_nrows() entries). */
 int claims_evaluate(const stats_params *p, const record_t *rows, size_t n, claims_row *out,
                     err_t *e);
 
@@ -68,9 +108,12 @@ int claims_evaluate(const stats_params *p, const record_t *rows, size_t n, claim
 int claims_write_table(const claims_row *r, size_t n, const char *label, const char *path,
                        err_t *e);
 
-/* The claims' macros (appended to the stats macros): per claim
- * \Claim<Id>{Ours,Lo,Hi,N,Verdict}, and \ClaimsTableRows, the body of the
- * paper's claims table. */
+/* The claims' macros (appended to the stats macros): per row
+ * \Claim<Id>{Ours,Lo,Hi,N,Verdict} (alternative readings: <Id><Reading>),
+ * the counts of the default rows' verdicts, \ClaimsReadingDependent (claims
+ * whose verdict changes under some reading), and \ClaimsTableRows, the body
+ * of the paper's claims table (one line per claim; the verdicts under other
+ * readings in its verdict cell). */
 void claims_write_macros(const claims_row *r, size_t n, FILE *f);
 
 #endif

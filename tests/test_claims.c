@@ -29,7 +29,19 @@ static record_t mk(int64_t i, double ke, double dh, double dp, int64_t lost, int
     r.angle = (double)(i % 30) * M_PI / 180;
     r.stratum = -1;
     r.w_log = r.w_uniform = 1;
+    /* the alternative readings equal the default unless a case sets them */
+    r.lost_pile_isolated = r.lost_pile;
+    r.displaced_pile_radial = r.displaced_pile;
+    r.thickness1_pile = r.thickness1;
+    r.porosity1_pile = r.porosity1;
     return r;
+}
+
+static const claims_row *find_n(const claims_row *r, size_t n, const char *id)
+{
+    for (size_t c = 0; c < n; c++)
+        if (strcmp(r[c].id, id) == 0) return &r[c];
+    return NULL;
 }
 
 static const claims_row *find(const claims_row *r, const char *id)
@@ -55,15 +67,72 @@ int main(void)
     for (int i = 0; i < 200; i++, n++)
         rows[n] = mk((int64_t)n, 1e-12 * (2 + 3 * (i % 3)), -5 + (i % 5), -0.01, i % 2 ? 4 : 0,
                      i % 2);
-    /* 195 impacts at 3e-9 J where half raise the height: HeightUp disagrees. */
-    for (int i = 0; i < 195; i++, n++)
+    /* 195 impacts at 3e-9 J where half raise the height: HeightUp disagrees.
+     * Without the projectile's grains only 6 of the 200 above 1e-11 J do:
+     * HeightUpPileOnly agrees (3 %). */
+    for (int i = 0; i < 195; i++, n++) {
         rows[n] = mk((int64_t)n, 3e-9, i % 2 ? 3 : -3, i % 3 ? -0.02 : 0.02, 2, 1);
+        rows[n].thickness1_pile = rows[n].thickness0 * (i < 6 ? 1.01 : 0.97);
+    }
     /* 5 above 2e-8 J: fewer than min_n. */
     for (int i = 0; i < 5; i++, n++) rows[n] = mk((int64_t)n, 5e-8, -90, -0.1, 50, 1);
+    /* Under the literal reading of lost no grain is lost below 1e-10 J. */
+    for (size_t i = 0; i < n; i++)
+        if (rows[i].ke < 1e-10) rows[i].lost_pile_isolated = 0;
     claims_row r[CLAIMS_MAX], r2[CLAIMS_MAX];
+    const size_t nr = claims_nrows();
+    CHECK(nr == 23 && nr <= CLAIMS_MAX,
+          "11 claims under the default reading and 12 (claim, other reading) rows: %zu", nr);
     CHECK(claims_evaluate(&p, rows, n, r, &e) == ERR_OK, "evaluate (%s)", e.msg);
+    {
+        int order = 1;
+        for (size_t k = 0; k < claims_ndefs; k++)
+            order &= r[k].def == &claims_defs[k] && r[k].reading == &claims_readings[0] &&
+                     !strcmp(r[k].id, claims_defs[k].id);
+        for (size_t k = claims_ndefs; k < nr; k++)
+            order &= r[k].reading != &claims_readings[0] &&
+                     (r[k].reading->concerns & r[k].def->uses) != 0;
+        CHECK(order, "the default rows first, in claims_defs order; then only readings that "
+                     "concern their claim");
+    }
+    /* The readings: HeightUp depends on whether the projectile's grains are
+     * part of the rim after; AggregatesMore on whether detached clusters are
+     * lost. */
+    const claims_row *c = find_n(r, nr, "HeightUpPileOnly");
+    CHECK(c && c->n == 200 && fabs(c->ours - 0.03) < 1e-12 && !strcmp(c->verdict, "agrees"),
+          "HeightUpPileOnly: 6 of 200 raise the height: agrees (%s, %g)", c ? c->verdict : "?",
+          c ? c->ours : NAN);
+    c = find_n(r, nr, "AggregatesMoreLostIsolated");
+    CHECK(c && c->ours == 0 && strcmp(c->verdict, "agrees") != 0,
+          "AggregatesMoreLostIsolated: no lone grain lost below 1e-10 J: 0, not agrees (%s)",
+          c ? c->verdict : "?");
+    CHECK(find_n(r, nr, "LostLargerPileOnly") == NULL && find_n(r, nr, "HeightUpCounts") == NULL,
+          "no row for a reading that does not concern the claim");
+    /* The default rows read only the default columns. */
+    {
+        record_t *alt = malloc(n * sizeof *alt);
+        memcpy(alt, rows, n * sizeof *alt);
+        for (size_t i = 0; i < n; i++) {
+            alt[i].lost_pile_isolated = 7;
+            alt[i].displaced_pile_cluster = 3;
+            alt[i].displaced_pile_radial = 0;
+            alt[i].thickness1_pile = 2 * alt[i].thickness0;
+            alt[i].porosity1_pile = 0.5;
+        }
+        CHECK(claims_evaluate(&p, alt, n, r2, &e) == ERR_OK, "evaluate with other alt columns");
+        int same = 1, moved = 0;
+        for (size_t k = 0; k < nr; k++) {
+            int eq = (r[k].ours == r2[k].ours || (isnan(r[k].ours) && isnan(r2[k].ours))) &&
+                     (r[k].lo == r2[k].lo || (isnan(r[k].lo) && isnan(r2[k].lo)));
+            if (k < claims_ndefs) same &= eq;
+            else moved += !eq;
+        }
+        CHECK(same && moved >= 7, "changing the alternative columns moves %d alternative rows (the seven rim rows at least) "
+                                  "and no default row", moved);
+        free(alt);
+    }
 
-    const claims_row *c = find(r, "LittleChange");
+    c = find(r, "LittleChange");
     CHECK(c && c->n == 200 && fabs(c->ours - 0.2) < 1e-12 && !strcmp(c->verdict, "agrees"),
           "below 1e-12 J: n 200, mean |dh| 0.2 %% < 1 %%: agrees (%s)", c ? c->verdict : "?");
     c = find(r, "CompactHeight");
@@ -102,6 +171,36 @@ int main(void)
           "a zero weight is refused (%s)", e.msg);
     rows[7].w_log = 2;
 
+    /* The crossover in fractions and in counts: at 1e-9 J a small pile
+     * (100 grains) has 50 displaced and none lost, a large one (10000) none
+     * displaced and 1000 lost; at 1e-14 J one grain is lost and none
+     * displaced.  Mean fractions: 0.25 displaced > 0.05 lost at 1e-9 J, a
+     * crossover between the two bins; mean counts: 25 < 500, none.  Under
+     * the radial reading nothing is displaced: no crossover either. */
+    {
+        record_t x[16];
+        size_t m = 0;
+        for (int i = 0; i < 8; i++, m++) {
+            x[m] = mk((int64_t)m, 1e-14, 0, 0, 1, 0);
+            x[m].displaced_pile = x[m].displaced_pile_radial = 0;
+        }
+        for (int i = 0; i < 8; i++, m++) {
+            int small = i % 2 == 0;
+            x[m] = mk((int64_t)m, 1e-9, 0, 0, small ? 0 : 1000, 0);
+            x[m].pile_count = small ? 100 : 10000;
+            x[m].displaced_pile = small ? 50 : 0;
+            x[m].displaced_pile_radial = 0;
+        }
+        claims_row xr[CLAIMS_MAX];
+        CHECK(claims_evaluate(&p, x, m, xr, &e) == ERR_OK, "evaluate the crossover table");
+        const claims_row *f_ = find_n(xr, nr, "Crossover"), *c_ = find_n(xr, nr, "CrossoverCounts");
+        const claims_row *r_ = find_n(xr, nr, "CrossoverRadial");
+        CHECK(f_ && c_ && r_ && f_->ours > 1e-14 && f_->ours < 1e-9 && isnan(c_->ours) &&
+                  isnan(r_->ours),
+              "crossover: fractions %g J (between the bins), counts and radial none (%g, %g)",
+              f_ ? f_->ours : NAN, c_ ? c_->ours : NAN, r_ ? r_->ours : NAN);
+    }
+
     /* Outputs: the table's rows and the macros (escaped for LaTeX). */
     char path[] = "/tmp/dustrim-test-claims-XXXXXX";
     int fd = mkstemp(path);
@@ -118,8 +217,21 @@ int main(void)
     }
     if (f) fclose(f);
     CHECK(data == claims_ndefs && has, "claims.dat: %zu rows, HeightUp disagrees", data);
+    CHECK(claims_write_table(r, nr, "test", path, &e) == ERR_OK, "claims.dat with the readings");
+    f = fopen(path, "r");
+    data = 0;
+    has = 0;
+    while (f && fgets(line, sizeof line, f)) {
+        if (line[0] == '#') continue;
+        data++;
+        has += strncmp(line, "HeightUpPileOnly ", 17) == 0 && strstr(line, " agrees ") &&
+               strstr(line, " PileOnly\n");
+        has += strncmp(line, "HeightUp ", 9) == 0 && strstr(line, " default\n");
+    }
+    if (f) fclose(f);
+    CHECK(data == nr && has == 2, "claims.dat: %zu rows, the reading in column 13", data);
     f = fopen(path, "w");
-    claims_write_macros(r, claims_ndefs, f);
+    claims_write_macros(r, nr, f);
     fclose(f);
     f = fopen(path, "r");
     char buf[16384] = {0};
@@ -129,6 +241,21 @@ int main(void)
               strstr(buf, "\\newcommand{\\ClaimCrushHeightN}{5}") &&
               strstr(buf, "80 \\% of the rim height") && strstr(buf, "\\ClaimsTableRows"),
           "macros: verdicts, counts, the table body with %% escaped");
+    CHECK(strstr(buf, "\\newcommand{\\ClaimHeightUpPileOnlyVerdict}{agrees}") &&
+              strstr(buf, "rim without projectile: agrees}") &&
+              strstr(buf, "\\newcommand{\\ClaimsAgree}{"),
+          "macros: the readings' rows and their verdicts in the table body");
+    {
+        /* HeightUp and AggregatesMore change verdict with the reading; the
+         * table body has one line per claim. */
+        const char *m = strstr(buf, "\\ClaimsReadingDependent}{");
+        CHECK(m && atoi(m + strlen("\\ClaimsReadingDependent}{")) >= 2,
+              "\\ClaimsReadingDependent counts the claims whose verdict depends on the reading");
+        const char *t = strstr(buf, "\\ClaimsTableRows");
+        size_t lines = 0;
+        for (const char *q = t; q && *q; q++) lines += q[0] == '\\' && q[1] == '\\' && q[2] == '\n';
+        CHECK(lines == claims_ndefs, "the table body: %zu lines, one per claim", lines);
+    }
     remove(path);
     free(rows);
     CHECK_DONE();

@@ -378,12 +378,12 @@ static int stats_main(int argc, char **argv, const char **inputs)
     /* The paper's claims, tested: tables/claims.dat (staged with the other
      * tables) and their macros. */
     claims_row claims[CLAIMS_MAX];
-    claims_out co = {claims, claims_ndefs};
+    claims_out co = {claims, claims_nrows()};
     if (st == ERR_OK) st = claims_evaluate(&p, all, nrows, claims, &e);
     if (st == ERR_OK) {
         char cpath[H5IO_PATH_MAX + 32];
         snprintf(cpath, sizeof cpath, "%s/claims.dat", tstage);
-        st = claims_write_table(claims, claims_ndefs, label, cpath, &e);
+        st = claims_write_table(claims, co.n, label, cpath, &e);
     }
     if (st == ERR_OK) st = stats_write_macros(&p, &sum, synthetic, claims_hook, &co, macros, &e);
     if (tstage[0]) st = move_tables(tstage, tables, st, &e);
