@@ -50,3 +50,29 @@ $(FIG)/relative-velocity.png $(FIG)/relative-velocity.pdf &: $(DATA)/tables/grow
 
 PIPELINE_OUT += $(DATA)/growth.h5 \
   $(foreach f,growth-collisions growth-rate relative-velocity,$(FIG)/$(f).png $(FIG)/$(f).pdf)
+
+# Stage mlclaims: the claims of the paper's learning section and conclusions
+# (docs/analysis.md, "Claims of the learning and growth sections"), tested on
+# the forest stage's models and test rows and on the growth runs: classifier
+# accuracy, the mass regressors' errors and largest test changes, the rank
+# of the impact energy among the classifier's features, and growth against
+# alpha, each with a bootstrap interval, n and a verdict.  dustrim-mlclaims
+# reads the outcome table (the test rows' records), forest.h5, growth.h5 and
+# stats.conf (the [claims] keys: bootstrap, seed, min_n); it refuses a
+# forest.h5 whose stored test metrics it cannot recompute from the outcome
+# table.  One run writes the table and its macros (a grouped target).
+MLCLAIMS_OUT := $(DATA)/tables/mlclaims.dat $(DATA)/mlclaims-macros.tex
+
+$(MLCLAIMS_OUT) &: $(BIN)/dustrim-mlclaims $(CONF)/stats.conf $(DATA)/outcomes.h5 \
+                   $(DATA)/forest.h5 $(DATA)/growth.h5
+	@mkdir -p $(DATA)/tables
+	$(STAGE) "$^" "$(MLCLAIMS_OUT)" -- \
+	  $(BIN)/dustrim-mlclaims --stats $(CONF)/stats.conf --outcomes $(DATA)/outcomes.h5 \
+	  --forest $(DATA)/forest.h5 --growth $(DATA)/growth.h5 \
+	  --table $(DATA)/tables/mlclaims.dat --macros $(DATA)/mlclaims-macros.tex
+
+.PHONY: mlclaims
+## mlclaims: test the learning section's and conclusions' claims (tables/mlclaims.dat)
+mlclaims: $(MLCLAIMS_OUT)
+
+PIPELINE_OUT += $(MLCLAIMS_OUT)

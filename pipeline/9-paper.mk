@@ -3,8 +3,8 @@
 #
 # The text (paper/paper.tex, paper/intro-method.tex, paper/refs.bib) holds no
 # number of its own: every number is a LaTeX macro written by a stage
-# (stats-macros.tex by stats, forest-macros.tex by forest, tradeoff-macros.tex by
-# tradeoff) or by
+# (stats-macros.tex by stats, forest-macros.tex by forest, mlclaims-macros.tex by
+# mlclaims, tradeoff-macros.tex by tradeoff) or by
 # dustrim-summary (libraries, material, engine settings, campaign cost), and
 # every figure is a PDF of figures/RUN/.  The macro files are joined into
 # paper/RUN/numbers.tex; pdflatex and bibtex then build paper/RUN/paper.pdf in
@@ -23,7 +23,7 @@ $(DATA)/summary-macros.tex: $(BIN)/dustrim-summary $(DATA)/piles.h5 $(DATA)/proj
 # Every number of the paper, in one file.
 PAPER_DIR ?= paper/$(RUN)
 PAPER_MACROS := $(DATA)/summary-macros.tex $(DATA)/stats-macros.tex $(DATA)/forest-macros.tex \
-                $(DATA)/learning-macros.tex \
+                $(DATA)/learning-macros.tex $(DATA)/mlclaims-macros.tex \
                 $(DATA)/tradeoff-macros.tex
 $(PAPER_DIR)/numbers.tex: $(PAPER_MACROS)
 	@mkdir -p $(@D)

@@ -238,7 +238,7 @@ static int claims_cmp(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-static void claims_verdict(const stats_params *p, claims_row *r)
+void claims_judge(const stats_params *p, claims_row *r)
 {
     const claims_def *d = r->def;
     r->n_needed = NAN;
@@ -343,7 +343,7 @@ int claims_evaluate(const stats_params *p, const record_t *rows, size_t n, claim
                 r->hi = boot[(size_t)ceil(0.975 * (double)(nb - 1))];
             }
         }
-        claims_verdict(p, r);
+        claims_judge(p, r);
     }
 out:
     free(sel);
@@ -378,10 +378,14 @@ int claims_write_table(const claims_row *r, size_t n, const char *label, const c
     fprintf(f, "# 1 id  2 ke_lo (J)  3 ke_hi (J)  4 n  5 n_eff  6 ours  7 lo95  8 hi95  "
                "9 paper  10 test (equal: paper inside our interval; above/below: our interval "
                "beyond the paper's bound)  11 verdict  12 n_needed  13 reading (docs/outcomes.md)\n");
-    for (size_t c = 0; c < claims_ndefs; c++)
-        fprintf(f, "# %s: %s (%s); %s, in %s\n", claims_defs[c].id, claims_defs[c].text,
-                claims_defs[c].where, claims_defs[c].statistic, claims_defs[c].units);
-    for (size_t k = 0; k < claims_nreadings; k++)
+    int alt = 0;
+    for (size_t c = 0; c < n; c++) {
+        alt |= r[c].reading->name[0] != 0;
+        if (!r[c].reading->name[0])
+            fprintf(f, "# %s: %s (%s); %s, in %s\n", r[c].def->id, r[c].def->text,
+                    r[c].def->where, r[c].def->statistic, r[c].def->units);
+    }
+    for (size_t k = 0; alt && k < claims_nreadings; k++)
         fprintf(f, "# reading %s: %s\n", k ? claims_readings[k].name : "default",
                 claims_readings[k].doc);
     for (size_t c = 0; c < n; c++) {
@@ -436,6 +440,11 @@ static void claims_tex_macro(FILE *f, const char *id, const char *what, double v
 
 void claims_write_macros(const claims_row *r, size_t n, FILE *f)
 {
+    claims_write_macros_set(r, n, "Claims", f);
+}
+
+void claims_write_macros_set(const claims_row *r, size_t n, const char *set, FILE *f)
+{
     size_t agree = 0, disagree = 0, untest = 0, depends = 0;
     for (size_t c = 0; c < n; c++) {
         const char *id = r[c].id;
@@ -453,13 +462,13 @@ void claims_write_macros(const claims_row *r, size_t n, FILE *f)
             differs |= r[k].def == r[c].def && strcmp(r[k].verdict, r[c].verdict) != 0;
         depends += differs;
     }
-    fprintf(f, "\\newcommand{\\ClaimsAgree}{%zu}\n\\newcommand{\\ClaimsDisagree}{%zu}\n"
-               "\\newcommand{\\ClaimsUntestable}{%zu}\n", agree, disagree, untest);
-    fprintf(f, "\\newcommand{\\ClaimsReadingDependent}{%zu}\n", depends);
+    fprintf(f, "\\newcommand{\\%sAgree}{%zu}\n\\newcommand{\\%sDisagree}{%zu}\n"
+               "\\newcommand{\\%sUntestable}{%zu}\n", set, agree, set, disagree, set, untest);
+    fprintf(f, "\\newcommand{\\%sReadingDependent}{%zu}\n", set, depends);
     /* The body of the paper's claims table: claim, range, n, ours [interval],
      * paper, verdict; one line per claim of the default reading, with the
      * verdicts under the other readings that concern it below its own. */
-    fprintf(f, "\\newcommand{\\ClaimsTableRows}{%%\n");
+    fprintf(f, "\\newcommand{\\%sTableRows}{%%\n", set);
     for (size_t c = 0; c < n; c++) {
         if (r[c].reading->name[0]) continue;
         const claims_def *d = r[c].def;

@@ -104,7 +104,12 @@ size_t claims_nrows(void);
 int claims_evaluate(const stats_params *p, const record_t *rows, size_t n, claims_row *out,
                     err_t *e);
 
-/* tables/claims.dat */
+/* The verdict of a row whose n, ours, lo and hi are set (and n_needed for
+ * an untestable one), by the rules above. */
+void claims_judge(const stats_params *p, claims_row *r);
+
+/* tables/claims.dat (and any table of claims rows: the header lists the
+ * rows' claims, and the readings when some row has another one) */
 int claims_write_table(const claims_row *r, size_t n, const char *label, const char *path,
                        err_t *e);
 
@@ -115,5 +120,8 @@ int claims_write_table(const claims_row *r, size_t n, const char *label, const c
  * of the paper's claims table (one line per claim; the verdicts under other
  * readings in its verdict cell). */
 void claims_write_macros(const claims_row *r, size_t n, FILE *f);
+/* The same with another stem than "Claims" for the counts and the table
+ * body (\<set>Agree, ..., \<set>TableRows), for a second table of claims. */
+void claims_write_macros_set(const claims_row *r, size_t n, const char *set, FILE *f);
 
 #endif

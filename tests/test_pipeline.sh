@@ -50,12 +50,13 @@ synth     | 3-stats.mk    | stats.conf     | dustrim-synth-shards | -           
 stats     | 3-stats.mk    | stats.conf     | dustrim-stats     | -                  | synth collide | -
 forest    | 4-forest.mk   | forest.conf    | dustrim-forest    | learning-curve     | stats | -
 grow      | 5-grow.mk     | grow.conf      | dustrim-grow      | growth-collisions growth-rate relative-velocity | agg forest | -
+mlclaims  | 5-grow.mk     | -              | dustrim-mlclaims  | -                  | stats forest grow | stats.conf
 testscene | 6-render.mk   | testscene.conf | dustrim-testscene | -                  | -     | -
 render    | 6-render.mk   | render.conf    | dustrim-render dustrim-collide | snapshots fates | testscene stats pile agg | collide.conf campaign.conf material
 figures   | 7-figures.mk  | -              | -                 | affected-fraction affected-range monomer-vs-aggregate range-normalised rim-pre-post rim-change thickness-change-map porosity-change-map lost-kept-size incidence-angle | stats | -
 summary   | 9-paper.mk    | -              | dustrim-summary   | -                  | pile agg stats | collide.conf campaign.conf material stats.conf
 tradeoff  | 8-tradeoff.mk | tradeoff.conf  | dustrim-tradeoff  | tradeoff           | pile agg | collide.conf campaign.conf material
-numbers   | 9-paper.mk    | -              | -                 | numbers.tex        | summary stats forest tradeoff | -
+numbers   | 9-paper.mk    | -              | -                 | numbers.tex        | summary stats forest mlclaims tradeoff | -
 paper     | 9-paper.mk    | -              | -                 | pdflatex           | numbers forest grow render figures tradeoff | -
 '
 # The make variable that stands for a config in a mk file, besides $(CONF)/NAME.

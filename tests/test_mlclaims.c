@@ -1,0 +1,129 @@
+/* test_mlclaims: the claims of the learning section and conclusions on
+ * hand-made inputs with known answers: accuracy, MAE, RMSE and largest
+ * change from the test rows, the rank of the impact energy, growth against
+ * alpha from the runs; verdicts agree, disagree and untestable where the
+ * inputs are made to; intervals hold the estimate; reproducible. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "check.h"
+#include "mlclaims.h"
+
+static const claims_row *find(const claims_row *r, const char *id)
+{
+    for (size_t c = 0; c < mlclaims_ndefs; c++)
+        if (strcmp(r[c].id, id) == 0) return &r[c];
+    return NULL;
+}
+
+enum { NC = 200, NG = 100, NL = 40, NR = 60 };
+
+int main(void)
+{
+    err_t e = {0};
+    stats_params p;
+    CHECK(conf_defaults(&stats_schema, &p, &e) == ERR_OK, "stats defaults (%s)", e.msg);
+    CHECK(mlclaims_ndefs <= CLAIMS_MAX, "%zu claims fit CLAIMS_MAX", mlclaims_ndefs);
+
+    /* 176 of 200 test rows right: 88 %. */
+    unsigned char correct[NC];
+    for (int i = 0; i < NC; i++) correct[i] = i % 25 >= 3;
+    /* gain rows: errors of +-0.5 ng (MAE 0.5, RMSE 0.5), the largest gain 20.8 ng */
+    double gy[NG], gyh[NG];
+    for (int i = 0; i < NG; i++) {
+        gy[i] = i == 7 ? 20.8 : 1.0 + 0.01 * i;
+        gyh[i] = gy[i] + (i % 2 ? 0.5 : -0.5);
+    }
+    /* loss rows: errors of 10 ng, far from the paper's 2.2 */
+    double ly[NL], lyh[NL];
+    for (int i = 0; i < NL; i++) {
+        ly[i] = -5.0 - i;
+        lyh[i] = ly[i] + 10;
+    }
+    const char *feat[4] = {"speed", "ke", "porosity0", "angle"};
+    double imp[4] = {0.2, 0.5, 0.2, 0.1};
+    /* growth: 10 runs per alpha 1e-6 .. 1e-1; low alpha gain 0.01 ng per
+     * collision; at 1e-3 the second half changes by +-0.002; above 1e-2 the
+     * rim is a twentieth of the low-alpha one */
+    double alpha[NR], rate[NR], late[NR], fin[NR];
+    for (int i = 0; i < NR; i++) {
+        int k = i / 10;
+        alpha[i] = pow(10, -6 + k);
+        rate[i] = k <= 1 ? 0.01 + 0.001 * (i % 3) : 0.001;
+        late[i] = k == 3 ? (i % 2 ? 0.002 : -0.002) : 0.005;
+        fin[i] = k <= 1 ? 20.0 : k >= 4 ? 1.0 : 5.0;
+    }
+    mlclaims_input in = {NC, correct, NG, NL, gy, gyh, ly, lyh, 4, feat, imp, 500,
+                         NR, alpha, rate, late, fin};
+    claims_row r[CLAIMS_MAX], r2[CLAIMS_MAX];
+    CHECK(mlclaims_evaluate(&p, &in, r, &e) == ERR_OK, "evaluate (%s)", e.msg);
+
+    const claims_row *c = find(r, "ForestAccuracy");
+    CHECK(c && c->n == NC && fabs(c->ours - 0.88) < 1e-12 && c->lo < 0.88 && c->hi > 0.88 &&
+              !strcmp(c->verdict, "agrees"),
+          "accuracy 176/200 = 0.88 [%.3f, %.3f]: agrees", c ? c->lo : NAN, c ? c->hi : NAN);
+    c = find(r, "GainMAE");
+    CHECK(c && c->n == NG && fabs(c->ours - 0.5) < 1e-12 && !strcmp(c->verdict, "agrees"),
+          "gain MAE 0.5 ng: agrees (%g)", c ? c->ours : NAN);
+    c = find(r, "GainRMSE");
+    CHECK(c && fabs(c->ours - 0.5) < 1e-12 && c->hi < 1.1 && !strcmp(c->verdict, "disagrees"),
+          "gain RMSE 0.5 ng (every error 0.5) excludes 1.1: disagrees (%s)", c ? c->verdict : "?");
+    c = find(r, "LossMAE");
+    CHECK(c && c->n == NL && fabs(c->ours - 10) < 1e-12 && !strcmp(c->verdict, "disagrees"),
+          "loss MAE 10 ng against 2.2: disagrees");
+    c = find(r, "LossRMSE");
+    CHECK(c && fabs(c->ours - 10) < 1e-12, "loss RMSE 10 ng");
+    c = find(r, "GainMax");
+    CHECK(c && fabs(c->ours - 20.8) < 1e-12 && c->hi == c->ours && !strcmp(c->verdict, "agrees"),
+          "largest gain 20.8 ng: agrees (interval [%g, %g])", c ? c->lo : NAN, c ? c->hi : NAN);
+    c = find(r, "LossMax");
+    CHECK(c && fabs(c->ours - 44) < 1e-12 && !strcmp(c->verdict, "disagrees"),
+          "largest loss 44 ng against 80.6: disagrees (%g)", c ? c->ours : NAN);
+    c = find(r, "KEFirst");
+    CHECK(c && c->ours == 1 && c->lo == 1 && c->hi == 1 && c->n == 500 &&
+              !strcmp(c->verdict, "agrees"),
+          "ke has the largest importance: rank 1, agrees, n = training rows");
+    c = find(r, "GrowthLowAlpha");
+    CHECK(c && c->n == 20 && fabs(c->ours - (0.01 + 0.001 * 19 / 20)) < 1e-12 &&
+              c->lo > 0 && !strcmp(c->verdict, "agrees"),
+          "alpha <= 1e-5: 20 runs gaining 0.01095 ng per collision on average: agrees (%g)",
+          c ? c->ours : NAN);
+    c = find(r, "StallMidAlpha");
+    CHECK(c && c->n == 10 && fabs(c->ours) < 1e-12 && c->lo < 0 && c->hi > 0 &&
+              !strcmp(c->verdict, "agrees"),
+          "alpha = 1e-3: 10 runs whose second half changes by +-0.002: 0 inside, agrees");
+    c = find(r, "NoRimHighAlpha");
+    CHECK(c && c->n == 20 && fabs(c->ours - 0.05) < 1e-12 && !strcmp(c->verdict, "agrees"),
+          "alpha >= 1e-2: a twentieth of the low-alpha rim: below 0.1, agrees (%g)",
+          c ? c->ours : NAN);
+
+    /* Untestable: too few runs; a feature list without ke. */
+    mlclaims_input few = in;
+    few.n_runs = 15;   /* 10 at 1e-6, 5 at 1e-5: none at 1e-3 or above */
+    const char *noke[4] = {"speed", "proj_mass", "porosity0", "angle"};
+    few.feature = noke;
+    CHECK(mlclaims_evaluate(&p, &few, r2, &e) == ERR_OK, "evaluate the small input");
+    c = find(r2, "StallMidAlpha");
+    CHECK(c && c->n == 0 && !strcmp(c->verdict, "untestable") && c->n_needed == p.claims_min_n,
+          "no run at alpha = 1e-3: untestable, needs %ld (%s)", p.claims_min_n,
+          c ? c->verdict : "?");
+    c = find(r2, "KEFirst");
+    CHECK(c && isnan(c->ours) && !strcmp(c->verdict, "untestable"),
+          "no ke feature: rank undefined, untestable");
+    /* Reproducible; a different seed moves the intervals, not the values. */
+    CHECK(mlclaims_evaluate(&p, &in, r2, &e) == ERR_OK && memcmp(r, r2, mlclaims_ndefs * sizeof *r) == 0,
+          "the same input twice: the same rows bit for bit");
+    p.claims_seed += 1;
+    mlclaims_evaluate(&p, &in, r2, &e);
+    int same_values = 1, moved = 0;
+    for (size_t k = 0; k < mlclaims_ndefs; k++) {
+        same_values &= r[k].ours == r2[k].ours || (isnan(r[k].ours) && isnan(r2[k].ours));
+        moved += r[k].lo != r2[k].lo;
+    }
+    CHECK(same_values && moved > 0, "another seed: the same values, %d intervals moved", moved);
+    for (size_t k = 0; k < mlclaims_ndefs; k++)
+        CHECK(!(r[k].lo > r[k].ours) && !(r[k].hi < r[k].ours), "%s: interval [%g, %g] holds %g",
+              r[k].id, r[k].lo, r[k].hi, r[k].ours);
+    CHECK_DONE();
+}
