@@ -15,6 +15,7 @@
 #include "campaign.h"
 #include "check.h"
 #include "design.h"
+#include "stats.h"
 
 enum { NPROJ = 24, NDRAW = 24000, NBIN = 10 };
 
@@ -228,6 +229,50 @@ int main(void)
     CHECK(agree_log, "reweighted to log-uniform speeds, the stratified means match the "
                      "unstratified ones within 4 sigma (worst %.2f sigma)", worst);
     CHECK(agree_uni, "reweighted to uniform speeds, both campaigns agree within 4 sigma");
+
+    /* The same through the estimator dustrim-stats uses (stats_binned: the
+     * weighted ratio mean and its standard error), and the weights matter
+     * inside a bin too: unweighted, the stratified draws over-represent the
+     * projectiles that reach a decade only at the edge of their speed range,
+     * and some decade's mean moves off the population's. */
+    {
+        double *x = malloc(2 * NDRAW * sizeof *x), *y = x + NDRAW;
+        double *xu = malloc(2 * NDRAW * sizeof *xu), *yu = xu + NDRAW;
+        double *w = malloc(NDRAW * sizeof *w);
+        for (long i = 0; i < NDRAW; i++) {
+            x[i] = st[i].ke;
+            y[i] = outcome_of(&st[i]);
+            w[i] = st[i].w_log;
+            xu[i] = un[i].ke;
+            yu[i] = outcome_of(&un[i]);
+        }
+        double ed[NBIN + 1];
+        stats_log_edges(1e-18, 1e-8, NBIN, ed);
+        stats_moment mw[NBIN], mn[NBIN], mu[NBIN];
+        err_t be = {0};
+        int okb = stats_binned(x, y, w, NULL, NDRAW, ed, NBIN, 100, mw, &be) == ERR_OK &&
+                  stats_binned(x, y, NULL, NULL, NDRAW, ed, NBIN, 100, mn, &be) == ERR_OK &&
+                  stats_binned(xu, yu, NULL, NULL, NDRAW, ed, NBIN, 100, mu, &be) == ERR_OK;
+        int agree = okb, nbin = 0;
+        double zmax_w = 0, zmax_n = 0;
+        for (int b = 0; okb && b < NBIN; b++) {
+            if (!isfinite(mw[b].mean) || !isfinite(mu[b].mean)) continue;
+            nbin++;
+            double zw = fabs(mw[b].mean - mu[b].mean) / hypot(mw[b].sem, mu[b].sem);
+            double zn = fabs(mn[b].mean - mu[b].mean) / hypot(mn[b].sem, mu[b].sem);
+            agree &= zw < 4;
+            zmax_w = fmax(zmax_w, zw);
+            zmax_n = fmax(zmax_n, zn);
+        }
+        CHECK(okb && nbin >= 8 && agree,
+              "stats_binned, weighted to log-uniform speeds: %d decades agree with the "
+              "unstratified campaign within 4 sigma (worst %.2f)", nbin, zmax_w);
+        CHECK(zmax_n > 4, "unweighted, some decade's stratified mean is %.1f sigma off the "
+                          "population's (the per-bin check can fail)", zmax_n);
+        free(x);
+        free(xu);
+        free(w);
+    }
 
     /* The weights matter: the stratified campaign's unweighted mean over all
      * its draws is far from the population's. */
