@@ -123,6 +123,36 @@ static double s_none_high(const mlclaims_input *in, const size_t *pick, size_t m
     return lo > 0 ? hi / lo : NAN;
 }
 
+/* Rank correlation (Spearman; ties share their mean rank) between log alpha
+ * and the final rim mass over the picked runs; NaN where either is constant. */
+static double s_alpha_order(const mlclaims_input *in, const size_t *pick, size_t m)
+{
+    if (m < 2) return NAN;
+    double sa = 0, sf = 0, saa = 0, sff = 0, saf = 0;
+    for (size_t i = 0; i < m; i++) {
+        double ra = 1, rf = 1;   /* 1 + number below + half the ties (itself included) */
+        for (size_t j = 0; j < m; j++) {
+            double a = in->alpha[pick[j]], ai = in->alpha[pick[i]];
+            double f = in->final_mass[pick[j]], fi = in->final_mass[pick[i]];
+            ra += (a < ai) + 0.5 * (a == ai) - 0.5 * (j == i);
+            rf += (f < fi) + 0.5 * (f == fi) - 0.5 * (j == i);
+        }
+        sa += ra;
+        sf += rf;
+        saa += ra * ra;
+        sff += rf * rf;
+        saf += ra * rf;
+    }
+    double dm = (double)m, va = saa - sa * sa / dm, vf = sff - sf * sf / dm;
+    return va > 0 && vf > 0 ? (saf - sa * sf / dm) / sqrt(va * vf) : NAN;
+}
+
+#define EROSION_LO 1e-4
+static double s_erosion_mid(const mlclaims_input *in, const size_t *pick, size_t m)
+{
+    return mlclaims_run_mean(in, in->late_rate, pick, m, EROSION_LO, MID);
+}
+
 /* ---- the claims (the paper's sec. 4 and conclusions) ------------------------- */
 
 #define ML(id, where, text, stat_text, units, test, paper)                                       \
@@ -157,6 +187,13 @@ const mlclaims_def mlclaims_defs[] = {
     {ML("NoRimHighAlpha", "Sec. 4, conclusions", "for alpha >= 1e-2 no rim grows",
         "final rim mass at alpha >= 1e-2 over that at alpha <= 1e-5", "1", CLAIMS_BELOW, 0.1),
      MLCLAIMS_RUNS, s_none_high, HIGH_LO, INFINITY},
+    {ML("WeakTurbulenceMore", "Sec. 4", "weaker turbulence gives more rim growth",
+        "rank correlation of the final rim mass with alpha over the runs", "1", CLAIMS_BELOW, 0),
+     MLCLAIMS_RUNS, s_alpha_order, 0, INFINITY},
+    {ML("ErosionMidAlpha", "Conclusions, abstract",
+        "rims are eroded at alpha = 1e-4 and 1e-3 (sec. 4: they still grow at 1e-4)",
+        "mean rim mass change per collision in the second half, runs with alpha 1e-4 to 1e-3",
+        "ng", CLAIMS_BELOW, 0), MLCLAIMS_RUNS, s_erosion_mid, EROSION_LO, MID},
 };
 #undef ML
 const size_t mlclaims_ndefs = sizeof mlclaims_defs / sizeof mlclaims_defs[0];

@@ -98,6 +98,15 @@ int main(void)
           "alpha >= 1e-2: a twentieth of the low-alpha rim: below 0.1, agrees (%g)",
           c ? c->ours : NAN);
 
+    c = find(r, "WeakTurbulenceMore");
+    CHECK(c && c->n == NR && c->ours < -0.8 && c->hi < 0 && !strcmp(c->verdict, "agrees"),
+          "final mass falls with alpha (20, 20, 5, 5, 1, 1 ng): rank correlation %.3f < 0, "
+          "agrees", c ? c->ours : NAN);
+    c = find(r, "ErosionMidAlpha");
+    CHECK(c && c->n == 20 && fabs(c->ours - 0.0025) < 1e-12 && !strcmp(c->verdict, "disagrees"),
+          "alpha 1e-4 and 1e-3: second halves gain 0.0025 ng per collision on average, not "
+          "eroded: disagrees (%g, %s)", c ? c->ours : NAN, c ? c->verdict : "?");
+
     /* Untestable: too few runs; a feature list without ke. */
     mlclaims_input few = in;
     few.n_runs = 15;   /* 10 at 1e-6, 5 at 1e-5: none at 1e-3 or above */

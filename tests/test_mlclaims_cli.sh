@@ -29,7 +29,7 @@ run() { $B/dustrim-mlclaims --stats $C/stats.conf --outcomes "$1" --forest "$tmp
 run "$tmp/out.h5" "$tmp/growth.h5" a
 ok $? "runs"
 rows=$(grep -vc '^#' "$tmp/a.dat")
-ok $([ "$rows" = 11 ]; echo $?) "11 claims in the table ($rows)"
+ok $([ "$rows" = 13 ]; echo $?) "13 claims in the table ($rows)"
 ok $(grep -q '^ForestAccuracy .* equal \(agrees\|disagrees\|untestable\) ' "$tmp/a.dat"; echo $?) \
   "ForestAccuracy has a verdict"
 # the recomputed accuracy is the forest stage's own
