@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <gsl/gsl_cdf.h>
 #include <gsl/gsl_rng.h>
 
 #include "mlclaims.h"
@@ -258,7 +259,16 @@ int mlclaims_evaluate(const stats_params *p, const mlclaims_input *in, claims_ro
             r->n = m;
         }
         r->n_eff = (double)r->n;
-        if (m > 0) {
+        if (d->sample == MLCLAIMS_CLS && m > 0) {
+            /* A share of right answers: the Wilson score interval, which
+             * stays honest where every test row (or none) is right; the
+             * percentile bootstrap would shrink to a point there. */
+            double z = gsl_cdf_ugaussian_Pinv(0.975), nn = (double)m, ph = r->ours;
+            double mid = (ph + z * z / (2 * nn)) / (1 + z * z / nn);
+            double half = z / (1 + z * z / nn) * sqrt(ph * (1 - ph) / nn + z * z / (4 * nn * nn));
+            r->lo = mid - half;
+            r->hi = mid + half;
+        } else if (m > 0) {
             gsl_rng *g = rng_stream((uint64_t)p->claims_seed, MLCLAIMS_STAGE, c, e);
             if (!g) {
                 st = e->code;

@@ -59,7 +59,9 @@ extern const size_t mlclaims_ndefs;
 
 /* Evaluate every claim (out has mlclaims_ndefs rows): value on the whole
  * sample, 95 % bootstrap interval (p's claims.bootstrap resamples, stream
- * claims.seed / "mlclaims" / claim), n the sample's size, verdict by
+ * claims.seed / "mlclaims" / claim; the classifier's accuracy, a share of
+ * right answers, takes the Wilson score interval instead), n the sample's
+ * size, verdict by
  * claims_judge.  A statistic of the trained model itself (MLCLAIMS_MODEL:
  * the importance order) has no sampling spread: lo = hi = the value, n the
  * classifier's training rows. */

@@ -63,6 +63,29 @@ int main(void)
     CHECK(c && c->n == NC && fabs(c->ours - 0.88) < 1e-12 && c->lo < 0.88 && c->hi > 0.88 &&
               !strcmp(c->verdict, "agrees"),
           "accuracy 176/200 = 0.88 [%.3f, %.3f]: agrees", c ? c->lo : NAN, c ? c->hi : NAN);
+    {
+        /* the Wilson interval of 176/200 (by hand: centre 0.87284, half-width 0.04518) */
+        double z = 1.959963984540054, nn = 200, ph = 0.88;
+        double mid = (ph + z * z / (2 * nn)) / (1 + z * z / nn);
+        double half = z / (1 + z * z / nn) * sqrt(ph * (1 - ph) / nn + z * z / (4 * nn * nn));
+        CHECK(c && fabs(c->lo - (mid - half)) < 1e-9 && fabs(c->hi - (mid + half)) < 1e-9 &&
+                  fabs(c->lo - 0.8277) < 1e-4 && fabs(c->hi - 0.9180) < 1e-4,
+              "accuracy: the Wilson score interval [%.4f, %.4f]", c ? c->lo : NAN,
+              c ? c->hi : NAN);
+        /* every test row right: the interval keeps a width (the bootstrap's would not) */
+        unsigned char all1[13];
+        memset(all1, 1, sizeof all1);
+        mlclaims_input a1 = in;
+        a1.n_cls = 13;
+        a1.correct = all1;
+        claims_row ra[CLAIMS_MAX];
+        CHECK(mlclaims_evaluate(&p, &a1, ra, &e) == ERR_OK, "evaluate 13 of 13 right");
+        const claims_row *q = find(ra, "ForestAccuracy");
+        CHECK(q && q->ours == 1 && fabs(q->hi - 1) < 1e-12 && q->lo < 0.8 && q->lo > 0.7 &&
+                  !strcmp(q->verdict, "agrees"),
+              "13 of 13 right: [%.3f, 1] holds 0.88: agrees (%s)", q ? q->lo : NAN,
+              q ? q->verdict : "?");
+    }
     c = find(r, "GainMAE");
     CHECK(c && c->n == NG && fabs(c->ours - 0.5) < 1e-12 && !strcmp(c->verdict, "agrees"),
           "gain MAE 0.5 ng: agrees (%g)", c ? c->ours : NAN);
