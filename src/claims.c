@@ -2,6 +2,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <gsl/gsl_cdf.h>
 #include <gsl/gsl_rng.h>
 
 #include "claims.h"
@@ -166,34 +167,34 @@ static double s_crossover(const claims_sample *s)
 const claims_def claims_defs[] = {
     {"LittleChange", "Sec. 3 / conclusions", "below 1e-12 J the rim hardly changes",
      "mean |thickness change|", "%", 0, 1e-12, CLAIMS_BELOW, 1.0, s_abs_dthick,
-     CLAIMS_USES_RIM},
+     CLAIMS_USES_RIM, 0},
     {"CompactHeight", "Sec. 3", "1e-12 to 1e-10 J compacts the rim: its height falls",
-     "mean thickness change", "%", 1e-12, 1e-10, CLAIMS_BELOW, 0.0, s_dthick, CLAIMS_USES_RIM},
+     "mean thickness change", "%", 1e-12, 1e-10, CLAIMS_BELOW, 0.0, s_dthick, CLAIMS_USES_RIM, 0},
     {"CompactPorosity", "Sec. 3", "1e-12 to 1e-10 J compacts the rim: its porosity falls",
-     "mean porosity change", "1", 1e-12, 1e-10, CLAIMS_BELOW, 0.0, s_dpor, CLAIMS_USES_RIM},
+     "mean porosity change", "1", 1e-12, 1e-10, CLAIMS_BELOW, 0.0, s_dpor, CLAIMS_USES_RIM, 0},
     {"Disruption", "Sec. 3", "above 1e-8 J impacts disrupt the rim and expel grains",
      "share of impacts losing pile grains", "1", 1e-8, INFINITY, CLAIMS_ABOVE, 0.5, s_any_lost,
-     CLAIMS_USES_LOST},
+     CLAIMS_USES_LOST, 1},
     {"CrushHeight", "Sec. 3", "above 2e-8 J more than 80 % of the rim height is lost",
      "mean thickness change", "%", 2e-8, INFINITY, CLAIMS_BELOW, -80.0, s_dthick,
-     CLAIMS_USES_RIM},
+     CLAIMS_USES_RIM, 0},
     {"Crossover", "Sec. 3", "displaced grains outnumber lost ones above 5e-9 J",
      "KE where the displaced fraction overtakes the lost one", "J", 0, INFINITY, CLAIMS_EQUAL,
-     5e-9, s_crossover, CLAIMS_USES_LOST | CLAIMS_USES_DISPLACED | CLAIMS_USES_CROSSOVER},
+     5e-9, s_crossover, CLAIMS_USES_LOST | CLAIMS_USES_DISPLACED | CLAIMS_USES_CROSSOVER, 0},
     {"LostLarger", "Sec. 3", "the grains lost are the larger ones (above 1e-11 J)",
-     "mean r_lost / r_kept", "1", 1e-11, INFINITY, CLAIMS_ABOVE, 1.0, s_size_ratio, 0},
+     "mean r_lost / r_kept", "1", 1e-11, INFINITY, CLAIMS_ABOVE, 1.0, s_size_ratio, 0, 0},
     {"HeadOnCrush", "Sec. 3, Fig. 11", "head-on impacts crush most (above 1e-11 J)",
      "slope of thickness change against incidence angle", "%/deg", 1e-11, INFINITY,
-     CLAIMS_ABOVE, 0.0, s_angle_slope, CLAIMS_USES_RIM},
+     CLAIMS_ABOVE, 0.0, s_angle_slope, CLAIMS_USES_RIM, 0},
     {"PorosityUp", "Sec. 3", "31 % of impacts above 1e-11 J raise the porosity",
      "share of impacts raising porosity", "1", 1e-11, INFINITY, CLAIMS_EQUAL, 0.31, s_por_up,
-     CLAIMS_USES_RIM},
+     CLAIMS_USES_RIM, 1},
     {"HeightUp", "Sec. 3", "3 % of impacts above 1e-11 J raise the height",
      "share of impacts raising thickness", "1", 1e-11, INFINITY, CLAIMS_EQUAL, 0.03,
-     s_height_up, CLAIMS_USES_RIM},
+     s_height_up, CLAIMS_USES_RIM, 1},
     {"AggregatesMore", "Sec. 3, Fig. 5", "below 1e-10 J aggregates remove more grains than "
      "monomers", "mean lost grains, aggregates minus monomers", "1", 0, 1e-10, CLAIMS_ABOVE, 0.0,
-     s_agg_minus_mono, CLAIMS_USES_LOST},
+     s_agg_minus_mono, CLAIMS_USES_LOST, 0},
 };
 const size_t claims_ndefs = sizeof claims_defs / sizeof claims_defs[0];
 
@@ -231,6 +232,19 @@ size_t claims_nrows(void)
 }
 
 /* ---- bootstrap and verdict ---------------------------------------------------- */
+
+void claims_wilson(double p, double n, double *lo, double *hi)
+{
+    if (!(n > 0) || !isfinite(p)) {
+        *lo = *hi = NAN;
+        return;
+    }
+    double z = gsl_cdf_ugaussian_Pinv(0.975), z2n = z * z / n;
+    double mid = (p + z2n / 2) / (1 + z2n);
+    double half = z / (1 + z2n) * sqrt(p * (1 - p) / n + z2n / (4 * n));
+    *lo = fmax(0, mid - half);
+    *hi = fmin(1, mid + half);
+}
 
 static int claims_cmp(const void *a, const void *b)
 {
@@ -336,8 +350,12 @@ int claims_evaluate(const stats_params *p, const record_t *rows, size_t n, claim
                 if (isfinite(v)) boot[nb++] = v;
             }
             gsl_rng_free(g);
-            /* An interval only where most resamples define the statistic. */
-            if (2 * nb > (size_t)p->claims_bootstrap) {
+            /* An interval only where most resamples define the statistic;
+             * a share's is Wilson's on n_eff (the bootstrap's shrinks to a
+             * point when every impact, or none, counts). */
+            if (d->share) {
+                claims_wilson(r->ours, r->n_eff, &r->lo, &r->hi);
+            } else if (2 * nb > (size_t)p->claims_bootstrap) {
                 qsort(boot, nb, sizeof *boot, claims_cmp);
                 r->lo = boot[(size_t)floor(0.025 * (double)(nb - 1))];
                 r->hi = boot[(size_t)ceil(0.975 * (double)(nb - 1))];
@@ -377,7 +395,8 @@ int claims_write_table(const claims_row *r, size_t n, const char *label, const c
     fprintf(f, "# %s\n# the paper's claims, tested (docs/analysis.md, \"Claims\")\n", label);
     fprintf(f, "# 1 id  2 ke_lo (J)  3 ke_hi (J)  4 n  5 n_eff  6 ours  7 lo95  8 hi95  "
                "9 paper  10 test (equal: paper inside our interval; above/below: our interval "
-               "beyond the paper's bound)  11 verdict  12 n_needed  13 reading (docs/outcomes.md)\n");
+               "beyond the paper's bound)  11 verdict  12 n_needed  13 reading "
+               "(docs/outcomes.md)\n");
     int alt = 0;
     for (size_t c = 0; c < n; c++) {
         alt |= r[c].reading->name[0] != 0;

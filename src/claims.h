@@ -77,6 +77,8 @@ typedef struct {
     double paper;               /* the paper's value or bound, in the statistic's units */
     claims_stat stat;
     unsigned uses;              /* CLAIMS_USES_*: the definitions the statistic depends on */
+    int share;                  /* 1: the statistic is a (weighted) share of impacts; its
+                                   interval is the Wilson score interval on n_eff */
 } claims_def;
 
 typedef struct {
@@ -103,6 +105,11 @@ size_t claims_nrows(void);
 /* Evaluate every claim on the rows (out has claims_nrows() entries). */
 int claims_evaluate(const stats_params *p, const record_t *rows, size_t n, claims_row *out,
                     err_t *e);
+
+/* The Wilson score interval (95 %) of a share p among n trials (n may be an
+ * effective sample size): unlike the percentile bootstrap it keeps a width
+ * at p = 0 and p = 1. */
+void claims_wilson(double p, double n, double *lo, double *hi);
 
 /* The verdict of a row whose n, ours, lo and hi are set (and n_needed for
  * an untestable one), by the rules above. */

@@ -4,7 +4,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <gsl/gsl_cdf.h>
 #include <gsl/gsl_rng.h>
 
 #include "mlclaims.h"
@@ -157,7 +156,7 @@ static double s_erosion_mid(const mlclaims_input *in, const size_t *pick, size_t
 /* ---- the claims (the paper's sec. 4 and conclusions) ------------------------- */
 
 #define ML(id, where, text, stat_text, units, test, paper)                                       \
-    {id, where, text, stat_text, units, 0, INFINITY, test, paper, NULL, 0}
+    {id, where, text, stat_text, units, 0, INFINITY, test, paper, NULL, 0, 0}
 const mlclaims_def mlclaims_defs[] = {
     {ML("ForestAccuracy", "Sec. 4", "the gain/loss classifier is right in 88 % of the test rows",
         "share of test rows classified right", "1", CLAIMS_EQUAL, 0.88),
@@ -263,11 +262,7 @@ int mlclaims_evaluate(const stats_params *p, const mlclaims_input *in, claims_ro
             /* A share of right answers: the Wilson score interval, which
              * stays honest where every test row (or none) is right; the
              * percentile bootstrap would shrink to a point there. */
-            double z = gsl_cdf_ugaussian_Pinv(0.975), nn = (double)m, ph = r->ours;
-            double mid = (ph + z * z / (2 * nn)) / (1 + z * z / nn);
-            double half = z / (1 + z * z / nn) * sqrt(ph * (1 - ph) / nn + z * z / (4 * nn * nn));
-            r->lo = mid - half;
-            r->hi = mid + half;
+            claims_wilson(r->ours, (double)m, &r->lo, &r->hi);
         } else if (m > 0) {
             gsl_rng *g = rng_stream((uint64_t)p->claims_seed, MLCLAIMS_STAGE, c, e);
             if (!g) {

@@ -201,6 +201,33 @@ int main(void)
               f_ ? f_->ours : NAN, c_ ? c_->ours : NAN, r_ ? r_->ours : NAN);
     }
 
+    /* Shares take the Wilson interval on n_eff: no impact of 100 above
+     * 1e-11 J raises the height, which still holds the paper's 3 % (the
+     * bootstrap would give [0, 0] and "disagrees"); 12 of 12 above 1e-8 J
+     * lose grains: above one half. */
+    {
+        record_t x[112];
+        size_t m = 0;
+        for (int i = 0; i < 100; i++, m++) x[m] = mk((int64_t)m, 1e-10, -2, -0.01, 1, 1);
+        for (int i = 0; i < 12; i++, m++) x[m] = mk((int64_t)m, 5e-8, -90, -0.1, 50, 1);
+        claims_row xr[CLAIMS_MAX];
+        CHECK(claims_evaluate(&p, x, m, xr, &e) == ERR_OK, "evaluate the share table");
+        const claims_row *h = find(xr, "HeightUp"), *dz = find(xr, "Disruption");
+        double lo, hi;
+        claims_wilson(0, 112, &lo, &hi);
+        CHECK(h && h->ours == 0 && h->lo == 0 && fabs(h->hi - hi) < 1e-15 && hi > 0.03 &&
+                  hi < 0.04 && !strcmp(h->verdict, "agrees"),
+              "0 of 112 raise the height: Wilson [0, %.4f] holds 3 %%: agrees (%s)", hi,
+              h ? h->verdict : "?");
+        claims_wilson(1, 12, &lo, &hi);
+        CHECK(dz && dz->ours == 1 && fabs(dz->lo - lo) < 1e-15 && lo > 0.7 && lo < 0.8 &&
+                  !strcmp(dz->verdict, "agrees"),
+              "12 of 12 above 1e-8 J lose grains: Wilson [%.3f, 1] above 0.5: agrees", lo);
+        claims_wilson(0.5, 100, &lo, &hi);
+        CHECK(fabs(lo - 0.4038) < 1e-4 && fabs(hi - 0.5962) < 1e-4,
+              "Wilson of 50 in 100: [%.4f, %.4f] (by hand 0.4038, 0.5962)", lo, hi);
+    }
+
     /* Outputs: the table's rows and the macros (escaped for LaTeX). */
     char path[] = "/tmp/dustrim-test-claims-XXXXXX";
     int fd = mkstemp(path);
