@@ -58,6 +58,16 @@ static const conf_key collide_keys[] = {
      offsetof(collide_params, dt_factor),
      "timestep as a fraction of the Hertz contact time of the smallest pair at the reference "
      "speed (docs/physics.md, timestep; convergence measured in tests/test_two_body.c)"},
+    {"model", "dt_adapt", CONF_BOOL, "", "false", 0, 1, NULL, offsetof(collide_params, dt_adapt),
+     "adaptive timestep: every model.dt_adapt_every steps and after every list rebuild, dt = "
+     "dt_factor x the shortest Hertz contact time of the live pairs (in contact or closing in, "
+     "at their own radii, masses and energy-equivalent speeds), shrinking at once, growing by at "
+     "most model.dt_growth, never above dt_factor x the smallest pair's time at its well speed "
+     "(docs/engine.md, \"The adaptive timestep\"); false = dt fixed by the impact speed"},
+    {"model", "dt_adapt_every", CONF_INT, "1", "5", 1, 1e6, NULL,
+     offsetof(collide_params, dt_adapt_every), "adaptive timestep: steps between updates"},
+    {"model", "dt_growth", CONF_REAL, "1", "1.05", 1, 2, NULL, offsetof(collide_params, dt_growth),
+     "adaptive timestep: largest growth factor per update"},
     {"model", "dt_max_fraction", CONF_REAL, "1", "0.1", 1e-5, 1, NULL,
      offsetof(collide_params, dt_max_fraction),
      "safety: stop when dt exceeds this fraction of the shortest contact time in the scene"},
@@ -156,6 +166,11 @@ static const conf_key collide_keys[] = {
     {"speed", "quiet_window", CONF_REAL, "s", "5e-7", 0, 1e-3, NULL,
      offsetof(collide_params, quiet_window),
      "early stop: how long the scene must stay quiet (sampled every run.diag_every steps)"},
+    {"speed", "depart", CONF_BOOL, "", "false", 0, 1, NULL, offsetof(collide_params, depart),
+     "at every diagnostics sample, take the pieces that have left for good out of the "
+     "integration (touching neither the chondrule nor anything else, moving away from the "
+     "chondrule, their straight path to run.t_end clear of every grain): each is moved on to "
+     "its place at run.t_end and pinned there (docs/engine.md, \"Departed material\")"},
     {"twobody", "tmax", CONF_REAL, "1", "30", 1, 1e6, NULL, offsetof(collide_params, twobody_tmax),
      "two-body mode: a pair still touching after this many contact times is stuck"},
 };
@@ -844,6 +859,21 @@ static int collide_attempt(const collide_params *P, const material_t *mat,
     par.sleep_speed = P->sleep_fraction * in->speed;
     par.eta_coordination = P->eta_coordination;
     par.sleep_time = P->sleep_window;
+    if (P->dt_adapt) {
+        if (P->dt > 0.0) {
+            st = err_set(e, ERR_INPUT, "model.dt_adapt: needs model.dt = 0 (the timestep from "
+                         "the contact times), not a fixed dt of %g s", P->dt);
+            goto fail;
+        }
+        /* the ceiling: the smallest pair at its well speed, and short enough
+         * for the drag and the sleep window (checked below at the first dt) */
+        par.dt_live = P->dt_factor;
+        par.dt_ceiling = collide_timestep(P, &cm, rmin, mmin, 0.0);
+        if (par.drag_tau > 0) par.dt_ceiling = fmin(par.dt_ceiling, 0.1 * par.drag_tau);
+        if (par.sleep_speed > 0.0) par.dt_ceiling = fmin(par.dt_ceiling, 0.1 * P->sleep_window);
+        par.dt_every = P->dt_adapt_every;
+        par.dt_growth = P->dt_growth;
+    }
     if (par.sleep_speed > 0.0 && P->sleep_window < 10.0 * cm.dt) {
         /* a window of a few steps would put a grain woken at rest straight back */
         st = err_set(e, ERR_INPUT, "speed.sleep_window: %g s is shorter than 10 timesteps "
@@ -975,6 +1005,7 @@ static int collide_attempt(const collide_params *P, const material_t *mat,
     r->first_contact_time = NAN;
     int have_fc = 0;
     long mid_step = nsteps / 2;
+    double mid_t = 0.5 * P->t_end;
     /* The animation sequence: frame k at t_end k / (N - 1) (one frame: t_end). */
     size_t nseq = in->frames > 1 ? (size_t)(in->frames - 1) : 0, next_seq = 0;
     if (nseq) {
@@ -994,21 +1025,26 @@ static int collide_attempt(const collide_params *P, const material_t *mat,
     err_t se = {0};
     long ev_mark = 0;
     double quiet_since = NAN, dev_max = 0.0;
-    for (long k = 0; k < nsteps; k++) {
+    /* fixed dt: nsteps steps; adaptive: until t_end is reached */
+    const int adaptive = par.dt_live > 0.0;
+    for (long k = 0; adaptive || k < nsteps; k++) {
+        const int last = adaptive ? d.t + d.par.dt >= P->t_end * (1.0 - 1e-12) : k == nsteps - 1;
         ERR_TRY_GOTO(st, dem_step(&d, e), run_fail);
         if (!have_fc && d.first_cross >= 0) {
             have_fc = 1;
             dem_contact_point(&d, d.first_cross, r->first_contact);
             r->first_contact_time = d.t;
             mid_step = d.step + (nsteps - d.step) / 2;
+            mid_t = 0.5 * (d.t + P->t_end);
             if (in->frames)
                 ERR_TRY_GOTO(st, keep_frame(r, COLLIDE_FRAME_FIRST, &d, sel, tmp + 6 * n, e), run_fail);
         }
         while (next_seq < nseq && d.t >= r->seq_time[next_seq] - 0.5 * cm.dt)
             keep_seq(r, next_seq++, &d, sel, tmp + 6 * n, 1);
-        if (in->frames && d.step == mid_step && !r->have_frame[COLLIDE_FRAME_MID])
+        if (in->frames && (adaptive ? d.t >= mid_t : d.step == mid_step) &&
+            !r->have_frame[COLLIDE_FRAME_MID])
             ERR_TRY_GOTO(st, keep_frame(r, COLLIDE_FRAME_MID, &d, sel, tmp + 6 * n, e), run_fail);
-        if (d.step % P->diag_every == 0 || k == nsteps - 1) {
+        if (d.step % P->diag_every == 0 || last) {
             dem_diag(&d, &gd);
             ERR_TRY_GOTO(st, push_diag(r, &gd, e), run_fail);
             /* the budget error relative to the largest energy the scene has
@@ -1032,6 +1068,17 @@ static int collide_attempt(const collide_params *P, const material_t *mat,
                          r->energy_error, r->energy_scale, P->energy_max);
                 break;
             }
+            if (P->depart) { /* take out what has left for good */
+                double ekin_away = 0.0, t_left = P->t_end - d.t;
+                size_t n_away = 0, removed = 0;
+                int64_t blocker = -1;
+                ERR_TRY_GOTO(st, dem_departed(&d, &ekin_away, &n_away, e), run_fail);
+                if (n_away && !last) {
+                    if (!dem_departure_clear(&d, t_left, &blocker)) r->n_blocked++;
+                    ERR_TRY_GOTO(st, dem_depart(&d, t_left, &removed, e), run_fail);
+                    r->n_departed += removed;
+                }
+            }
             if (P->quiet_ke > 0.0) { /* early stop when the scene is quiet */
                 int calm = gd.ekin_trans + gd.ekin_rot < P->quiet_ke * r->ke;
                 if (!calm || d.events != ev_mark) {
@@ -1039,13 +1086,15 @@ static int collide_attempt(const collide_params *P, const material_t *mat,
                     ev_mark = d.events;
                 } else if (isnan(quiet_since)) {
                     quiet_since = d.t;
-                } else if (d.t - quiet_since >= P->quiet_window && k < nsteps - 1) {
+                } else if (d.t - quiet_since >= P->quiet_window && !last) {
                     r->quiet_stop = 1;
                     break;
                 }
             }
         }
+        if (last) break;
     }
+    dem_depart_finish(&d); /* the removed pieces' velocities at t_end */
     while (next_seq < nseq) /* stopped early: the rest hold the final (quiet) state */
         keep_seq(r, next_seq++, &d, sel, tmp + 6 * n, 0);
     if (in->frames && !r->have_frame[COLLIDE_FRAME_MID]) /* stopped before mid: the end state */
@@ -1056,6 +1105,8 @@ static int collide_attempt(const collide_params *P, const material_t *mat,
     r->n_woken = (size_t)d.n_woken;
     r->n_slept = (size_t)d.n_slept;
     r->steps = d.step;
+    r->dt_low = d.dt_low;
+    r->dt_high = d.dt_high;
     r->particle_steps = d.particle_steps;
     r->wall_s = now_s() - w0;
     r->cpu_s = (double)(clock() - c0) / CLOCKS_PER_SEC;

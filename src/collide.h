@@ -34,6 +34,9 @@ typedef struct {
     double dt_max_fraction;  /* 1, safety: stop if dt > this x shortest contact time */
     double overlap_max;      /* 1, safety: stop if delta / R_red exceeds this */
     long dt_retries;         /* 1, reruns at half the timestep after a safety stop */
+    int dt_adapt;            /* 1, the timestep follows the live contacts (dem_live_contact_time) */
+    long dt_adapt_every;     /* 1, steps between adaptive timestep updates */
+    double dt_growth;        /* 1, largest growth of the adaptive timestep per update */
     /* [neigh] */
     double skin_factor;      /* 1, Verlet skin = skin_factor x smallest radius */
     long sort_every;         /* 1, spatial sort every this many list rebuilds */
@@ -69,6 +72,7 @@ typedef struct {
                                 projectile's radius */
     double quiet_ke;         /* 1, early stop when KE < this x impact KE ... (0: off) */
     double quiet_window;     /* s, ... and no contact was made or broken for this long */
+    int depart;              /* 1, pieces that have left for good are taken out (dem_depart) */
     /* [twobody] */
     double twobody_tmax;     /* 1, two-body runs stop (stuck) after this many contact times */
 } collide_params;
@@ -179,6 +183,10 @@ typedef struct {
     double energy_scale;     /* J, that E_scale */
     double t_stop;           /* s, simulated time at the end of the run (t_end unless stopped early) */
     int quiet_stop;          /* 1, the run ended early because the scene was quiet */
+    double dt_low, dt_high;  /* s, the shortest and longest timestep taken (model.dt_adapt) */
+    size_t n_departed;       /* 1, grains taken out of the integration (speed.depart) */
+    size_t n_blocked;        /* 1, samples at which a departing piece was kept because its path was
+                                not clear */
     double stiffness;        /* 1, Young's modulus factor used (>= speed.stiffness, see there) */
     collide_seat_info seat;  /* what pile.seat did (zeros: off) */
     uint8_t *dropped;        /* 1, per grain: 1 dropped from the scene (final = initial position) */

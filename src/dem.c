@@ -1043,6 +1043,11 @@ int dem_init(dem_t *d, size_t n, const double *pos, const double *vel, const dou
     d->nactive = n;
     d->cm = *cm;
     d->par = *par;
+    d->dt_low = d->dt_high = par->dt;
+    if (par->dt_live > 0.0 && (!(par->dt_ceiling > 0.0) || par->dt_every < 1 ||
+                               !(par->dt_growth >= 1.0)))
+        return err_set(e, ERR_INPUT, "dem: the adaptive timestep needs a positive ceiling, an "
+                       "update interval of at least one step and a growth factor of at least 1");
     int na = 0;
     double **arr = grain_arrays(d, &na);
     if (!arr) return err_set(e, ERR_RUNTIME, "out of memory");
@@ -1167,6 +1172,7 @@ void dem_free(dem_t *d)
     free(d->prred), free(d->pmred), free(d->peta), free(d->pd[0]), free(d->pd[1]), free(d->pg[0]);
     free(d->pg[1]), free(d->ps[0]), free(d->ps[1]), free(d->pact), free(d->pcross);
     free(d->sf), free(d->sact), free(d->chunk_p), free(d->chunk_first);
+    free(d->away), free(d->dep_root), free(d->dep_sum), free(d->dep_flag), free(d->dep_vel);
     neigh_free(&d->nl);
     memset(d, 0, sizeof *d);
 }
@@ -1316,14 +1322,82 @@ int dem_step(dem_t *d, err_t *e)
             double d2 = drift_one(d, p, dt);
             if (d2 > maxd2) maxd2 = d2;
         }
-    if (4.0 * maxd2 > d->par.skin * d->par.skin) ERR_TRY(build_list(d, e));
+    const int rebuilt = 4.0 * maxd2 > d->par.skin * d->par.skin;
+    if (rebuilt) ERR_TRY(build_list(d, e));
     compute_forces(d, 0); /* includes the closing half-kick */
     corrections(d);
     if (d->par.sleep_speed > 0.0) sleep_pass(d);
     d->step++;
-    d->t = d->step * dt;
     d->particle_steps += (double)d->nactive;
+    if (!(d->par.dt_live > 0.0)) {
+        d->t = d->step * dt;
+        return ERR_OK;
+    }
+    /* the adaptive timestep, for the next step: shrinks at once, grows by at
+     * most par.dt_growth per update (velocity Verlet with the step's own dt
+     * in both half-kicks) */
+    d->t += dt;
+    if (rebuilt || d->step % d->par.dt_every == 0) {
+        double want = d->par.dt_live * dem_live_contact_time(d);
+        if (want > d->par.dt_ceiling) want = d->par.dt_ceiling;
+        if (want > d->par.dt_growth * dt) want = d->par.dt_growth * dt;
+        d->par.dt = want;
+        if (want < d->dt_low) d->dt_low = want;
+        if (want > d->dt_high) d->dt_high = want;
+    }
     return ERR_OK;
+}
+
+double dem_live_contact_time(const dem_t *d)
+{
+    /* t_c = C (m^2 / (R M^2 v))^(1/5) is shortest where q = m^4 / (R^2 v^2) is
+     * smallest: one pass without powers, one pow at the end */
+    const int c = d->cur;
+    const uint8_t *fz = d->frozen;
+    double qmin = INFINITY;
+    const double M = d->cm.M;
+    for (size_t kk = 0; kk < d->np_list; kk++) {
+        const int32_t k = d->plist[kk], i = d->nl.pi[k], j = d->nl.pj[k];
+        if (fz && fz[i] && fz[j]) continue;
+        double ex = DEM_X(d, i) - DEM_X(d, j), ey = DEM_Y(d, i) - DEM_Y(d, j),
+               ez = DEM_Z(d, i) - DEM_Z(d, j);
+        double vr = (DEM_VX(d, i) - DEM_VX(d, j)) * ex + (DEM_VY(d, i) - DEM_VY(d, j)) * ey +
+                    (DEM_VZ(d, i) - DEM_VZ(d, j)) * ez;
+        const double rred = d->prred[k], mred = d->pmred[k], delta = d->pd[c][k];
+        double v2;
+        if (d->pact[k] && delta > 0.0) {
+            /* 2 U_el / m with U_el = (8/15) M sqrt(R) delta^(5/2) (Hertz) */
+            v2 = vr * vr / (ex * ex + ey * ey + ez * ez) +
+                 16.0 / 15.0 * M * sqrt(rred * delta) * delta * delta / mred;
+        } else if (vr < 0.0) {
+            v2 = vr * vr / (ex * ex + ey * ey + ez * ez); /* closing in */
+        } else continue;
+        if (!(v2 > 0.0)) continue;
+        double q = mred * mred * mred * mred / (rred * rred * v2);
+        if (q < qmin) qmin = q;
+    }
+    if (d->par.wall) {
+        const double *w = d->par.wall_center;
+        for (size_t pp = 0; pp < d->na_list; pp++) {
+            const size_t p = (size_t)d->alist[pp];
+            if ((fz && fz[p]) || !d->wnear[p]) continue;
+            double ex = DEM_X(d, p) - w[0], ey = DEM_Y(d, p) - w[1], ez = DEM_Z(d, p) - w[2];
+            double vr = DEM_VX(d, p) * ex + DEM_VY(d, p) * ey + DEM_VZ(d, p) * ez;
+            const double rred = DEM_WRRED(d, p), m = DEM_M(d, p), delta = d->wd[c][p];
+            double v2;
+            if ((d->wact[p] & 1) && delta > 0.0)
+                v2 = vr * vr / (ex * ex + ey * ey + ez * ez) +
+                     16.0 / 15.0 * M * sqrt(rred * delta) * delta * delta / m;
+            else if (vr < 0.0) v2 = vr * vr / (ex * ex + ey * ey + ez * ez);
+            else continue;
+            if (!(v2 > 0.0)) continue;
+            double q = m * m * m * m / (rred * rred * v2);
+            if (q < qmin) qmin = q;
+        }
+    }
+    if (!isfinite(qmin)) return INFINITY;
+    /* q = (m^2 / (R v))^2: t_c from the contact module's own formula */
+    return contact_hertz_time(&d->cm, 1.0, 1.0, 1.0) * pow(sqrt(qmin), 0.2);
 }
 
 void dem_diag(const dem_t *d, dem_diag_t *g)
@@ -1367,6 +1441,234 @@ void dem_diag(const dem_t *d, dem_diag_t *g)
         g->total += d->diss[a];
     }
     g->residual = d->residual;
+}
+
+/* Departed material (dem.h).  Union-find over the active contacts, the wall
+ * node n standing for the chondrule; roots are visited in grain order, so the
+ * result does not depend on threads. */
+static int32_t dep_find(int32_t *root, int32_t a)
+{
+    while (root[a] != a) {
+        root[a] = root[root[a]];
+        a = root[a];
+    }
+    return a;
+}
+
+static void dep_union(int32_t *root, int32_t a, int32_t b)
+{
+    a = dep_find(root, a), b = dep_find(root, b);
+    if (a == b) return;
+    if (a < b) root[b] = a;
+    else root[a] = b;
+}
+
+enum { DEP_M, DEP_MX, DEP_MY, DEP_MZ, DEP_PX, DEP_PY, DEP_PZ, DEP_NSUM };
+enum { DEP_WALL = 1, DEP_NEAR = 2, DEP_AWAY = 4 };
+
+int dem_departed(dem_t *d, double *ekin_away, size_t *n_away, err_t *e)
+{
+    const size_t n = d->n;
+    *ekin_away = 0.0;
+    *n_away = 0;
+    if (!d->away) {
+        d->away = calloc(n ? n : 1, 1);
+        d->dep_root = malloc((n + 1) * sizeof *d->dep_root);
+        d->dep_sum = malloc((n + 1) * DEP_NSUM * sizeof *d->dep_sum);
+        d->dep_flag = malloc(n + 1);
+        if (!d->away || !d->dep_root || !d->dep_sum || !d->dep_flag)
+            return err_set(e, ERR_RUNTIME, "out of memory for the departure analysis of %zu grains",
+                           n);
+    }
+    int32_t *root = d->dep_root;
+    for (size_t p = 0; p <= n; p++) root[p] = (int32_t)p;
+    for (size_t k = 0; k < d->nl.np; k++)
+        if (d->pact[k]) dep_union(root, d->nl.pi[k], d->nl.pj[k]);
+    if (d->par.wall)
+        for (size_t p = 0; p < n; p++)
+            if (d->wact[p] & 1) dep_union(root, (int32_t)p, (int32_t)n);
+    for (size_t p = 0; p <= n; p++) root[p] = dep_find(root, (int32_t)p); /* flat: root[p] is p's root */
+    memset(d->dep_sum, 0, (n + 1) * DEP_NSUM * sizeof *d->dep_sum);
+    memset(d->dep_flag, 0, n + 1);
+    for (size_t p = 0; p < n; p++) {
+        int32_t r = root[p];
+        double *S = d->dep_sum + DEP_NSUM * (size_t)r, m = DEM_M(d, p);
+        S[DEP_M] += m;
+        S[DEP_MX] += m * DEM_X(d, p), S[DEP_MY] += m * DEM_Y(d, p), S[DEP_MZ] += m * DEM_Z(d, p);
+        S[DEP_PX] += m * DEM_VX(d, p), S[DEP_PY] += m * DEM_VY(d, p), S[DEP_PZ] += m * DEM_VZ(d, p);
+    }
+    d->dep_flag[root[n]] |= DEP_WALL;
+    /* a piece is held back while a listed pair joins it to another piece
+     * that is within the skin of it or closing in on it (a piece barely
+     * separating is still within the outcome's touch tolerance of the rest) */
+    for (size_t k = 0; k < d->nl.np; k++) {
+        if (d->pact[k]) continue;
+        int32_t i = d->nl.pi[k], j = d->nl.pj[k];
+        int32_t ri = root[i], rj = root[j];
+        if (ri == rj) continue;
+        double ex = DEM_X(d, i) - DEM_X(d, j), ey = DEM_Y(d, i) - DEM_Y(d, j),
+               ez = DEM_Z(d, i) - DEM_Z(d, j);
+        double vn = (DEM_VX(d, i) - DEM_VX(d, j)) * ex + (DEM_VY(d, i) - DEM_VY(d, j)) * ey +
+                    (DEM_VZ(d, i) - DEM_VZ(d, j)) * ez;
+        double gap = sqrt(ex * ex + ey * ey + ez * ez) - DEM_R(d, i) - DEM_R(d, j);
+        if (vn < 0.0 || gap < d->par.skin) d->dep_flag[ri] |= DEP_NEAR, d->dep_flag[rj] |= DEP_NEAR;
+    }
+    const double *c = d->par.wall_center;
+    for (size_t p = 0; p < n; p++) {
+        if ((size_t)root[p] != p) continue; /* the roots only */
+        const double *S = d->dep_sum + DEP_NSUM * p;
+        if (d->dep_flag[p] & (DEP_WALL | DEP_NEAR)) continue;
+        double rx = S[DEP_MX] / S[DEP_M] - c[0], ry = S[DEP_MY] / S[DEP_M] - c[1],
+               rz = S[DEP_MZ] / S[DEP_M] - c[2];
+        if (rx * S[DEP_PX] + ry * S[DEP_PY] + rz * S[DEP_PZ] > 0.0) d->dep_flag[p] |= DEP_AWAY;
+    }
+    for (size_t p = 0; p < n; p++) {
+        d->away[p] = (uint8_t)((d->dep_flag[root[p]] & DEP_AWAY) != 0);
+        if (!d->away[p]) continue;
+        (*n_away)++;
+        double v2 = DEM_VX(d, p) * DEM_VX(d, p) + DEM_VY(d, p) * DEM_VY(d, p) +
+                    DEM_VZ(d, p) * DEM_VZ(d, p);
+        double w2 = DEM_WX(d, p) * DEM_WX(d, p) + DEM_WY(d, p) * DEM_WY(d, p) +
+                    DEM_WZ(d, p) * DEM_WZ(d, p);
+        *ekin_away += 0.5 * DEM_M(d, p) * v2 + 0.5 * w2 / DEM_INVI(d, p);
+    }
+    return ERR_OK;
+}
+
+/* Closest approach of the point x + v s (s in [0, T]) to the point q. */
+static double dep_closest2(const double x[3], const double v[3], double T, const double q[3])
+{
+    double w[3] = {q[0] - x[0], q[1] - x[1], q[2] - x[2]};
+    double vv = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+    double s = vv > 0.0 ? (w[0] * v[0] + w[1] * v[1] + w[2] * v[2]) / vv : 0.0;
+    if (s < 0.0) s = 0.0;
+    if (s > T) s = T;
+    double a = w[0] - s * v[0], b = w[1] - s * v[1], z = w[2] - s * v[2];
+    return a * a + b * b + z * z;
+}
+
+int dem_departure_clear(dem_t *d, double t_left, int64_t *blocker)
+{
+    *blocker = -1;
+    if (!d->away) return 1;
+    const size_t n = d->n;
+    int clear = 1;
+    for (size_t r = 0; r < n; r++) {
+        if ((size_t)d->dep_root[r] != r || !(d->dep_flag[r] & DEP_AWAY)) continue;
+        const double *S = d->dep_sum + DEP_NSUM * r;
+        double x[3] = {S[DEP_MX] / S[DEP_M], S[DEP_MY] / S[DEP_M], S[DEP_MZ] / S[DEP_M]};
+        double v[3] = {S[DEP_PX] / S[DEP_M], S[DEP_PY] / S[DEP_M], S[DEP_PZ] / S[DEP_M]};
+        /* the piece's bounding radius about its centre of mass, with the skin */
+        double b = 0.0;
+        for (size_t p = 0; p < n; p++) {
+            if ((size_t)d->dep_root[p] != r) continue;
+            double ex = DEM_X(d, p) - x[0], ey = DEM_Y(d, p) - x[1], ez = DEM_Z(d, p) - x[2];
+            double q = sqrt(ex * ex + ey * ey + ez * ez) + DEM_R(d, p);
+            if (q > b) b = q;
+        }
+        b += d->par.skin;
+        int hit = 0;
+        int64_t who = -1;
+        if (d->par.wall) {
+            double R = d->par.wall_radius + b;
+            if (dep_closest2(x, v, t_left, d->par.wall_center) < R * R) hit = 1;
+        }
+        /* each other grain on its own straight line: the relative path (a
+         * faster grain behind catches the piece up) */
+        for (size_t p = 0; p < n && !hit; p++) {
+            if (d->away[p]) continue;
+            double q[3] = {DEM_X(d, p), DEM_Y(d, p), DEM_Z(d, p)}, R = b + DEM_R(d, p);
+            double u[3] = {v[0] - DEM_VX(d, p), v[1] - DEM_VY(d, p), v[2] - DEM_VZ(d, p)};
+            if (dep_closest2(x, u, t_left, q) < R * R) hit = 1, who = d->id[p];
+        }
+        if (!hit) continue;
+        clear = 0;
+        if (*blocker < 0) *blocker = who;
+        d->dep_flag[r] &= (uint8_t)~DEP_AWAY;
+        for (size_t p = 0; p < n; p++)
+            if ((size_t)d->dep_root[p] == r) d->away[p] = 0;
+    }
+    return clear;
+}
+
+int dem_depart(dem_t *d, double t_left, size_t *removed, err_t *e)
+{
+    *removed = 0;
+    if (!d->away || !(t_left > 0.0)) return ERR_OK;
+    const size_t n = d->n;
+    size_t any = 0;
+    for (size_t p = 0; p < n; p++) any += d->away[p];
+    if (!any) return ERR_OK;
+    if (!d->frozen) {
+        d->frozen = calloc(n, 1);
+        if (!d->frozen) return err_set(e, ERR_RUNTIME, "out of memory for %zu grains", n);
+        active_rebuild(d);
+    }
+    if (!d->dep_vel) {
+        d->dep_vel = calloc(6 * n, sizeof *d->dep_vel);
+        if (!d->dep_vel) return err_set(e, ERR_RUNTIME, "out of memory for %zu grains", n);
+    }
+    const double tau = d->par.drag_tau, rdrag2 = d->par.drag_radius * d->par.drag_radius;
+    const int c = d->cur, o = c ^ 1;
+    uint8_t *fz = d->frozen;
+    for (size_t r = 0; r < n; r++) {
+        if ((size_t)d->dep_root[r] != r || !(d->dep_flag[r] & DEP_AWAY)) continue;
+        /* the piece moves on rigidly with its centre of mass: a straight
+         * line, or the drag's exponential (v' = -v / tau, docs/physics.md)
+         * when it is all pile grains beyond the drag radius */
+        const double *S = d->dep_sum + DEP_NSUM * r;
+        double x[3] = {S[DEP_MX] / S[DEP_M], S[DEP_MY] / S[DEP_M], S[DEP_MZ] / S[DEP_M]};
+        double v[3] = {S[DEP_PX] / S[DEP_M], S[DEP_PY] / S[DEP_M], S[DEP_PZ] / S[DEP_M]};
+        int dragged = tau > 0.0 && x[0] * x[0] + x[1] * x[1] > rdrag2;
+        for (size_t p = 0; p < n && dragged; p++)
+            if ((size_t)d->dep_root[p] == r && d->origin[p] != DEM_ORIGIN_PILE) dragged = 0;
+        double f = dragged ? exp(-t_left / tau) : 1.0, path = dragged ? tau * (1.0 - f) : t_left;
+        for (size_t p = 0; p < n; p++) {
+            if ((size_t)d->dep_root[p] != r) continue;
+            double *vp = d->dep_vel + 6 * p;
+            vp[0] = f * DEM_VX(d, p), vp[1] = f * DEM_VY(d, p), vp[2] = f * DEM_VZ(d, p);
+            vp[3] = DEM_WX(d, p), vp[4] = DEM_WY(d, p), vp[5] = DEM_WZ(d, p);
+            double v2 = DEM_VX(d, p) * DEM_VX(d, p) + DEM_VY(d, p) * DEM_VY(d, p) +
+                        DEM_VZ(d, p) * DEM_VZ(d, p);
+            double w2 = DEM_WX(d, p) * DEM_WX(d, p) + DEM_WY(d, p) * DEM_WY(d, p) +
+                        DEM_WZ(d, p) * DEM_WZ(d, p);
+            d->diss[DEM_DISS_DEPART] += 0.5 * DEM_M(d, p) * v2 + 0.5 * w2 / DEM_INVI(d, p);
+            DEM_X(d, p) += path * v[0], DEM_Y(d, p) += path * v[1], DEM_Z(d, p) += path * v[2];
+            put_at_rest(d, p);
+            if (!fz[p]) d->nactive--, d->na_dead++;
+            fz[p] = DEM_PINNED;
+            d->gone = 1;
+            (*removed)++;
+            /* its contacts (inside the piece) stand, as when a grain sleeps */
+            for (int32_t q = d->nl.start[p]; q < d->nl.start[p + 1]; q++) {
+                int32_t w = d->nl.inc[q], k = w >> 1, other = w & 1 ? d->nl.pi[k] : d->nl.pj[k];
+                if (!fz[other]) continue;
+                d->pd[o][k] = d->pd[c][k];
+                d->ps[o][k] = d->ps[c][k];
+                d->pg[o][k] = d->pg[c][k];
+                d->pcross[k] = 0;
+                d->np_dead++;
+            }
+            d->wd[o][p] = d->wd[c][p];
+            d->wstate[o][p] = d->wstate[c][p];
+            d->wg[o][p] = d->wg[c][p];
+            d->wact[p] &= 1;
+        }
+    }
+    active_compact(d);
+    /* the pieces left their cells: a new list (their inner contacts kept) */
+    return build_list(d, e);
+}
+
+void dem_depart_finish(dem_t *d)
+{
+    if (!d->dep_vel) return;
+    for (size_t p = 0; p < d->n; p++) {
+        if (!d->frozen || d->frozen[p] != DEM_PINNED) continue;
+        const double *vp = d->dep_vel + 6 * p;
+        DEM_VX(d, p) = vp[0], DEM_VY(d, p) = vp[1], DEM_VZ(d, p) = vp[2];
+        DEM_WX(d, p) = vp[3], DEM_WY(d, p) = vp[4], DEM_WZ(d, p) = vp[5];
+    }
 }
 
 double dem_min_contact_time(const dem_t *d, double v)

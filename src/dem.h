@@ -16,6 +16,8 @@
 #include "neigh.h"
 
 /* Dissipation channels (diagnostics and the energy budget). */
+/* DEM_DISS_DEPART: the kinetic energy carried off by pieces taken out of the
+ * integration when they had left for good (dem_depart). */
 /* DEM_DISS_SLEEP: the kinetic energy a grain still had when it was put back
  * to rest (dem_params.sleep_speed), booked so that the budget closes. */
 enum {
@@ -25,6 +27,7 @@ enum {
     DEM_DISS_TWIST,
     DEM_DISS_DRAG,
     DEM_DISS_SLEEP,
+    DEM_DISS_DEPART,
     DEM_NDISS
 };
 
@@ -54,6 +57,11 @@ typedef struct {
     double sleep_time;       /* s, how long a grain must stay that slow before it sleeps */
     int eta_coordination;    /* 1: each contact's friction regularisation is divided by the larger
                                 coordination number of its two grains (stable in packings) */
+    double dt_live;          /* 1, adaptive timestep: dt = this x the shortest Hertz contact time of
+                                the live pairs (dem_live_contact_time; 0: dt fixed) */
+    double dt_ceiling;       /* s, the adaptive timestep's upper bound */
+    long dt_every;           /* 1, steps between timestep updates (and after every list rebuild) */
+    double dt_growth;        /* 1, the adaptive timestep grows by at most this factor per update */
 } dem_params;
 
 /* The grains are stored in packed rows, one per grain, each holding what
@@ -178,6 +186,7 @@ typedef struct {
     double cell;             /* m, cell edge */
     double r_min, m_min;     /* m, kg: the smallest grain (timestep check) */
     long step;               /* 1 */
+    double dt_low, dt_high;  /* s, the shortest and longest timestep taken */
     double t;                /* s */
     long rebuilds;           /* 1 */
     double particle_steps;   /* 1, sum over steps of the active grains */
@@ -185,6 +194,13 @@ typedef struct {
     long n_woken;            /* 1, times a frozen or sleeping grain was woken */
     long n_slept;            /* 1, times an active grain was put back to rest */
     long events;             /* 1, contacts made or broken so far (force regime changes) */
+    uint8_t *away;           /* 1, per grain (scene order): departed (dem_departed; NULL: none) */
+    double *dep_vel;         /* m/s, rad/s: velocity and spin of each removed grain at t_end (6 per
+                                grain; dem_depart) */
+    int gone;                /* 1, some grains were removed (dem_depart) */
+    int32_t *dep_root;       /* 1, scratch of dem_departed: union-find parents (n + 1, the wall n) */
+    double *dep_sum;         /* kg, kg m, kg m/s: scratch of dem_departed, 7 sums per root */
+    uint8_t *dep_flag;       /* 1, scratch of dem_departed: per root, wall-linked or approached */
     int64_t first_cross;     /* 1, a pair index with a pile-projectile contact now (-1 none) */
     int fail;                /* 1, DEM_FAIL_* of a stopped run */
 } dem_t;
@@ -223,6 +239,42 @@ void dem_state(const dem_t *d, double *pos, double *vel, double *omega);
 
 /* Contact point of pair k (m): on the line of centres, at R_i - delta/2 from i. */
 void dem_contact_point(const dem_t *d, int64_t k, double *p);
+
+/* Departed material (docs/engine.md, "Departed material"): the connected
+ * pieces (grains joined by active contacts) that touch neither the chondrule
+ * nor anything else, whose centre of mass moves away from the chondrule
+ * centre and whose listed neighbour pairs with other pieces all separate,
+ * with gaps above the skin.  Flags them in d->away (allocated here) and returns the kinetic energy they
+ * carry (J, translation and spin) in *ekin_away and their grains in *n_away.
+ * The dynamics do not change. */
+int dem_departed(dem_t *d, double *ekin_away, size_t *n_away, err_t *e);
+
+/* Whether every flagged piece's straight path over the next t_left seconds
+ * (its centre of mass at its velocity, swept with the piece's bounding
+ * radius plus the skin) misses the chondrule and every unflagged grain, each
+ * on its own straight line from where it is now (relative motion).  Returns 1 clear, 0 not (*blocker: the first grain in the way,
+ * -1 the wall), and unflags the pieces that are not clear. */
+int dem_departure_clear(dem_t *d, double t_left, int64_t *blocker);
+
+/* Take the flagged pieces out of the integration: each moves on rigidly to
+ * where its centre of mass is t_left seconds later (a straight line, or the
+ * drag's exponential for a piece of pile grains beyond the drag radius) and
+ * is pinned there, at rest; its kinetic energy is booked as DEM_DISS_DEPART
+ * and its velocity and spin at t_end kept for dem_depart_finish.  The list
+ * is rebuilt.  *removed: the grains taken out. */
+int dem_depart(dem_t *d, double t_left, size_t *removed, err_t *e);
+
+/* Give the removed grains back their velocities and spins at t_end (after
+ * the last step, for the final state). */
+void dem_depart_finish(dem_t *d);
+
+/* The shortest Hertz contact time among the live pairs (s; INFINITY when
+ * none): each pair with an active grain that is in contact or closing in,
+ * grain-grain and grain-wall, at its own reduced radius and mass and its
+ * energy-equivalent impact speed v^2 = v_n^2 + 2 U_el / m_red (U_el the
+ * Hertz elastic energy of its overlap; docs/engine.md, "The adaptive
+ * timestep"). */
+double dem_live_contact_time(const dem_t *d);
 
 /* Shortest Hertz contact time of the scene's smallest pair at relative speed v. */
 double dem_min_contact_time(const dem_t *d, double v);

@@ -29,6 +29,7 @@
 
 #define NSEED 3
 #define NDT 3
+#define NCFG 5 /* the three fixed timesteps, then the adaptive one alone and with departures */
 #define R_CH 500e-6
 
 static collide_params P;
@@ -99,9 +100,12 @@ static const char *col_name[NCOL] = {"displaced_pile", "lost_pile", "displaced_p
 static const int col_kind[NCOL] = {0, 0, 0, 0, 1, 2, 3, 1, 1, 1, 4, 4};
 
 static int one_run(const piles_t *pl, const projectiles_t *pr, size_t pj, double v, uint64_t seed,
-                   double dtf, double *x, double *scale_m, double *scale_e, err_t *e)
+                   double dtf, int adapt, int depart, double *x, double *scale_m, double *scale_e,
+                   err_t *e)
 {
     P.dt_factor = dtf;
+    P.dt_adapt = adapt;
+    P.depart = depart;
     /* the seeds differ in orientation and in the impact point: K points on
      * a 1.5 um circle around the axis */
     double ph = 2.0 * M_PI * (double)seed / NSEED;
@@ -124,12 +128,15 @@ static int one_run(const piles_t *pl, const projectiles_t *pr, size_t pj, double
     st = outcome_analyse(&op, &sc, &rec, NULL, e);
     const dem_diag_t *g = &r.diag[r.ndiag - 1];
     double diss = 0.0;
-    for (int c = 0; c < DEM_NDISS; c++) diss += g->diss[c];
+    /* the energy of the pieces taken out (speed.depart) is still kinetic
+     * energy of grains flying on, not dissipated */
+    for (int c = 0; c < DEM_NDISS; c++)
+        if (c != DEM_DISS_DEPART) diss += g->diss[c];
     x[C_DISP] = (double)rec.displaced_pile, x[C_LOST] = (double)rec.lost_pile;
     x[C_DPROJ] = (double)rec.displaced_proj, x[C_LPROJ] = (double)rec.lost_proj;
     x[C_THICK] = rec.thickness1, x[C_POR] = rec.porosity1, x[C_DMASS] = rec.dmass;
     x[C_RDISP] = rec.range_displaced, x[C_RLOST] = rec.range_lost, x[C_RKEPT] = rec.mean_r_kept;
-    x[C_KE] = g->ekin_trans + g->ekin_rot, x[C_DISS] = diss;
+    x[C_KE] = g->ekin_trans + g->ekin_rot + g->diss[DEM_DISS_DEPART], x[C_DISS] = diss;
     double mp = 0.0;
     for (size_t i = r.n_pile; i < r.n; i++) mp += r.mass[i];
     *scale_m = mp;
@@ -171,27 +178,30 @@ int main(int argc, char **argv)
     const double speeds[2] = {1.0, 30.0};
     const double dtf[NDT] = {0.02, 0.01, 0.005};
     int bad_total = 0, runs_ok = 1;
-    printf("# %-8s %-9s %5s %-17s %12s %12s %12s %10s %6s\n", "pile", "proj", "v", "column",
-           "x(dt)", "x(dt/2)", "x(dt/4)", "stat.err", "order");
+    printf("# %-8s %-9s %5s %-17s %12s %12s %12s %10s %6s %12s %12s\n", "pile", "proj", "v",
+           "column", "x(dt)", "x(dt/2)", "x(dt/4)", "stat.err", "order", "x(adapt)",
+           "x(+depart)");
     for (int ip = 0; ip < 2; ip++)
         for (size_t jp = 0; jp < 2; jp++)
             for (int iv = 0; iv < 2; iv++) {
-                double x[NDT][NSEED][NCOL], sm = 0, se = 0;
-                for (int k = 0; k < NDT; k++)
+                double x[NCFG][NSEED][NCOL], sm = 0, se = 0;
+                for (int k = 0; k < NCFG; k++)
                     for (int s = 0; s < NSEED; s++)
-                        if (one_run(&pl[ip], &pr, jp, speeds[iv], (uint64_t)s, dtf[k],
-                                    x[k][s], &sm, &se, &e)) {
+                        if (one_run(&pl[ip], &pr, jp, speeds[iv], (uint64_t)s,
+                                    k < NDT ? dtf[k] : dtf[0], k >= NDT, k == NDT + 1, x[k][s],
+                                    &sm, &se, &e)) {
                             printf("# %s/%s/%g m/s failed: %s\n", pname[ip], jname[jp],
                                    speeds[iv], e.msg);
                             runs_ok = 0;
                             goto next;
                         }
-                int bad = 0;
-                double scene_worst = 0.0, diss_rel = NAN, diss_order = NAN;
+                int bad = 0, bad_adapt = 0, bad_depart = 0;
+                double scene_worst = 0.0, diss_rel = NAN, diss_order = NAN, worst_adapt = 0.0,
+                       worst_depart = 0.0;
                 for (int c = 0; c < NCOL; c++) {
-                    double mean[NDT] = {0}, sd = 0;
+                    double mean[NCFG] = {0}, sd = 0;
                     int nn = 0;
-                    for (int k = 0; k < NDT; k++) {
+                    for (int k = 0; k < NCFG; k++) {
                         int cnt = 0;
                         for (int s = 0; s < NSEED; s++)
                             if (isfinite(x[k][s][c])) mean[k] += x[k][s][c], cnt++;
@@ -214,20 +224,40 @@ int main(int argc, char **argv)
                     double order = d01 > 0 && d12 > 0 ? log(d01 / d12) / log(2.0) : NAN;
                     int ok = (isnan(mean[0]) && isnan(mean[2])) || d02 < err;
                     if (!ok) bad++;
+                    /* the adaptive timestep, alone and with departures, against dt / 4 */
+                    double d32 = fabs(mean[3] - mean[2]), d42 = fabs(mean[4] - mean[2]);
+                    int ok_a = (isnan(mean[3]) && isnan(mean[2])) || d32 < err;
+                    int ok_d = (isnan(mean[4]) && isnan(mean[2])) || d42 < err;
+                    if (!ok_a) bad_adapt++;
+                    if (!ok_d) bad_depart++;
+                    if (col_kind[c] != 4 && d32 / err > worst_adapt) worst_adapt = d32 / err;
+                    if (col_kind[c] != 4 && d42 / err > worst_depart) worst_depart = d42 / err;
                     if (col_kind[c] != 4 && d02 / err > worst_ratio) worst_ratio = d02 / err;
                     if (col_kind[c] != 4 && d02 / err > scene_worst) scene_worst = d02 / err;
                     if (c == C_DISS) diss_rel = d02 / fabs(mean[2]), diss_order = order;
-                    printf("# %-8s %-9s %5g %-17s %12.5g %12.5g %12.5g %10.3g %6.2f%s\n",
-                           pname[ip], jname[jp], speeds[iv], col_name[c], mean[0], mean[1],
-                           mean[2], err, order, ok ? "" : "  <- above its error");
+                    printf("# %-8s %-9s %5g %-17s %12.5g %12.5g %12.5g %10.3g %6.2f %12.5g "
+                           "%12.5g%s%s%s\n", pname[ip], jname[jp], speeds[iv], col_name[c],
+                           mean[0], mean[1], mean[2], err, order, mean[3], mean[4],
+                           ok ? "" : "  <- dt above its error",
+                           ok_a ? "" : "  <- adaptive above its error",
+                           ok_d ? "" : "  <- departures above their error");
                 }
-                printf("# summary | %s | %s | %g | %d | %.2f | %.2g | %.2f |\n", pname[ip],
-                       jname[jp], speeds[iv], bad, scene_worst, diss_rel, diss_order);
+                printf("# summary | %s | %s | %g | %d | %.2f | %.2g | %.2f | %.2f | %.2f |\n",
+                       pname[ip], jname[jp], speeds[iv], bad, scene_worst, diss_rel, diss_order,
+                       worst_adapt, worst_depart);
                 if (report_only) printf("# %s pile, %s, %g m/s: %d columns above their error\n",
                                         pname[ip], jname[jp], speeds[iv], bad);
-                else CHECK(bad == 0, "%s pile, %s, %g m/s: halving dt twice moves every outcome "
-                      "column by less than its statistical error (%d columns above)",
-                      pname[ip], jname[jp], speeds[iv], bad);
+                else {
+                    CHECK(bad == 0, "%s pile, %s, %g m/s: halving dt twice moves every outcome "
+                          "column by less than its statistical error (%d columns above)",
+                          pname[ip], jname[jp], speeds[iv], bad);
+                    CHECK(bad_adapt == 0, "%s pile, %s, %g m/s: the adaptive timestep "
+                          "(model.dt_adapt) is within the error of dt / 4 in every column (%d "
+                          "above)", pname[ip], jname[jp], speeds[iv], bad_adapt);
+                    CHECK(bad_depart == 0, "%s pile, %s, %g m/s: with departures taken out "
+                          "(speed.depart) too (%d above)", pname[ip], jname[jp], speeds[iv],
+                          bad_depart);
+                }
                 bad_total += bad;
             next:;
             }

@@ -742,8 +742,109 @@ static void test_energy_stop(void)
     projectiles_free(&pr);
 }
 
+
+/* Departed material (dem_departed, dem_departure_clear, dem_departure_advance):
+ * which pieces count as gone for good, the path check and the free flight. */
+static void test_departed(void)
+{
+    reset("paper");
+    double r = 1e-6, m = smass(r), R = 500e-6;
+    contact_model cm;
+    err_t e = {0};
+    contact_setup(&cm, &mat, "paper", P.eta_factor, 1.0, &e);
+    cm.dt = collide_timestep(&P, &cm, r, m, 1.0);
+    double deq = contact_delta_eq(&cm, r / 2);
+    /* 0-1: a resting bonded pair; 2: free, rising at 1 m/s straight below
+     * grain 4; 3: free, falling towards the chondrule; 4: rising at 1 m/s
+     * towards grain 5 at rest just above it (a listed, closing pair); 6:
+     * rising off grain 5, but still within the skin of it */
+    double gap = 0.2 * r, z5 = 40e-6 + 2 * r + gap;
+    double pos[21] = {0, 0, 0,   0, 0, 2 * r - deq,   0, 0, 20e-6,
+                      30e-6, 0, 10e-6,   0, 0, 40e-6,   0, 0, z5,   0, 0, z5 + 2.1 * r};
+    double vel[21] = {0, 0, 0,   0, 0, 0,   0, 0, 1.0,   0, 0, -1.0,   0, 0, 1.0,   0, 0, 0,
+                      0, 0, 1.0};
+    double rad[7] = {r, r, r, r, r, r, r}, mass[7] = {m, m, m, m, m, m, m};
+    dem_params par = plain_params(cm.dt, 0.3 * r);
+    par.wall_center[2] = -R; /* the chondrule centre sets "away"; no wall contacts */
+    par.wall_radius = R;
+    dem_t d;
+    CHECK(dem_init(&d, 7, pos, vel, NULL, rad, mass, NULL, &cm, &par, &e) == ERR_OK,
+          "departure scene set up");
+    double ek = -1;
+    size_t na = 99;
+    CHECK(dem_departed(&d, &ek, &na, &e) == ERR_OK, "dem_departed runs");
+    int want[7] = {0, 0, 1, 0, 0, 0, 0}, ok = 1;
+    for (size_t p = 0; p < 7; p++) ok &= d.away[p] == want[d.id[p]];
+    CHECK(ok && na == 1, "only the free rising grain has departed (%zu flagged): not the bonded "
+          "pair at rest, the falling grain, the pair closing in on each other, nor the grain "
+          "rising within the skin of another", na);
+    CHECK_CLOSE(ek, 0.5 * m, 1e-12, 0, "the departed kinetic energy is the rising grain's");
+    int64_t who = -2;
+    CHECK(dem_departure_clear(&d, 1e-8, &who) == 1 && who == -1,
+          "a 10 nm path is clear of every grain");
+    CHECK(dem_departure_clear(&d, 1e-4, &who) == 0 && who == 5,
+          "a 100 um path runs into grain 5 at rest (blocker %lld; grain 4 rises as fast and "
+          "stays ahead)", (long long)who);
+    na = 0;
+    for (size_t p = 0; p < 7; p++) na += d.away[p];
+    CHECK(na == 0, "the blocked piece is no longer flagged");
+    dem_departed(&d, &ek, &na, &e);
+    size_t q = 0, removed = 0;
+    while (d.id[q] != 2) q++;
+    double z0 = DEM_Z(&d, q);
+    dem_diag_t g0, g1;
+    dem_diag(&d, &g0);
+    CHECK(dem_depart(&d, 1e-6, &removed, &e) == ERR_OK && removed == 1, "one grain taken out");
+    dem_diag(&d, &g1);
+    CHECK_CLOSE(DEM_Z(&d, q) - z0, 1e-6, 1e-9, 0, "it is moved on by its free flight: 1 m/s for "
+                "1 us is 1 um");
+    CHECK(d.frozen[q] == DEM_PINNED && DEM_VZ(&d, q) == 0.0 && d.nactive == 6,
+          "and pinned at rest, out of the integration (%zu active)", d.nactive);
+    CHECK(fabs(g1.total - g0.total) < 1e-12 * 0.5 * m && g1.diss[DEM_DISS_DEPART] > 0.4 * m,
+          "the energy budget closes: its kinetic energy is booked as departed (%.4g J of %.4g J)",
+          g1.diss[DEM_DISS_DEPART], 0.5 * m);
+    for (int k = 0; k < 100; k++) dem_step(&d, &e);
+    CHECK(DEM_Z(&d, q) - z0 == 1e-6 || fabs(DEM_Z(&d, q) - z0 - 1e-6) < 1e-15,
+          "it stays where it was put while the rest is integrated");
+    dem_depart_finish(&d);
+    CHECK(DEM_VZ(&d, q) == 1.0, "its velocity at t_end is given back for the final state");
+    dem_free(&d);
+    /* caught up: 0 rises at 1 m/s, 1 below it at 3 m/s (held back: within the
+     * skin of grain 2, at rest beside it, off the line) */
+    {
+        double pc[9] = {0, 0, 20e-6,   0, 0, 10e-6,   2.2 * r, 0, 10e-6 + 0.5 * r};
+        double vc[9] = {0, 0, 1.0,   0, 0, 3.0,   0, 0, 0};
+        CHECK(dem_init(&d, 3, pc, vc, NULL, rad, mass, NULL, &cm, &par, &e) == ERR_OK,
+              "catch-up scene set up");
+        dem_departed(&d, &ek, &na, &e);
+        int ok1 = na == 1;
+        for (size_t p = 0; p < 3; p++) ok1 &= d.away[p] == (d.id[p] == 0);
+        CHECK(ok1, "the upper grain has departed, the lower one (within the skin of another) not");
+        CHECK(dem_departure_clear(&d, 1e-5, &who) == 0 && who == 1,
+              "the faster grain behind would catch it up within 10 us: not clear (blocker "
+              "%lld)", (long long)who);
+        dem_free(&d);
+    }
+    /* a pile grain beyond the drag radius flies on under the drag:
+     * x = v tau (1 - exp(-t / tau)), v = v0 exp(-t / tau) */
+    double pos1[3] = {60e-6, 0, 20e-6}, vel1[3] = {0, 0, 1.0};
+    par.drag_tau = 1e-6;
+    par.drag_radius = 50e-6;
+    CHECK(dem_init(&d, 1, pos1, vel1, NULL, rad, mass, NULL, &cm, &par, &e) == ERR_OK,
+          "drag scene set up");
+    dem_departed(&d, &ek, &na, &e);
+    dem_depart(&d, 2e-6, &removed, &e);
+    dem_depart_finish(&d);
+    CHECK(na == 1, "the lone rising pile grain has departed");
+    CHECK_CLOSE(DEM_Z(&d, 0) - 20e-6, 1e-6 * (1 - exp(-2.0)), 1e-9, 0,
+                "drag flight: x = v tau (1 - e^(-t/tau))");
+    CHECK_CLOSE(DEM_VZ(&d, 0), exp(-2.0), 1e-12, 0, "drag flight: v = v0 e^(-t/tau)");
+    dem_free(&d);
+}
+
 int main(void)
 {
+    test_departed();
     test_packing();
     test_energy_stop();
     test_neigh();

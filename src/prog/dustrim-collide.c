@@ -132,6 +132,7 @@ static int write_series(h5io_file *f, const collide_result *r, err_t *e)
         {"diss_twist", "J", "dissipated by twisting friction", 8},
         {"diss_drag", "J", "dissipated by the drag beyond the pile radius", 9},
         {"diss_sleep", "J", "kinetic energy of grains put back to rest (speed.sleep_fraction)", 14},
+        {"diss_depart", "J", "kinetic energy carried off by pieces taken out (speed.depart)", 15},
         {"work_wall", "J", "work done by the wall (fixed wall: zero)", 10},
         {"residual", "J", "energy the jump correction could not place", 11},
         {"max_overlap_ratio", "1", "largest overlap / R_red", 12},
@@ -153,6 +154,7 @@ static int write_series(h5io_file *f, const collide_result *r, err_t *e)
             case 12: v = g->max_overlap_ratio; break;
             case 13: v = (double)g->contacts; break;
             case 14: v = g->diss[DEM_DISS_SLEEP]; break;
+            case 15: v = g->diss[DEM_DISS_DEPART]; break;
             default: v = g->diss[ser[s].which - 5]; break;
             }
             col[i] = v;
@@ -301,7 +303,7 @@ static int collision(const opts *o, err_t *e)
         {"first_contact_time", r.first_contact_time}, {"azimuth", r.azimuth},
         {"chondrule_radius", P.chondrule_radius > 0 ? P.chondrule_radius : pl.chondrule_radius},
         {"pile_radius", pl.pile_radius}, {"wall_s", r.wall_s}, {"particle_steps", r.particle_steps},
-        {"dt", r.dt}, {"dt_first", r.dt_first}, {"energy_error", r.energy_error}, {"energy_scale", r.energy_scale},
+        {"dt", r.dt}, {"dt_first", r.dt_first}, {"dt_low", r.dt_low}, {"dt_high", r.dt_high}, {"energy_error", r.energy_error}, {"energy_scale", r.energy_scale},
         {"t_stop", r.t_stop}, {"stiffness", r.stiffness}, {"reach", r.reach},
         {"settle_cpu_s", r.settle_cpu_s}, {"settle_ke_end", r.settle_ke_end},
         {"settle_shift_max", r.settle_shift_max}};
@@ -315,6 +317,8 @@ static int collision(const opts *o, err_t *e)
     ERR_TRY_GOTO(st, h5io_attr_i64(&f, "/", "n_pile", (int64_t)r.n_pile, e), fail);
     ERR_TRY_GOTO(st, h5io_attr_i64(&f, "/", "n_grains", (int64_t)r.n, e), fail);
     ERR_TRY_GOTO(st, h5io_attr_i64(&f, "/", "quiet_stop", r.quiet_stop, e), fail);
+    ERR_TRY_GOTO(st, h5io_attr_i64(&f, "/", "n_departed", (int64_t)r.n_departed, e), fail);
+    ERR_TRY_GOTO(st, h5io_attr_i64(&f, "/", "n_blocked", (int64_t)r.n_blocked, e), fail);
     ERR_TRY_GOTO(st, h5io_attr_i64(&f, "/", "settle_steps", r.settle_steps, e), fail);
     ERR_TRY_GOTO(st, h5io_attr_i64(&f, "/", "n_dropped", (int64_t)r.n_dropped, e), fail);
     ERR_TRY_GOTO(st, h5io_attr_i64(&f, "/", "n_pinned", (int64_t)r.n_pinned, e), fail);
