@@ -167,10 +167,10 @@ static const conf_key collide_keys[] = {
      offsetof(collide_params, quiet_window),
      "early stop: how long the scene must stay quiet (sampled every run.diag_every steps)"},
     {"speed", "depart", CONF_BOOL, "", "false", 0, 1, NULL, offsetof(collide_params, depart),
-     "at every diagnostics sample, take the pieces that have left for good out of the "
-     "integration (touching neither the chondrule nor anything else, moving away from the "
-     "chondrule, their straight path to run.t_end clear of every grain): each is moved on to "
-     "its place at run.t_end and pinned there (docs/engine.md, \"Departed material\")"},
+     "at every diagnostics sample, take out of the scene the pieces that have left for good "
+     "(touching neither the chondrule nor anything else, moving away from the chondrule, no "
+     "grain on its present straight line meeting them before run.t_end); each is placed at the "
+     "end where its flight takes it (docs/engine.md, \"Departed material\")"},
     {"twobody", "tmax", CONF_REAL, "1", "30", 1, 1e6, NULL, offsetof(collide_params, twobody_tmax),
      "two-body mode: a pair still touching after this many contact times is stuck"},
 };

@@ -297,7 +297,41 @@ static int build_list(dem_t *d, err_t *e)
             return st;
         }
     }
+    /* ghosts (dem_depart) are out of the scene: for the search each sits
+     * alone on a line far above it, then goes back to where it left */
+    double *gpos = NULL;
+    size_t ng = 0;
+    if (d->ghost) {
+        for (size_t p = 0; p < d->n; p++) ng += d->ghost[d->id[p]];
+        gpos = malloc((3 * ng + 1) * sizeof *gpos);
+        if (!gpos) {
+            free(bonds);
+            return err_set(e, ERR_RUNTIME, "out of memory for %zu departed grains", ng);
+        }
+        double zmax = -INFINITY, rmax = 0.0;
+        for (size_t p = 0; p < d->n; p++) {
+            if (DEM_Z(d, p) > zmax) zmax = DEM_Z(d, p);
+            if (DEM_R(d, p) > rmax) rmax = DEM_R(d, p);
+        }
+        const double pitch = 2.0 * (2.0 * rmax + d->par.skin + d->reach_max);
+        size_t g = 0;
+        for (size_t p = 0; p < d->n; p++) {
+            if (!d->ghost[d->id[p]]) continue;
+            gpos[3 * g] = DEM_X(d, p), gpos[3 * g + 1] = DEM_Y(d, p), gpos[3 * g + 2] = DEM_Z(d, p);
+            DEM_X(d, p) = 0.0, DEM_Y(d, p) = 0.0, DEM_Z(d, p) = zmax + pitch * (double)(g + 1);
+            g++;
+        }
+    }
     int st = neigh_build(&d->nl, d->n, d->gx, d->cell, d->par.skin + d->reach_max, e);
+    if (gpos) {
+        size_t g = 0;
+        for (size_t p = 0; p < d->n; p++) {
+            if (!d->ghost[d->id[p]]) continue;
+            DEM_X(d, p) = gpos[3 * g], DEM_Y(d, p) = gpos[3 * g + 1], DEM_Z(d, p) = gpos[3 * g + 2];
+            g++;
+        }
+        free(gpos);
+    }
     if (!st) st = pair_capacity(d, d->nl.np, e);
     if (st) {
         free(bonds);
@@ -1172,7 +1206,7 @@ void dem_free(dem_t *d)
     free(d->prred), free(d->pmred), free(d->peta), free(d->pd[0]), free(d->pd[1]), free(d->pg[0]);
     free(d->pg[1]), free(d->ps[0]), free(d->ps[1]), free(d->pact), free(d->pcross);
     free(d->sf), free(d->sact), free(d->chunk_p), free(d->chunk_first);
-    free(d->away), free(d->dep_root), free(d->dep_sum), free(d->dep_flag), free(d->dep_vel);
+    free(d->away), free(d->dep_root), free(d->dep_sum), free(d->dep_flag), free(d->dep_vel), free(d->ghost);
     neigh_free(&d->nl);
     memset(d, 0, sizeof *d);
 }
@@ -1576,7 +1610,7 @@ int dem_departure_clear(dem_t *d, double t_left, int64_t *blocker)
         /* each other grain on its own straight line: the relative path (a
          * faster grain behind catches the piece up) */
         for (size_t p = 0; p < n && !hit; p++) {
-            if (d->away[p]) continue;
+            if (d->away[p] || (d->ghost && d->ghost[d->id[p]])) continue; /* ghosts are gone */
             double q[3] = {DEM_X(d, p), DEM_Y(d, p), DEM_Z(d, p)}, R = b + DEM_R(d, p);
             double u[3] = {v[0] - DEM_VX(d, p), v[1] - DEM_VY(d, p), v[2] - DEM_VZ(d, p)};
             if (dep_closest2(x, u, t_left, q) < R * R) hit = 1, who = d->id[p];
@@ -1604,16 +1638,26 @@ int dem_depart(dem_t *d, double t_left, size_t *removed, err_t *e)
         if (!d->frozen) return err_set(e, ERR_RUNTIME, "out of memory for %zu grains", n);
         active_rebuild(d);
     }
-    if (!d->dep_vel) {
-        d->dep_vel = calloc(6 * n, sizeof *d->dep_vel);
-        if (!d->dep_vel) return err_set(e, ERR_RUNTIME, "out of memory for %zu grains", n);
+    if (!d->ghost) {
+        d->ghost = calloc(n, 1);
+        d->dep_vel = calloc(9 * n, sizeof *d->dep_vel);
+        if (!d->ghost || !d->dep_vel)
+            return err_set(e, ERR_RUNTIME, "out of memory for %zu grains", n);
+    }
+    /* the potential energy of the contacts inside the pieces goes with them */
+    const int c = d->cur;
+    for (size_t k = 0; k < d->nl.np; k++) {
+        const int32_t i = d->nl.pi[k], j = d->nl.pj[k];
+        if (!d->pact[k] || !d->away[i] || !d->away[j]) continue;
+        double el, adh;
+        d->cm.law->energy(&d->cm, d->pd[c][k], d->prred[k], d->ps[c][k], &el, &adh);
+        d->diss[DEM_DISS_DEPART] += el + adh;
     }
     const double tau = d->par.drag_tau, rdrag2 = d->par.drag_radius * d->par.drag_radius;
-    const int c = d->cur, o = c ^ 1;
     uint8_t *fz = d->frozen;
     for (size_t r = 0; r < n; r++) {
         if ((size_t)d->dep_root[r] != r || !(d->dep_flag[r] & DEP_AWAY)) continue;
-        /* the piece moves on rigidly with its centre of mass: a straight
+        /* the piece flies on rigidly with its centre of mass: a straight
          * line, or the drag's exponential (v' = -v / tau, docs/physics.md)
          * when it is all pile grains beyond the drag radius */
         const double *S = d->dep_sum + DEP_NSUM * r;
@@ -1625,49 +1669,36 @@ int dem_depart(dem_t *d, double t_left, size_t *removed, err_t *e)
         double f = dragged ? exp(-t_left / tau) : 1.0, path = dragged ? tau * (1.0 - f) : t_left;
         for (size_t p = 0; p < n; p++) {
             if ((size_t)d->dep_root[p] != r) continue;
-            double *vp = d->dep_vel + 6 * p;
-            vp[0] = f * DEM_VX(d, p), vp[1] = f * DEM_VY(d, p), vp[2] = f * DEM_VZ(d, p);
-            vp[3] = DEM_WX(d, p), vp[4] = DEM_WY(d, p), vp[5] = DEM_WZ(d, p);
+            /* kept by original index: the spatial sort permutes the rows */
+            double *q = d->dep_vel + 9 * (size_t)d->id[p];
+            q[0] = f * DEM_VX(d, p), q[1] = f * DEM_VY(d, p), q[2] = f * DEM_VZ(d, p);
+            q[3] = DEM_WX(d, p), q[4] = DEM_WY(d, p), q[5] = DEM_WZ(d, p);
+            q[6] = path * v[0], q[7] = path * v[1], q[8] = path * v[2];
             double v2 = DEM_VX(d, p) * DEM_VX(d, p) + DEM_VY(d, p) * DEM_VY(d, p) +
                         DEM_VZ(d, p) * DEM_VZ(d, p);
             double w2 = DEM_WX(d, p) * DEM_WX(d, p) + DEM_WY(d, p) * DEM_WY(d, p) +
                         DEM_WZ(d, p) * DEM_WZ(d, p);
             d->diss[DEM_DISS_DEPART] += 0.5 * DEM_M(d, p) * v2 + 0.5 * w2 / DEM_INVI(d, p);
-            DEM_X(d, p) += path * v[0], DEM_Y(d, p) += path * v[1], DEM_Z(d, p) += path * v[2];
             put_at_rest(d, p);
             if (!fz[p]) d->nactive--, d->na_dead++;
             fz[p] = DEM_PINNED;
-            d->gone = 1;
+            d->ghost[d->id[p]] = 1;
             (*removed)++;
-            /* its contacts (inside the piece) stand, as when a grain sleeps */
-            for (int32_t q = d->nl.start[p]; q < d->nl.start[p + 1]; q++) {
-                int32_t w = d->nl.inc[q], k = w >> 1, other = w & 1 ? d->nl.pi[k] : d->nl.pj[k];
-                if (!fz[other]) continue;
-                d->pd[o][k] = d->pd[c][k];
-                d->ps[o][k] = d->ps[c][k];
-                d->pg[o][k] = d->pg[c][k];
-                d->pcross[k] = 0;
-                d->np_dead++;
-            }
-            d->wd[o][p] = d->wd[c][p];
-            d->wstate[o][p] = d->wstate[c][p];
-            d->wg[o][p] = d->wg[c][p];
-            d->wact[p] &= 1;
         }
     }
-    active_compact(d);
-    /* the pieces left their cells: a new list (their inner contacts kept) */
+    /* a new list without them (build_list leaves ghosts out) */
     return build_list(d, e);
 }
 
 void dem_depart_finish(dem_t *d)
 {
-    if (!d->dep_vel) return;
+    if (!d->ghost) return;
     for (size_t p = 0; p < d->n; p++) {
-        if (!d->frozen || d->frozen[p] != DEM_PINNED) continue;
-        const double *vp = d->dep_vel + 6 * p;
-        DEM_VX(d, p) = vp[0], DEM_VY(d, p) = vp[1], DEM_VZ(d, p) = vp[2];
-        DEM_WX(d, p) = vp[3], DEM_WY(d, p) = vp[4], DEM_WZ(d, p) = vp[5];
+        if (!d->ghost[d->id[p]]) continue;
+        const double *q = d->dep_vel + 9 * (size_t)d->id[p];
+        DEM_VX(d, p) = q[0], DEM_VY(d, p) = q[1], DEM_VZ(d, p) = q[2];
+        DEM_WX(d, p) = q[3], DEM_WY(d, p) = q[4], DEM_WZ(d, p) = q[5];
+        DEM_X(d, p) += q[6], DEM_Y(d, p) += q[7], DEM_Z(d, p) += q[8];
     }
 }
 

@@ -195,9 +195,10 @@ typedef struct {
     long n_slept;            /* 1, times an active grain was put back to rest */
     long events;             /* 1, contacts made or broken so far (force regime changes) */
     uint8_t *away;           /* 1, per grain (scene order): departed (dem_departed; NULL: none) */
-    double *dep_vel;         /* m/s, rad/s: velocity and spin of each removed grain at t_end (6 per
-                                grain; dem_depart) */
-    int gone;                /* 1, some grains were removed (dem_depart) */
+    uint8_t *ghost;          /* 1, per grain (original order): taken out by dem_depart (NULL: none) */
+    double *dep_vel;         /* m/s, rad/s, m: per grain (original order), its velocity and spin at
+                                t_end and its displacement from where it left to its place at t_end
+                                (9 each; dem_depart) */
     int32_t *dep_root;       /* 1, scratch of dem_departed: union-find parents (n + 1, the wall n) */
     double *dep_sum;         /* kg, kg m, kg m/s: scratch of dem_departed, 7 sums per root */
     uint8_t *dep_flag;       /* 1, scratch of dem_departed: per root, wall-linked or approached */
@@ -256,16 +257,18 @@ int dem_departed(dem_t *d, double *ekin_away, size_t *n_away, err_t *e);
  * -1 the wall), and unflags the pieces that are not clear. */
 int dem_departure_clear(dem_t *d, double t_left, int64_t *blocker);
 
-/* Take the flagged pieces out of the integration: each moves on rigidly to
- * where its centre of mass is t_left seconds later (a straight line, or the
- * drag's exponential for a piece of pile grains beyond the drag radius) and
- * is pinned there, at rest; its kinetic energy is booked as DEM_DISS_DEPART
- * and its velocity and spin at t_end kept for dem_depart_finish.  The list
- * is rebuilt.  *removed: the grains taken out. */
+/* Take the flagged pieces out of the scene: each becomes a ghost, pinned at
+ * rest where it is, in no pair of the neighbour list (build_list searches it
+ * far away), so nothing touches it.  Its kinetic energy and the potential
+ * energy of its inner contacts are booked as DEM_DISS_DEPART (the budget
+ * closes); its velocity and spin at t_end and its rigid displacement to
+ * where it will be then (a straight line, or the drag's exponential for a
+ * piece of pile grains beyond the drag radius) are kept for
+ * dem_depart_finish.  *removed: the grains taken out. */
 int dem_depart(dem_t *d, double t_left, size_t *removed, err_t *e);
 
-/* Give the removed grains back their velocities and spins at t_end (after
- * the last step, for the final state). */
+/* Move the ghosts to their places at t_end with their velocities and spins
+ * then (after the last step, for the final state). */
 void dem_depart_finish(dem_t *d);
 
 /* The shortest Hertz contact time among the live pairs (s; INFINITY when

@@ -796,18 +796,18 @@ static void test_departed(void)
     dem_diag(&d, &g0);
     CHECK(dem_depart(&d, 1e-6, &removed, &e) == ERR_OK && removed == 1, "one grain taken out");
     dem_diag(&d, &g1);
-    CHECK_CLOSE(DEM_Z(&d, q) - z0, 1e-6, 1e-9, 0, "it is moved on by its free flight: 1 m/s for "
-                "1 us is 1 um");
-    CHECK(d.frozen[q] == DEM_PINNED && DEM_VZ(&d, q) == 0.0 && d.nactive == 6,
-          "and pinned at rest, out of the integration (%zu active)", d.nactive);
+    CHECK(DEM_Z(&d, q) == z0 && d.frozen[q] == DEM_PINNED && DEM_VZ(&d, q) == 0.0 &&
+          d.nactive == 6, "it is taken out: pinned at rest where it left, out of the "
+          "integration (%zu active)", d.nactive);
     CHECK(fabs(g1.total - g0.total) < 1e-12 * 0.5 * m && g1.diss[DEM_DISS_DEPART] > 0.4 * m,
           "the energy budget closes: its kinetic energy is booked as departed (%.4g J of %.4g J)",
           g1.diss[DEM_DISS_DEPART], 0.5 * m);
     for (int k = 0; k < 100; k++) dem_step(&d, &e);
-    CHECK(DEM_Z(&d, q) - z0 == 1e-6 || fabs(DEM_Z(&d, q) - z0 - 1e-6) < 1e-15,
-          "it stays where it was put while the rest is integrated");
+    CHECK(DEM_Z(&d, q) == z0, "it stays put while the rest is integrated");
     dem_depart_finish(&d);
-    CHECK(DEM_VZ(&d, q) == 1.0, "its velocity at t_end is given back for the final state");
+    CHECK_CLOSE(DEM_Z(&d, q) - z0, 1e-6, 1e-9, 0, "at the end it is where its free flight "
+                "takes it: 1 m/s for 1 us is 1 um");
+    CHECK(DEM_VZ(&d, q) == 1.0, "with its velocity at t_end");
     dem_free(&d);
     /* caught up: 0 rises at 1 m/s, 1 below it at 3 m/s (held back: within the
      * skin of grain 2, at rest beside it, off the line) */
@@ -823,6 +823,27 @@ static void test_departed(void)
         CHECK(dem_departure_clear(&d, 1e-5, &who) == 0 && who == 1,
               "the faster grain behind would catch it up within 10 us: not clear (blocker "
               "%lld)", (long long)who);
+        dem_free(&d);
+    }
+    /* a bonded pair flying off as one piece: its inner contact goes with it
+     * (energy booked, no pair left in the list), and it lands rigidly */
+    {
+        double pb[6] = {0, 0, 20e-6,   0, 0, 20e-6 + 2 * r - deq}, vb[6] = {0, 0, 2.0, 0, 0, 2.0};
+        CHECK(dem_init(&d, 2, pb, vb, NULL, rad, mass, NULL, &cm, &par, &e) == ERR_OK,
+              "flying pair set up");
+        dem_diag(&d, &g0);
+        dem_departed(&d, &ek, &na, &e);
+        dem_depart(&d, 1e-6, &removed, &e);
+        dem_diag(&d, &g1);
+        CHECK(na == 2 && removed == 2 && d.nl.np == 0 && g1.contacts == 0,
+              "the pair departs as one piece and leaves no pair in the list (%zu pairs)",
+              d.nl.np);
+        CHECK(fabs(g1.total - g0.total) < 1e-9 * fabs(g0.total),
+              "the budget closes with its contact's energy booked too (%.3g J of %.3g J)",
+              g1.total - g0.total, g0.total);
+        dem_depart_finish(&d);
+        CHECK_CLOSE(fabs(DEM_Z(&d, 1) - DEM_Z(&d, 0)), 2 * r - deq, 1e-12, 0,
+                    "it lands rigidly (the same distance between the two)");
         dem_free(&d);
     }
     /* a pile grain beyond the drag radius flies on under the drag:
