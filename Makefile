@@ -80,7 +80,7 @@ $(shell mkdir -p $(BUILD); [ "$$(cat $(BUILD)/flags.stamp 2>/dev/null)" = '$(FLA
   echo '$(FLAGS_ID)' > $(BUILD)/flags.stamp)
 endif
 ALL_CFLAGS = -std=c11 -D_XOPEN_SOURCE=700 $(CFLAGS) $(SAN_FLAGS) $(WARN) -fopenmp -MMD -MP \
-             -Isrc $(shell pkg-config --cflags $(PKGS))
+             $(LAYER_INC) $(shell pkg-config --cflags $(PKGS))
 LDLIBS = $(shell pkg-config --libs $(PKGS)) -lhdf5_hl -fopenmp -lm
 
 # The git description travels to programs through the environment, so that a
@@ -89,13 +89,18 @@ export DUSTRIM_GIT := $(shell git describe --always --dirty 2>/dev/null || echo 
 VERSION := $(shell cat VERSION)
 # It is also written to build/git-describe (only when it changed; nothing
 # depends on it), where a program run outside make finds it beside its
-# executable (cli_git_recorded in src/cli.c; an installed one reads
+# executable (cli_git_recorded in src/core/cli.c; an installed one reads
 # PREFIX/share/dustrim/git): provenance outside make without compiling the
 # description in, so a commit still rebuilds and reruns nothing.
 GIT_RECORD := $(BUILD)/git-describe
 $(shell mkdir -p $(BUILD) && { [ "$$(cat $(GIT_RECORD) 2>/dev/null)" = "$(DUSTRIM_GIT)" ] || echo "$(DUSTRIM_GIT)" > $(GIT_RECORD); })
 
-LIB_SRC := $(sort $(wildcard src/*.c))
+# The library's sources sit in one folder per layer (src/LAYER/*.c; which
+# layer may include which: docs/layers.md).  Every layer folder is on the
+# include path, so that a file names a header by its module alone.
+LAYERS := $(filter-out prog,$(notdir $(patsubst %/,%,$(sort $(dir $(wildcard src/*/*.c))))))
+LAYER_INC := $(patsubst %,-Isrc/%,$(LAYERS))
+LIB_SRC := $(sort $(foreach l,$(LAYERS),$(wildcard src/$(l)/*.c)))
 LIB_OBJ := $(patsubst src/%.c,$(OBJ)/%.o,$(LIB_SRC))
 LIB := $(BUILD)/libdustrim.a
 PROG_SRC := $(sort $(wildcard src/prog/*.c))
@@ -107,8 +112,8 @@ $(OBJ)/%.o: src/%.c $(BUILD)/flags.stamp | $(DEPS_STAMP)
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) -c $< -o $@
 
-$(OBJ)/h5io.o: VERSION
-$(OBJ)/h5io.o: ALL_CFLAGS += -DDUSTRIM_VERSION='"$(VERSION)"'
+$(OBJ)/core/h5io.o: VERSION
+$(OBJ)/core/h5io.o: ALL_CFLAGS += -DDUSTRIM_VERSION='"$(VERSION)"'
 
 $(LIB): $(LIB_OBJ)
 	@rm -f $@
@@ -148,7 +153,7 @@ $(BUILD)/fuzz/replay-%: tests/fuzz/fuzz_%.c tests/fuzz/replay.c $(LIB)
 $(BUILD)/fuzz/fuzz-%: tests/fuzz/fuzz_%.c $(LIB_SRC) VERSION | $(DEPS_STAMP)
 	@mkdir -p $(@D)
 	$(FUZZ_CC) -std=c11 -D_XOPEN_SOURCE=700 -DDUSTRIM_VERSION='"$(VERSION)"' -g -O1 -fopenmp \
-	  -fsanitize=fuzzer,address,undefined -Isrc $(shell pkg-config --cflags $(PKGS)) \
+	  -fsanitize=fuzzer,address,undefined $(LAYER_INC) $(shell pkg-config --cflags $(PKGS)) \
 	  $< $(LIB_SRC) $(LDLIBS) -o $@
 
 -include $(shell find $(BUILD) -name '*.d' -type f 2>/dev/null)

@@ -70,7 +70,7 @@ else bad "programs the docs name that do not exist: $(echo $errs)"; fi
 # Exit statuses: the programs exit 0 (ok), 1 (runtime failure) or 2 (bad
 # input) (src/err.h); engine run statuses 3-6 are the DEM_FAIL_* codes
 # (src/dem.h) and live in the record's status column.
-codes=$(grep -oE 'DEM_FAIL_[A-Z]+ = [0-9]+' src/dem.h | awk '{print $3}' | tr '\n' ' ')
+codes=$(grep -oE 'DEM_FAIL_[A-Z]+ = [0-9]+' src/engine/dem.h | awk '{print $3}' | tr '\n' ' ')
 errs=$(grep -noiE "exit(s|ed)?( with)?( status)?( code)? [0-9]+|exit status: [0-9]+" "${DOCS[@]}" |
   awk -F: '{n = $NF; sub(/.* /, "", n); if (n + 0 > 2) print $1 ":" $2 ": " $3}')
 if [ -z "$errs" ]; then ok "every exit status the docs claim is 0, 1 or 2 (src/err.h)"
