@@ -14,7 +14,7 @@
 # It reads the two libraries, the engine's configuration (collide.conf and
 # the material file it names) and the campaign's (campaign.conf), and
 # writes K shard files $(DATA)/collisions/shard-K.h5 (schema dustrim-shard:
-# one record per collision, src/record.h).  Shards are independent make
+# one record per collision, src/formats/record.h).  Shards are independent make
 # targets: `make -j2` runs two side by side; on a cluster each is one job of
 # an array.  An interrupted shard keeps its finished collisions in
 # shard-K.h5.part and resumes from there when make runs again.
@@ -25,7 +25,7 @@
 SHARDS := $(foreach k,$(SHARD_IDS),$(DATA)/collisions/shard-$(k).h5)
 COLLIDE_PLAN := $(DATA)/collisions/plan.txt
 
-# The plan: every collision priced by the cost model (src/cost.h, the file
+# The plan: every collision priced by the cost model (src/campaign/cost.h, the file
 # campaign.cost_model names) and given to a shard, longest predicted first
 # onto the least loaded shard (campaign.balance = cost), so that the shards
 # end together and the campaign's wall time on P cores approaches its CPU

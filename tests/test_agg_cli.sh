@@ -101,7 +101,7 @@ expect_fail 1 "no/such/dir/t\.dat: cannot write into folder" "unwritable table" 
 expect_fail 1 "cannot create folder" "no folder for the default table" -- --config $SMOKE -o "$T/no/such/p.h5"
 
 # a failure after the build (the output name is taken by a folder): exit 2
-# (the user's to fix, src/ofile.h), the last line names the file, and
+# (the user's to fix, src/core/ofile.h), the last line names the file, and
 # neither the table nor a temporary is left
 rm -rf "$T/out"; mkdir -p "$T/out/taken.h5"
 "$P" --config $SMOKE -o "$T/out/taken.h5" --table "$T/out/t.dat" 2> "$T/stderr"; st=$?

@@ -1,4 +1,4 @@
-/* The cost model (src/cost.h): the fit recovers known coefficients from
+/* The cost model (src/campaign/cost.h): the fit recovers known coefficients from
  * synthetic records, the held-out score is what it says, the prediction is
  * the lognormal mean, LPT and the makespan give known answers, the model
  * file round-trips, and bad inputs are refused. */

@@ -1,5 +1,5 @@
 /* test_design: the campaign's stratified sampling design in log KE and its
- * design weights (src/design.h).
+ * design weights (src/campaign/design.h).
  *
  * The central check (issue 13): a stratified campaign, reweighted to the
  * log-uniform speed law, recovers an unstratified campaign's binned means

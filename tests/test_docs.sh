@@ -36,7 +36,7 @@ else bad "keys the docs name that no program has: $(echo $errs)"; fi
 
 # Options: an option after `dustrim-X` on the same line (in one code span or
 # command line) must be in X's --help, or be one every program takes
-# (src/cli.h: --help, --version, --config, --config-doc, --set); any other
+# (src/core/cli.h: --help, --version, --config, --config-doc, --set); any other
 # option must be some program's, or one of these other tools'.
 global=" --help --version --config --config-doc --set "
 # debootstrap, git describe, h5diff, sbatch, apt-get, test_grow's own, the README's placeholder
@@ -68,12 +68,12 @@ if [ -z "$errs" ]; then ok "every dustrim-NAME in the docs is a program or a sch
 else bad "programs the docs name that do not exist: $(echo $errs)"; fi
 
 # Exit statuses: the programs exit 0 (ok), 1 (runtime failure) or 2 (bad
-# input) (src/err.h); engine run statuses 3-6 are the DEM_FAIL_* codes
-# (src/dem.h) and live in the record's status column.
+# input) (src/core/err.h); engine run statuses 3-6 are the DEM_FAIL_* codes
+# (src/engine/dem.h) and live in the record's status column.
 codes=$(grep -oE 'DEM_FAIL_[A-Z]+ = [0-9]+' src/engine/dem.h | awk '{print $3}' | tr '\n' ' ')
 errs=$(grep -noiE "exit(s|ed)?( with)?( status)?( code)? [0-9]+|exit status: [0-9]+" "${DOCS[@]}" |
   awk -F: '{n = $NF; sub(/.* /, "", n); if (n + 0 > 2) print $1 ":" $2 ": " $3}')
-if [ -z "$errs" ]; then ok "every exit status the docs claim is 0, 1 or 2 (src/err.h)"
+if [ -z "$errs" ]; then ok "every exit status the docs claim is 0, 1 or 2 (src/core/err.h)"
 else bad "exit statuses no program has: $(echo $errs)"; fi
 errs=$(grep -noE "status [3-9]" "${DOCS[@]}" | while IFS=: read -r f l s; do
   c=${s#status }; [[ " $codes " == *" $c "* ]] || echo "$f:$l: $s"; done)

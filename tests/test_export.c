@@ -47,7 +47,7 @@ static void write_collision(const char *path)
     h5io_attr_f64(&f, "/frames/mid", "time", 1.5e-6, &e);
     h5io_attr_f64(&f, "/", "chondrule_radius", RCH, &e);
     h5io_attr_f64(&f, "/", "pile_radius", 50 * UM, &e);
-    /* what the outcome analysis reads besides (src/outcome.h); no /frames/first_contact:
+    /* what the outcome analysis reads besides (src/analysis/outcome.h); no /frames/first_contact:
      * the reference is the initial state */
     h5io_group(&f, "/final", "f", &e);
     h5io_write(&f, "/final/position", H5IO_F64, 2, d3, pm, "m", "p", &e);

@@ -7,7 +7,6 @@
 #include <string.h>
 #include <sys/stat.h>
 
-#include "dem.h"
 #include "stats.h"
 
 #define P(field) offsetof(stats_params, field)
@@ -765,10 +764,10 @@ int stats_summarise(const stats_params *p, const record_t *rows, size_t n, stats
             /* never dropped silently: counted by kind (a stop at high KE
              * biases the high-energy bins) */
             s->excluded++;
-            int k = r->status == DEM_FAIL_NAN       ? STATS_STOP_NAN
-                    : r->status == DEM_FAIL_OVERLAP ? STATS_STOP_OVERLAP
-                    : r->status == DEM_FAIL_DT      ? STATS_STOP_DT
-                    : r->status == DEM_FAIL_ENERGY  ? STATS_STOP_ENERGY
+            int k = r->status == RECORD_STOP_NAN       ? STATS_STOP_NAN
+                    : r->status == RECORD_STOP_OVERLAP ? STATS_STOP_OVERLAP
+                    : r->status == RECORD_STOP_DT      ? STATS_STOP_DT
+                    : r->status == RECORD_STOP_ENERGY  ? STATS_STOP_ENERGY
                                                     : STATS_STOP_OTHER;
             s->stops[k]++;
             if (!(r->ke <= s->stop_ke_max)) s->stop_ke_max = r->ke;

@@ -183,7 +183,7 @@ typedef void (*stats_macro_hook)(void *ctx, FILE *f);
 int stats_write_macros(const stats_params *p, const stats_summary *s, int synthetic,
                        stats_macro_hook extra, void *ctx, const char *path, err_t *e);
 
-/* Text output helpers: open a locked unique temporary (src/ofile.h); close,
+/* Text output helpers: open a locked unique temporary (src/core/ofile.h); close,
  * check and rename. */
 int stats_text_open(ofile_t *o, const char *path, FILE **f, err_t *e);
 int stats_text_commit(ofile_t *o, err_t *e);

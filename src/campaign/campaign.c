@@ -265,6 +265,10 @@ int campaign_record_result(const outcome_params *op, const collide_params *P,
     rec->cpu_s = res->cpu_s;
     rec->particle_steps = res->particle_steps;
     rec->energy_error = res->energy_error;
+    _Static_assert((int)RECORD_OK == DEM_OK && (int)RECORD_STOP_NAN == DEM_FAIL_NAN &&
+                       (int)RECORD_STOP_OVERLAP == DEM_FAIL_OVERLAP &&
+                       (int)RECORD_STOP_DT == DEM_FAIL_DT && (int)RECORD_STOP_ENERGY == DEM_FAIL_ENERGY,
+                   "the record's status codes are the engine's failure codes");
     rec->status = res->status;
     rec->retries = res->retries;
     if (res->status != 0) {

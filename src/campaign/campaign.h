@@ -60,13 +60,13 @@ typedef struct {
     char strata_counts[CONF_STR_MAX]; /* 1, collisions per stratum as written, or "none" */
     design_t design;          /* the sampling design derived from the above (design.h) */
     char balance[CONF_STR_MAX];    /* "cost" (LPT on predicted costs) or "interleave" */
-    char cost_model[CONF_STR_MAX]; /* path of the cost model file (src/cost.h) */
+    char cost_model[CONF_STR_MAX]; /* path of the cost model file (src/campaign/cost.h) */
     /* [outcome] */
     outcome_params outcome;
 } campaign_params;
 
 /* The schema of campaign.conf: the [campaign] keys plus the [outcome] keys
- * of src/outcome.h shifted into campaign_params.outcome.  The keys live in
+ * of src/analysis/outcome.h shifted into campaign_params.outcome.  The keys live in
  * the caller's keyset. */
 #define CAMPAIGN_MAX_KEYS 64
 typedef struct {
@@ -157,7 +157,7 @@ int campaign_plan_read(const char *path, const char *hash, const campaign_params
 void campaign_plan_free(campaign_plan *pl);
 
 /* Price every collision of the campaign with the cost model M
- * (src/cost.h): mean[i] and sd[i] in s, and the range of log10 nominal
+ * (src/campaign/cost.h): mean[i] and sd[i] in s, and the range of log10 nominal
  * work met (wmin, wmax; for the extrapolation warning). */
 int campaign_price(const campaign_params *C, const collide_params *P, const material_t *mat,
                    const piles_t *piles, const projectiles_t *proj, const cost_model *M,

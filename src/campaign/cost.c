@@ -44,7 +44,7 @@ conf_schema cost_schema(void)
 {
     conf_schema s = {"cost",
                      "Written by `dustrim-cost --fit`, read by `dustrim-cost` (plan, estimate): "
-                     "the per-collision CPU cost model (src/cost.h, docs/pipeline.md).",
+                     "the per-collision CPU cost model (src/campaign/cost.h, docs/pipeline.md).",
                      cost_keys, sizeof cost_keys / sizeof cost_keys[0]};
     return s;
 }
@@ -66,7 +66,7 @@ int cost_save(const char *path, const cost_model *M, err_t *e)
     FILE *f = fopen(tmp, "w");
     int ok = f != NULL;
     if (ok) {
-        ok = fprintf(f, "# dustrim cost model (src/cost.h); written by dustrim-cost --fit\n%s",
+        ok = fprintf(f, "# dustrim cost model (src/campaign/cost.h); written by dustrim-cost --fit\n%s",
                      text) > 0;
         ok = (fclose(f) == 0) && ok;
     }

@@ -9,7 +9,7 @@
  *  - No wall-clock times are stored and HDF5's object time stamps are off, so
  *    the same configuration and seed give byte-identical files.
  *  - Writes go to a unique temporary "<path>.tmp-XXXXXX" under an advisory
- *    lock on path (src/ofile.h: a second writer of the same output waits)
+ *    lock on path (src/core/ofile.h: a second writer of the same output waits)
  *    and are renamed onto path by h5io_commit; a failed or aborted write
  *    leaves nothing under path.  The file is built in memory (HDF5's core
  *    driver) and written out by h5io_commit in one checked write, so a

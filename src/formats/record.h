@@ -55,9 +55,16 @@ typedef struct {
     double cpu_s;             /* s, CPU time of the collision */
     double particle_steps;    /* 1, sum over steps of active particles */
     double energy_error;      /* 1, |energy budget residual| / impact KE */
-    int64_t status;           /* 1, 0 ok, otherwise the engine's failure code */
+    int64_t status;           /* 1, RECORD_OK, otherwise the engine's failure code (RECORD_STOP_*) */
     int64_t retries;          /* 1, reruns at half the timestep after safety stops (model.dt_retries) */
 } record_t;
+
+/* The status column's codes: the engine's safety stops (DEM_FAIL_* of
+ * src/engine/dem.h, equal by the compile-time assertions of
+ * src/campaign/campaign.c, which fills the column), named here so that the
+ * analysis reads the record without the engine's header (docs/layers.md). */
+enum { RECORD_OK = 0, RECORD_STOP_NAN = 3, RECORD_STOP_OVERLAP = 4, RECORD_STOP_DT = 5,
+       RECORD_STOP_ENERGY = 6 };
 
 typedef enum { RECORD_I64, RECORD_F64 } record_kind;
 

@@ -79,7 +79,7 @@ static const conf_key grow_keys[] = {
     K("rim", "angle_max", CONF_REAL, "rad", "0.5235987755982988", 0, 1.5707963267948966, NULL,
       angle_max, "largest incidence angle (paper's campaign: 30 degrees)"),
     K("predictor", "name", CONF_STR, "", "constant", 0, 0, NULL, predictor,
-      "collision-outcome predictor (src/predict.h table; 'forest' once it exists); "
+      "collision-outcome predictor (src/learn/predict.h table; 'forest' once it exists); "
       "--predictor overrides"),
     K("predictor", "dmass", CONF_REAL, "kg", "1e-12", -1e-6, 1e-6, NULL, const_dmass,
       "constant predictor: rim mass change per collision (1e-12 kg = 1 ng)"),
@@ -598,7 +598,7 @@ fail:
 
 typedef struct {
     FILE *f;                /* stream on the output's temporary */
-    ofile_t out;            /* locked unique temporary (src/ofile.h) */
+    ofile_t out;            /* locked unique temporary (src/core/ofile.h) */
 } grow_table;
 
 static int grow_table_open(grow_table *t, const char *dir, const char *name, err_t *e)

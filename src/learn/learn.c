@@ -811,7 +811,7 @@ fail:
     return st;
 }
 
-/* Text outputs go through a locked unique temporary (src/ofile.h). */
+/* Text outputs go through a locked unique temporary (src/core/ofile.h). */
 static int text_open(const char *path, FILE **fp, ofile_t *o, err_t *e)
 {
     ERR_TRY(ofile_open(o, path, e));

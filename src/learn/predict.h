@@ -2,7 +2,7 @@
  * table of named predictors (grow.conf [predictor] name, or --predictor).
  *
  * Given the features of one collision -- the same ones the forest is trained
- * on (src/record.h; predict_features_from_record maps a record row) -- a
+ * on (src/formats/record.h; predict_features_from_record maps a record row) -- a
  * predictor says whether the rim gains or loses mass and by how much, and how
  * the rim's thickness and porosity change.
  *

@@ -69,7 +69,7 @@ static int lammps_scene(const char *from, const char *path, long nt, err_t *e)
     char p1[4200], p2[4200];
     snprintf(p1, sizeof p1, "%s.data", path);
     snprintf(p2, sizeof p2, "%s.coeff", path);
-    ofile_t od, oc; /* locked unique temporaries, renamed at the end (src/ofile.h) */
+    ofile_t od, oc; /* locked unique temporaries, renamed at the end (src/core/ofile.h) */
     int have_d = !st && ofile_open(&od, p1, e) == ERR_OK;
     int have_c = have_d && ofile_open(&oc, p2, e) == ERR_OK;
     if (!st && !have_c) st = e->code;

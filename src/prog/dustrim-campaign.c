@@ -1,7 +1,7 @@
 /* dustrim-campaign: the collide stage.  Runs (or resumes) shard k of the
  * collision campaign: draws each collision's pile, projectile, speed, angle
- * and aim point (src/campaign.h), integrates it with the engine
- * (src/collide.h), analyses the outcome (src/outcome.h) and writes one
+ * and aim point (src/campaign/campaign.h), integrates it with the engine
+ * (src/engine/collide.h), analyses the outcome (src/analysis/outcome.h) and writes one
  * record per collision to an HDF5 shard (schema dustrim-shard v1). */
 #include <math.h>
 #include <stdio.h>

@@ -272,7 +272,7 @@ static int collision(const opts *o, err_t *e)
     }
     ERR_TRY_GOTO(st, h5io_group(&f, "/diagnostics", "time series every run.diag_every steps", e), fail);
     ERR_TRY_GOTO(st, write_series(&f, &r, e), fail);
-    /* the record as the campaign writes it (src/campaign.c): inputs as
+    /* the record as the campaign writes it (src/campaign/campaign.c): inputs as
      * campaign_draw fills them, then campaign_record_result */
     record_t row;
     memset(&row, 0, sizeof row);

@@ -1,5 +1,5 @@
 /* dustrim-cost: the campaign's price before it runs (issue 17).
- *   --fit        fit the per-collision cost model (src/cost.h) to the records
+ *   --fit        fit the per-collision cost model (src/campaign/cost.h) to the records
  *                of earlier runs and write the model file;
  *   --estimate   print the predicted CPU hours and the wall time on N cores;
  *   --status     one line for the whole campaign (all shards, checkpoints
@@ -95,7 +95,7 @@ static void usage(void)
            "where RUN is --config collide.conf --campaign campaign.conf --piles piles.h5\n"
            "  --projectiles projectiles.h5 [--model cost.conf (default: campaign.cost_model)]\n\n"
            "--fit reads each training run's collide.conf (CONFDIR), piles.h5, projectiles.h5\n"
-           "and collisions/shard-*.h5 (DATADIR), fits the cost model (src/cost.h) with every\n"
+           "and collisions/shard-*.h5 (DATADIR), fits the cost model (src/campaign/cost.h) with every\n"
            "%dth record held out and writes it (the plan: dustrim-campaign --make-plan).\n"
            "--estimate prints\n"
            "the CPU hours and the wall time on each core count, without running anything.\n"

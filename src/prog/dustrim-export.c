@@ -4,7 +4,7 @@
  *   dustrim-export [--config export.conf] [--set export.frame=end] [--campaign campaign.conf]
  *                  -o STEM COLLISION.h5
  *   dustrim-export --list COLLISION.h5     print the stored frames and times
- * writes STEM.h5, STEM.xdmf and STEM.dump (src/export.h).
+ * writes STEM.h5, STEM.xdmf and STEM.dump (src/render/export.h).
  */
 #include <stddef.h>
 #include <stdio.h>

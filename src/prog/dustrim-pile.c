@@ -1,5 +1,5 @@
 /* dustrim-pile: build the library of porous dust piles (rim patches) on the
- * chondrule surface by ballistic deposition (src/deposit.h, docs/piles.md)
+ * chondrule surface by ballistic deposition (src/pack/deposit.h, docs/piles.md)
  * and write data/RUN/piles.h5 (docs/data.md) and a text table for gnuplot.
  *
  * Pile k uses method methods[k mod M] of the configured cycle and its own
@@ -181,7 +181,7 @@ static double spread(long j)
 }
 
 /* Can we create a file next to path (a probe: the output's lock and a
- * unique temporary, removed again; src/ofile.h)? */
+ * unique temporary, removed again; src/core/ofile.h)? */
 static int probe_writable(const char *path, const char *what, err_t *e)
 {
     ofile_t probe;

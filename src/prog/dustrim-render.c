@@ -64,7 +64,7 @@ typedef struct {
 #define F(field) offsetof(rc, field)
 static const conf_key rc_keys[] = {
     {"render", "backend", CONF_STR, "", "osmesa", 0, 0, "osmesa", R(backend),
-     "off-screen GL back end (src/glctx.c table)"},
+     "off-screen GL back end (src/render/glctx.c table)"},
     {"render", "method", CONF_STR, "", "impostor", 0, 0, "impostor|mesh", R(method),
      "sphere drawing: ray-cast impostor quads, or instanced triangle meshes"},
     {"render", "width", CONF_INT, "px", "800", 16, 8192, NULL, R(width), "panel width"},
@@ -299,7 +299,7 @@ static double nice_length(double max)
     return p;
 }
 
-/* Text written to a locked unique temporary and renamed (src/ofile.h). */
+/* Text written to a locked unique temporary and renamed (src/core/ofile.h). */
 static int write_text(const char *path, const char *text, err_t *e)
 {
     ofile_t out;

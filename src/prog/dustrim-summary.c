@@ -224,7 +224,7 @@ int main(int argc, char **argv)
     int done;
     if (parse(argc, argv, &o, &done, &e)) return cli_fail(PROG, &e);
     if (done) return 0;
-    ofile_t out; /* a locked unique temporary, renamed onto o.out (src/ofile.h) */
+    ofile_t out; /* a locked unique temporary, renamed onto o.out (src/core/ofile.h) */
     if (ofile_open(&out, o.out, &e)) return cli_fail(PROG, &e);
     int st = write_macros(&o, out.fp, &e);
     if (st == ERR_OK) st = ofile_commit(&out, &e);

@@ -469,7 +469,7 @@ fail:
 
 static int write_table(const char *path, const state_t *S, err_t *e)
 {
-    ofile_t out; /* a locked unique temporary, renamed onto path (src/ofile.h) */
+    ofile_t out; /* a locked unique temporary, renamed onto path (src/core/ofile.h) */
     ERR_TRY(ofile_open(&out, path, e));
     FILE *f = out.fp;
     fprintf(f, "# dustrim-tradeoff: one row per setting (row 0 the reference)\n"
@@ -491,7 +491,7 @@ static int write_table(const char *path, const state_t *S, err_t *e)
 
 static int write_runs(const char *path, const state_t *S, err_t *e)
 {
-    ofile_t out; /* a locked unique temporary, renamed onto path (src/ofile.h) */
+    ofile_t out; /* a locked unique temporary, renamed onto path (src/core/ofile.h) */
     ERR_TRY(ofile_open(&out, path, e));
     FILE *f = out.fp;
     fprintf(f, "# dustrim-tradeoff: one row per run (setting 0 the reference)\n"
@@ -535,7 +535,7 @@ static void tex_num(double x, int sig, char *buf, size_t n)
 static int write_macros(const char *path, const state_t *S, err_t *e)
 {
     char b[128];
-    ofile_t out; /* a locked unique temporary, renamed onto path (src/ofile.h) */
+    ofile_t out; /* a locked unique temporary, renamed onto path (src/core/ofile.h) */
     ERR_TRY(ofile_open(&out, path, e));
     FILE *f = out.fp;
     const tradeoff_summary *def = &S->sum[1];

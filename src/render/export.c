@@ -138,7 +138,7 @@ done:
     return st;
 }
 
-/* Open a text output (a locked unique temporary, src/ofile.h). */
+/* Open a text output (a locked unique temporary, src/core/ofile.h). */
 static FILE *text_open(const char *path, ofile_t *o, err_t *e)
 {
     return ofile_open(o, path, e) == ERR_OK ? o->fp : NULL;

@@ -78,7 +78,7 @@ int image_write_png(const image_t *im, const char *path, err_t *e)
     png_job j = {0};
     j.row = err_malloc(e, (size_t)im->width, 3, "PNG row");
     if (!j.row) return ERR_RUNTIME;
-    ofile_t out; /* a locked unique temporary, renamed onto path (src/ofile.h) */
+    ofile_t out; /* a locked unique temporary, renamed onto path (src/core/ofile.h) */
     if (ofile_open(&out, path, e) != ERR_OK) {
         free(j.row);
         return e->code;

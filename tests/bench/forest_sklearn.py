@@ -26,7 +26,7 @@ from sklearn.model_selection import GridSearchCV, PredefinedSplit, cross_val_sco
 KG_TO_NG = 1e12
 M_TO_UM = 1e6
 
-# name, target column, rows, display scale, display unit (as in src/learn.c)
+# name, target column, rows, display scale, display unit (as in src/learn/learn.c)
 MODELS = [
     ("gain_loss", "gain", "balanced", 1.0, "1"),
     ("dmass_gain", "dmass", "gain", KG_TO_NG, "ng"),
