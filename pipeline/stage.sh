@@ -28,7 +28,13 @@ if ! flock -n 9; then
   echo "stage.sh: $first: another make is running this stage; waiting for it" >&2
   flock 9
 fi
-sums=$(for p in $prereqs; do [ -f "$p" ] && sha256sum "$p"; done)
+# Files are compared by content; a folder among the prerequisites (it exists,
+# make checked its time stamp) is not compared; one that does not exist at
+# all is an error, not a silent exit.
+sums=$(for p in $prereqs; do
+  if [ -f "$p" ]; then sha256sum "$p"
+  elif [ ! -e "$p" ]; then echo "stage.sh: $first: prerequisite $p does not exist" >&2; exit 2; fi
+done)
 if [ -f "$record" ] && [ "$sums" = "$(cat "$record")" ]; then
   all=1
   for o in $outputs; do [ -e "$o" ] || all=0; done

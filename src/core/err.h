@@ -4,7 +4,8 @@
  * ERR_INPUT) and, on failure, writes one line into the caller's err_t.  Only a
  * program's main() prints the message and exits; library code never does.
  * Status codes double as process exit codes: 0 success, 1 runtime failure,
- * 2 bad input (design.md, "Every program").
+ * 2 bad input (README.md and docs/config.md; tests/test_docs.sh checks that
+ * every exit status the docs claim is one of these).
  */
 #ifndef DUSTRIM_ERR_H
 #define DUSTRIM_ERR_H

@@ -251,7 +251,7 @@ static int find_split(const fit_ctx *c, tree_ws *w, gsl_rng *rng, size_t a, size
     return found;
 }
 
-static int grow_tree(const fit_ctx *c, long tree, forest_tree *out, double *imp, err_t *e)
+static int forest_fit_tree(const fit_ctx *c, long tree, forest_tree *out, double *imp, err_t *e)
 {
     const forest_params *p = c->p;
     const size_t n = c->n, F = c->F, K = c->K;
@@ -467,7 +467,8 @@ int forest_train(forest_model *m, const char *name, const forest_params *p, cons
     fit_ctx c = {&m->p, n, F, m->n_out, Xc, y, sorted,
                  p->task == FOREST_REGRESSOR ? ysum / (double)n : 0.0, seed, stage};
 #pragma omp parallel for schedule(dynamic, 1)
-    for (long t = 0; t < T; t++) tst[t] = grow_tree(&c, t, &m->trees[t], imp + (size_t)t * F, &terr[t]);
+    for (long t = 0; t < T; t++)
+        tst[t] = forest_fit_tree(&c, t, &m->trees[t], imp + (size_t)t * F, &terr[t]);
     for (long t = 0; t < T; t++)
         if (tst[t]) {
             *e = terr[t];
