@@ -105,6 +105,11 @@ LIB_OBJ := $(patsubst src/%.c,$(OBJ)/%.o,$(LIB_SRC))
 LIB := $(BUILD)/libdustrim.a
 PROG_SRC := $(sort $(wildcard src/prog/*.c))
 PROGS := $(patsubst src/prog/%.c,$(BIN)/%,$(PROG_SRC))
+# Test-only programs (tests/prog/: synthetic shards, a synthetic outcome
+# table, a synthetic collision file), run by the tests and by the stand-in
+# rules of tests/synthetic.mk; built beside the programs, never installed.
+TEST_PROG_SRC := $(sort $(wildcard tests/prog/*.c))
+TEST_PROGS := $(patsubst tests/prog/%.c,$(BIN)/%,$(TEST_PROG_SRC))
 TEST_SRC := $(sort $(wildcard tests/test_*.c))
 TESTS := $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
 
@@ -124,6 +129,14 @@ $(OBJ)/prog/%.o: src/prog/%.c $(BUILD)/flags.stamp | $(DEPS_STAMP)
 	$(CC) $(ALL_CFLAGS) -c $< -o $@
 
 $(BIN)/%: $(OBJ)/prog/%.o $(LIB)
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) $< $(LIB) $(LDLIBS) -o $@
+
+$(OBJ)/tests/prog/%.o: tests/prog/%.c $(BUILD)/flags.stamp | $(DEPS_STAMP)
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) -c $< -o $@
+
+$(TEST_PROGS): $(BIN)/%: $(OBJ)/tests/prog/%.o $(LIB)
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) $< $(LIB) $(LDLIBS) -o $@
 
@@ -159,16 +172,20 @@ $(BUILD)/fuzz/fuzz-%: tests/fuzz/fuzz_%.c $(LIB_SRC) VERSION | $(DEPS_STAMP)
 -include $(shell find $(BUILD) -name '*.d' -type f 2>/dev/null)
 
 .PHONY: programs tests
-## programs: build every program (build/bin)
+## programs: build every program (build/bin; with the test-only ones of tests/prog)
 ## tests: build every test program (build/tests)
-programs: $(PROGS)
-tests: $(TESTS)
+programs: $(PROGS) $(TEST_PROGS)
+tests: $(TESTS) $(TEST_PROGS)
 
 # ---------------------------------------------------------------------------
 # The pipeline stages, one file each, in pipeline order.
 CONF := pipeline/config/$(RUN)
 DATA := data/$(RUN)
 FIG := figures/$(RUN)
+# The stand-ins of tests/synthetic.mk (synthetic shards for the stats stage
+# with STATS_SYNTHETIC=1, the synthetic collision for render) come first:
+# they set the stats stage's input before pipeline/3-stats.mk reads it.
+include tests/synthetic.mk
 include $(sort $(wildcard pipeline/[0-9]*.mk))
 include pipeline/cluster.mk
 
@@ -197,7 +214,7 @@ smoke:
 # The tests build the smoke paper and compile the paper's preamble, so the
 # TeX set is checked (and installed as root) first, as for the paper itself.
 # (tests/h5edit damages HDF5 files for tests/test_bad_input.sh)
-check: $(PROGS) $(TESTS) $(BUILD)/tests/h5edit $(FUZZ_REPLAY) | $(TEX_STAMP) $(CHECK_STAMP)
+check: $(PROGS) $(TEST_PROGS) $(TESTS) $(BUILD)/tests/h5edit $(FUZZ_REPLAY) | $(TEX_STAMP) $(CHECK_STAMP)
 	@tests/run.sh $(TESTS) $(sort $(wildcard tests/test_*.sh))
 
 ## check-fresh: make check and make smoke on a bare Debian 12 (debootstrap, root; tests/check_fresh.sh)
@@ -220,7 +237,7 @@ fuzz: $(patsubst %,$(BUILD)/fuzz/fuzz-%,$(FUZZ_NAMES))
 	done
 
 ## check-unit: the unit tests and the bad-input suite only (CI runs it with SANITIZE=1)
-check-unit: $(PROGS) $(TESTS) $(BUILD)/tests/h5edit
+check-unit: $(PROGS) $(TEST_PROGS) $(TESTS) $(BUILD)/tests/h5edit
 	@tests/run.sh $(TESTS) tests/test_bad_input.sh
 
 ## bench: speed and memory benchmarks (tests/bench/bench_*.sh), not timed tests
@@ -232,7 +249,7 @@ stress: $(PROGS) $(TESTS)
 	@tests/run.sh $(sort $(wildcard tests/stress/stress_*.sh))
 
 ## docs: regenerate docs/config.md from the programs' key tables
-docs: $(PROGS)
+docs: $(PROGS) $(TEST_PROGS)
 	@tests/config_doc.sh > docs/config.md.tmp && mv docs/config.md.tmp docs/config.md
 
 # ---------------------------------------------------------------------------

@@ -33,19 +33,9 @@ $(FIG)/learning-curve.png $(FIG)/learning-curve.pdf &: $(DATA)/tables/forest-lea
 	for fmt in png pdf; do gnuplot -e "in='$<'; out='$(FIG)/learning-curve'; fmt='$$fmt'" \
 	  figures/learning-curve.gp || exit 1; done
 
-# Input.  outcomes.h5 is made by the stats stage (pipeline/3-stats.mk, read
-# before this file; it defines STATS_OUT).  On a checkout without that
-# stage, a SYNTHETIC outcomes.h5 from dustrim-synth-outcomes (a made-up
-# response, docs/forest.md) stands in, so that this stage can be built and
-# tried alone; its "synthetic" label travels into every output of the stage
-# (forest.h5, the table's first line, \ForestSynthetic).  Rows: 800 for the
-# smoke run, 6000 (the paper's campaign size) otherwise.
-ifeq ($(strip $(STATS_OUT)),)
-FOREST_SYNTH_ROWS ?= $(if $(filter smoke,$(RUN)),800,6000)
-$(DATA)/outcomes.h5: $(BIN)/dustrim-synth-outcomes
-	@mkdir -p $(DATA)
-	$(BIN)/dustrim-synth-outcomes --set rows=$(FOREST_SYNTH_ROWS) -o $@
-endif
+# Input: outcomes.h5 of the stats stage (pipeline/3-stats.mk, read before
+# this file).  A synthetic outcome table for trying the stage alone is
+# dustrim-synth-outcomes's (tests/prog/; docs/forest.md).
 
 .PHONY: forest
 ## forest: train the outcome forests, write forest.h5, metrics and macros

@@ -9,7 +9,7 @@
 # adds panel letters and the scale bar in micrometres and writes PNG and PDF.
 # The same collision is also written as a PNG frame sequence for animations.
 #
-# Only render.conf (and testscene.conf when the synthetic scene is rendered)
+# Only render.conf (and testscene.conf when the synthetic scene, tests/synthetic.mk, is rendered)
 # feeds this stage: editing colours or resolution reruns nothing upstream.
 PIPELINE_OUT += $(FIG)/snapshot-collision.png $(FIG)/snapshot-collision.pdf \
                 $(FIG)/snapshot-fates.png $(FIG)/snapshot-fates.pdf $(FIG)/anim/frames.txt
@@ -25,8 +25,8 @@ RENDER_DIR := $(DATA)/render
 # for it, and the same configuration gives the same collision.  The replay
 # goes through $(STAGE): when a new render.conf selects the same collision,
 # nothing is re-simulated.  RENDER_COLLISION=$(RENDER_DIR)/testscene.h5
-# renders the synthetic test scene instead (no campaign needed).
-RENDER_COLLISION ?= $(if $(strip $(SHARDS)),$(RENDER_DIR)/collision.h5,$(RENDER_DIR)/testscene.h5)
+# renders the synthetic test scene instead (no campaign needed; tests/synthetic.mk).
+RENDER_COLLISION ?= $(RENDER_DIR)/collision.h5
 
 $(RENDER_DIR)/selected.txt: $(BIN)/dustrim-render $(CONF)/render.conf $(DATA)/outcomes.h5
 	@mkdir -p $(@D)
@@ -50,15 +50,6 @@ $(RENDER_DIR)/sequence.txt: $(BIN)/dustrim-render $(CONF)/render.conf
 	@mkdir -p $(@D)
 	$(STAGE) "$^" "$@" -- sh -c '$(BIN)/dustrim-render --print-sequence-count \
 	  --config $(CONF)/render.conf > $@.tmp && mv $@.tmp $@'
-
-# The synthetic collision: a ballistic-deposition pile on the chondrule cap,
-# a BPCA aggregate and a kinematic impact (grains pushed down and away,
-# some knocked out), with the kept frames first_contact, mid, end and
-# seq_000... for the animation.  Not a simulation: a stand-in of the right
-# shape and sizes, marked "synthetic" in its root attributes.
-$(RENDER_DIR)/testscene.h5: $(BIN)/dustrim-testscene $(CONF)/testscene.conf
-	@mkdir -p $(@D)
-	$(STAGE) "$^" "$@" -- $(BIN)/dustrim-testscene --config $(CONF)/testscene.conf -o $@
 
 # The bare panels of Figs. 1 and 2: panel-a..f.png (side views a-c, top
 # views d-f of frames.snapshots), fate-a.png (the outcome analysis's

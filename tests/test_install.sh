@@ -16,9 +16,13 @@ check() { if eval "$2"; then ok "$1"; else bad "$1"; fi; }
 P=$T/prefix
 out=$(make --no-print-directory -s install PREFIX="$P" 2>&1)
 check "make install PREFIX=... succeeds ($out)" '[ $? -eq 0 ]'
-progs=$(cd build/bin && ls)
+# the test-only programs (tests/prog/) are built beside the others but not installed
+tprogs=$(cd tests/prog && ls *.c | sed 's/\.c$//')
+progs=$(cd build/bin && ls | grep -vxF "$tprogs")
 missing=$(for p in $progs; do [ -x "$P/bin/$p" ] || echo "$p"; done)
 check "every program installed in PREFIX/bin ($(echo $progs | wc -w); missing: ${missing:-none})" '[ -z "$missing" ]'
+extra=$(for p in $tprogs; do [ -e "$P/bin/$p" ] && echo "$p"; done)
+check "no test-only program installed (${extra:-none})" '[ -n "$tprogs" ] && [ -z "$extra" ]'
 check "materials and the run configs in PREFIX/share/dustrim" \
   '[ -f "$P/share/dustrim/materials/ice.conf" ] && [ -f "$P/share/dustrim/smoke/collide.conf" ] && [ -f "$P/share/dustrim/default/render.conf" ]'
 check "docs, README, LICENSE, CITATION.cff, CHANGELOG.md in PREFIX/share/doc/dustrim" \

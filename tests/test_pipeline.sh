@@ -46,12 +46,10 @@ TABLE='
 agg       | 1-agg.mk      | agg.conf       | dustrim-agg       | projectile-library | -     | -
 pile      | 1-pile.mk     | pile.conf      | dustrim-pile      | pile-library       | -     | collide.conf material
 collide   | 2-collide.mk  | collide.conf campaign.conf material | dustrim-campaign | - | pile agg | -
-synth     | 3-stats.mk    | stats.conf     | dustrim-synth-shards | -               | -     | -
-stats     | 3-stats.mk    | stats.conf     | dustrim-stats     | -                  | synth collide | -
+stats     | 3-stats.mk    | stats.conf     | dustrim-stats     | -                  | collide | -
 forest    | 4-forest.mk   | forest.conf    | dustrim-forest    | learning-curve     | stats | -
 grow      | 5-grow.mk     | grow.conf      | dustrim-grow      | growth-collisions growth-rate relative-velocity | agg forest | -
-testscene | 6-render.mk   | testscene.conf | dustrim-testscene | -                  | -     | -
-render    | 6-render.mk   | render.conf    | dustrim-render dustrim-collide | snapshots fates | testscene stats pile agg | collide.conf campaign.conf material
+render    | 6-render.mk   | render.conf    | dustrim-render dustrim-collide | snapshots fates | stats pile agg | collide.conf campaign.conf material
 figures   | 7-figures.mk  | -              | -                 | affected-fraction affected-range monomer-vs-aggregate range-normalised rim-pre-post rim-change thickness-change-map porosity-change-map lost-kept-size incidence-angle | stats | -
 summary   | 9-paper.mk    | -              | dustrim-summary   | -                  | pile agg stats | collide.conf campaign.conf material stats.conf
 tradeoff  | 8-tradeoff.mk | tradeoff.conf  | dustrim-tradeoff  | tradeoff           | pile agg | collide.conf campaign.conf material
