@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "outcome.h"
+#include "unionfind.h"
 
 #define P(field) offsetof(outcome_params, field)
 const conf_key outcome_keys[] = {
@@ -51,31 +52,6 @@ void outcome_defaults(outcome_params *p)
     p->mass_fraction = 0.95;
     p->core_fraction = 0.5;
     p->samples = 131072;
-}
-
-/* ---- union-find ---------------------------------------------------------- */
-
-static size_t outcome_find(size_t *parent, size_t i)
-{
-    while (parent[i] != i) {
-        parent[i] = parent[parent[i]];   /* path halving */
-        i = parent[i];
-    }
-    return i;
-}
-
-static void outcome_union(size_t *parent, size_t *size, size_t a, size_t b)
-{
-    a = outcome_find(parent, a);
-    b = outcome_find(parent, b);
-    if (a == b) return;
-    if (size[a] < size[b] || (size[a] == size[b] && a > b)) {
-        size_t t = a;
-        a = b;
-        b = t;
-    }
-    parent[b] = a;
-    size[a] += size[b];
 }
 
 /* ---- sorted cell grid ----------------------------------------------------- */
@@ -134,17 +110,12 @@ int outcome_attached(const outcome_params *p, size_t n, const double *pos, const
     }
     const double tol = p->contact_tol;
     const double h = 2 * rmax * (1 + tol);   /* any touching pair lies in adjacent cells */
-    size_t *parent = err_malloc(e, n + 1, sizeof *parent, "union-find parents");
-    size_t *size = err_malloc(e, n + 1, sizeof *size, "union-find sizes");
-    outcome_cell *cells = err_malloc(e, n, sizeof *cells, "contact cells");
-    int st = ERR_OK;
-    if (!parent || !size || !cells) {
-        st = e->code;
+    unionfind_t uf;
+    int st = unionfind_init(&uf, n + 1, "the contact graph", e);
+    outcome_cell *cells = st == ERR_OK ? err_malloc(e, n, sizeof *cells, "contact cells") : NULL;
+    if (!cells) {
+        st = ERR_RUNTIME;
         goto done;
-    }
-    for (size_t i = 0; i <= n; i++) {
-        parent[i] = i;
-        size[i] = 1;
     }
     const size_t surface = n;   /* virtual node: the chondrule surface */
     for (size_t i = 0; i < n; i++) {
@@ -160,7 +131,7 @@ int outcome_attached(const outcome_params *p, size_t n, const double *pos, const
         }
         double dx = pos[3 * i], dy = pos[3 * i + 1], dz = pos[3 * i + 2] + chondrule_radius;
         double gap = sqrt(dx * dx + dy * dy + dz * dz) - chondrule_radius - radius[i];
-        if (gap <= tol * radius[i]) outcome_union(parent, size, i, surface);
+        if (gap <= tol * radius[i]) unionfind_union(&uf, i, surface);
     }
     qsort(cells, n, sizeof *cells, outcome_cmp_cell);
     for (size_t k = 0; k < n; k++) {
@@ -180,15 +151,14 @@ int outcome_attached(const outcome_params *p, size_t n, const double *pos, const
                         double ddx = pi[0] - pj[0], ddy = pi[1] - pj[1], ddz = pi[2] - pj[2];
                         double reach = (radius[i] + radius[j]) * (1 + tol);
                         if (ddx * ddx + ddy * ddy + ddz * ddz <= reach * reach)
-                            outcome_union(parent, size, i, j);
+                            unionfind_union(&uf, i, j);
                     }
                 }
     }
-    const size_t root = outcome_find(parent, surface);
-    for (size_t i = 0; i < n; i++) attached[i] = outcome_find(parent, i) == root;
+    const size_t root = unionfind_find(&uf, surface);
+    for (size_t i = 0; i < n; i++) attached[i] = unionfind_find(&uf, i) == root;
 done:
-    free(parent);
-    free(size);
+    unionfind_free(&uf);
     free(cells);
     return st;
 }

@@ -7,6 +7,7 @@
 #include <gsl/gsl_randist.h>
 
 #include "aggregate.h"
+#include "unionfind.h"
 #include "projectiles.h"
 
 /* Ballistic shots that miss are repeated with a new line; a builder gives up
@@ -130,15 +131,6 @@ double aggregate_gyration(const aggregate_t *a, int self)
     return w > 0.0 ? sqrt(s / w) : 0.0;
 }
 
-static size_t aggregate_root(size_t *parent, size_t i)
-{
-    while (parent[i] != i) {
-        parent[i] = parent[parent[i]];
-        i = parent[i];
-    }
-    return i;
-}
-
 int aggregate_check(const aggregate_t *a, double *max_overlap, long *contacts, int *connected,
                     err_t *e)
 {
@@ -147,10 +139,8 @@ int aggregate_check(const aggregate_t *a, double *max_overlap, long *contacts, i
     *contacts = 0;
     *connected = 1;
     if (n < 2) return ERR_OK;
-    size_t *parent = err_malloc(e, n, sizeof *parent, "the contact graph");
-    if (!parent) return ERR_RUNTIME;
-    for (size_t i = 0; i < n; i++) parent[i] = i;
-    size_t groups = n;
+    unionfind_t uf;
+    ERR_TRY(unionfind_init(&uf, n, "the contact graph", e));
     for (size_t i = 0; i < n; i++)
         for (size_t j = i + 1; j < n; j++) {
             const double *p = a->pos + 3 * i, *q = a->pos + 3 * j;
@@ -162,15 +152,11 @@ int aggregate_check(const aggregate_t *a, double *max_overlap, long *contacts, i
             if (ov > *max_overlap) *max_overlap = ov;
             if (ov >= -AGGREGATE_CONTACT_RTOL) {
                 (*contacts)++;
-                size_t ri = aggregate_root(parent, i), rj = aggregate_root(parent, j);
-                if (ri != rj) {
-                    parent[ri] = rj;
-                    groups--;
-                }
+                unionfind_union(&uf, i, j);
             }
         }
-    free(parent);
-    *connected = groups == 1;
+    *connected = uf.groups == 1;
+    unionfind_free(&uf);
     return ERR_OK;
 }
 
