@@ -6,6 +6,7 @@
 
 #include "claims.h"
 #include "rng.h"
+#include "texnum.h"
 
 #define CLAIMS_STAGE "claims"
 
@@ -292,20 +293,12 @@ int claims_write_table(const claims_row *r, size_t n, const char *label, const c
 }
 
 /* A number as LaTeX text: three significant digits, powers of ten in math. */
+static const texnum_style claims_tex_style = {"%.3g", 1e-3, 1e4, "%.2g", 0, 1, "n/a"};
 static void claims_tex_num(FILE *f, double v)
 {
-    if (!isfinite(v)) {
-        fprintf(f, "n/a");
-        return;
-    }
-    double a = fabs(v);
-    if (a != 0 && (a < 1e-3 || a >= 1e4)) {
-        int ex = (int)floor(log10(a));
-        double mant = v / pow(10, ex);
-        fprintf(f, "\\ensuremath{%.2g\\times10^{%d}}", mant, ex);
-    } else {
-        fprintf(f, "%.3g", v);
-    }
+    char b[TEXNUM_MAX];
+    texnum_format(b, sizeof b, v, &claims_tex_style);
+    fputs(b, f);
 }
 
 /* Text into LaTeX: %, &, _ and # escaped. */
@@ -319,9 +312,9 @@ static void claims_tex_text(FILE *f, const char *t)
 
 static void claims_tex_macro(FILE *f, const char *id, const char *what, double v)
 {
-    fprintf(f, "\\newcommand{\\Claim%s%s}{", id, what);
-    claims_tex_num(f, v);
-    fprintf(f, "}\n");
+    char name[64];
+    snprintf(name, sizeof name, "Claim%s%s", id, what);
+    texnum_macro(f, name, v, &claims_tex_style);
 }
 
 void claims_write_macros(const claims_row *r, size_t n, FILE *f)

@@ -8,6 +8,7 @@
 #include <sys/stat.h>
 
 #include "stats.h"
+#include "texnum.h"
 
 #define P(field) offsetof(stats_params, field)
 static const conf_key stats_keys[] = {
@@ -880,26 +881,12 @@ int stats_write_summary(const stats_params *p, const stats_summary *s,
     return stats_text_commit(&of, e);
 }
 
-/* A number as LaTeX: a x 10^b in math mode, "n/a" when not finite. */
+/* A number as LaTeX: a x 10^b (one decimal) in math mode, "n/a" when not
+ * finite or not positive. */
+static const texnum_style stats_tex_style = {NULL, 0, 0, "%.1f", 1, 1, "n/a"};
 static void stats_tex_sci(FILE *f, const char *name, double v)
 {
-    if (!isfinite(v) || v <= 0) {
-        fprintf(f, "\\newcommand{\\%s}{n/a}\n", name);
-        return;
-    }
-    int ex = (int)floor(log10(v));
-    double mant = v / pow(10, ex);
-    if (mant >= 9.95) {
-        mant /= 10;
-        ex++;
-    }
-    fprintf(f, "\\newcommand{\\%s}{\\ensuremath{%.1f\\times10^{%d}}}\n", name, mant, ex);
-}
-
-static void stats_tex_pct(FILE *f, const char *name, double frac_or_pct, double scale)
-{
-    if (!isfinite(frac_or_pct)) fprintf(f, "\\newcommand{\\%s}{n/a}\n", name);
-    else fprintf(f, "\\newcommand{\\%s}{%.0f}\n", name, frac_or_pct * scale);
+    texnum_macro(f, name, v > 0 ? v : NAN, &stats_tex_style);
 }
 
 int stats_write_macros(const stats_params *p, const stats_summary *s, int synthetic,
@@ -916,12 +903,12 @@ int stats_write_macros(const stats_params *p, const stats_summary *s, int synthe
     fprintf(f, "\\newcommand{\\PopulationLaw}{%s}\n", p->population);
     stats_tex_sci(f, "HighKECut", p->high_ke);
     fprintf(f, "\\newcommand{\\NHighKE}{%zu}\n", s->high_count);
-    stats_tex_pct(f, "PctHighKEPorosityUp", s->high_porosity_up, 100);
-    stats_tex_pct(f, "PctHighKEHeightUp", s->high_height_up, 100);
+    texnum_macro_fmt(f, "PctHighKEPorosityUp", "%.0f", s->high_porosity_up * 100);
+    texnum_macro_fmt(f, "PctHighKEHeightUp", "%.0f", s->high_height_up * 100);
     stats_tex_sci(f, "KEDisplacedOverLost", s->ke_cross);
     stats_tex_sci(f, "CrushKECut", p->crush_ke);
     fprintf(f, "\\newcommand{\\NCrush}{%zu}\n", s->crush_count);
-    stats_tex_pct(f, "PctCrushHeightLoss", s->crush_height_loss, 1);
+    texnum_macro_fmt(f, "PctCrushHeightLoss", "%.0f", s->crush_height_loss);
     if (isfinite(s->lost_over_kept))
         fprintf(f, "\\newcommand{\\LostOverKeptRadius}{%.2f}\n", s->lost_over_kept);
     else

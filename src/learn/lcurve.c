@@ -9,6 +9,7 @@
 #include "lcurve.h"
 #include "ofile.h"
 #include "rng.h"
+#include "texnum.h"
 
 #define LCURVE_STREAM "forest-learning"
 #define LCURVE_PER_SIZE 1000 /* stream index 1000 q + r: room for 1000 repeats per size */
@@ -228,14 +229,11 @@ int lcurve_write_macros(const char *path, const learn_setup *s, const lcurve_res
     FILE *f = of.fp;
     fprintf(f, "%% dustrim-forest: the learning curve (docs/forest.md)\n");
     fprintf(f, "\\newcommand{\\LearnRepeats}{%ld}\n", s->c.learning_repeats);
-    if (isfinite(r->a)) fprintf(f, "\\newcommand{\\LearnAsymptotePct}{%.1f}\n", 100 * r->a);
-    else fprintf(f, "\\newcommand{\\LearnAsymptotePct}{n/a}\n");
+    texnum_macro_fmt(f, "LearnAsymptotePct", "%.1f", 100 * r->a);
     fprintf(f, "\\newcommand{\\LearnTargetPct}{%.0f}\n", 100 * s->c.learning_target);
     if (isfinite(r->n_target)) fprintf(f, "\\newcommand{\\LearnRowsForTarget}{%.0f}\n", r->n_target);
     else fprintf(f, "\\newcommand{\\LearnRowsForTarget}{no finite number}\n");
-    if (isfinite(r->acc_unbalanced))
-        fprintf(f, "\\newcommand{\\LearnAccUnbalancedPct}{%.1f}\n", 100 * r->acc_unbalanced);
-    else fprintf(f, "\\newcommand{\\LearnAccUnbalancedPct}{n/a}\n");
+    texnum_macro_fmt(f, "LearnAccUnbalancedPct", "%.1f", 100 * r->acc_unbalanced);
     /* The feature whose removal costs the most accuracy. */
     size_t best = 0;
     for (size_t k = 1; k < s->fs.F; k++)
@@ -246,8 +244,6 @@ int lcurve_write_macros(const char *path, const learn_setup *s, const lcurve_res
         fputc(*c, f);
     }
     fprintf(f, "}}\n");
-    if (isfinite(r->acc_without[best]))
-        fprintf(f, "\\newcommand{\\LearnAccWithoutKeyPct}{%.1f}\n", 100 * r->acc_without[best]);
-    else fprintf(f, "\\newcommand{\\LearnAccWithoutKeyPct}{n/a}\n");
+    texnum_macro_fmt(f, "LearnAccWithoutKeyPct", "%.1f", 100 * r->acc_without[best]);
     return ofile_commit(&of, e);
 }

@@ -17,6 +17,7 @@
 #include "piles.h"
 #include "projectiles.h"
 #include "record.h"
+#include "texnum.h"
 
 static const char *PROG = "dustrim-summary";
 #define UM 1e6   /* m -> um */
@@ -66,21 +67,8 @@ static int parse(int argc, char **argv, opts *o, int *done, err_t *e)
 
 /* A number for the text: three significant digits, scientific notation as
  * LaTeX math when it is very large or small. */
-static void num(FILE *f, const char *name, double x)
-{
-    if (!isfinite(x)) {
-        fprintf(f, "\\newcommand{\\%s}{n/a}\n", name);
-        return;
-    }
-    double a = fabs(x);
-    if (a != 0 && (a < 1e-2 || a >= 1e5)) {
-        int ex = (int)floor(log10(a));
-        double m = x / pow(10, ex);
-        fprintf(f, "\\newcommand{\\%s}{\\ensuremath{%.2f\\times10^{%d}}}\n", name, m, ex);
-    } else {
-        fprintf(f, "\\newcommand{\\%s}{%.3g}\n", name, x);
-    }
-}
+static const texnum_style summary_tex_style = {"%.3g", 1e-2, 1e5, "%.2f", 0, 1, "n/a"};
+static void num(FILE *f, const char *name, double x) { texnum_macro(f, name, x, &summary_tex_style); }
 
 static void count(FILE *f, const char *name, long x)
 {

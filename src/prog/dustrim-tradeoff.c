@@ -13,6 +13,7 @@
 #include "cli.h"
 #include "h5io.h"
 #include "progress.h"
+#include "texnum.h"
 #include "tradeoff.h"
 
 static const char *PROG = "dustrim-tradeoff";
@@ -515,22 +516,9 @@ static int write_runs(const char *path, const state_t *S, err_t *e)
     return ofile_commit(&out, e);
 }
 
-/* A number as LaTeX math text: 3.2\times10^{-16}, or plain when 1e-3 <= |x| < 1e4. */
-static void tex_num(double x, int sig, char *buf, size_t n)
-{
-    if (!isfinite(x)) {
-        snprintf(buf, n, "\\text{n/a}");
-        return;
-    }
-    double a = fabs(x);
-    if (a == 0 || (a >= 1e-3 && a < 1e4)) {
-        snprintf(buf, n, "%.*g", sig, x);
-        return;
-    }
-    int ex = (int)floor(log10(a));
-    double m = x / pow(10, ex);
-    snprintf(buf, n, "%.*g\\times10^{%d}", sig, m, ex);
-}
+/* A number as LaTeX math text: 3.2\times10^{-16}, or plain when 1e-3 <= |x| < 1e4;
+ * two significant digits. */
+static const texnum_style tradeoff_tex_style = {"%.2g", 1e-3, 1e4, "%.2g", 0, 0, "\\text{n/a}"};
 
 static int write_macros(const char *path, const state_t *S, err_t *e)
 {
@@ -561,12 +549,12 @@ static int write_macros(const char *path, const state_t *S, err_t *e)
         nfull += any;
     }
     fprintf(f, "\\newcommand{\\TradeoffNBins}{%zu}\n", nfull);
-    tex_num(kmin, 2, b, sizeof b);
+    texnum_format(b, sizeof b, kmin, &tradeoff_tex_style);
     fprintf(f, "\\newcommand{\\TradeoffKEMin}{%s}\n", b);
-    tex_num(kmax, 2, b, sizeof b);
+    texnum_format(b, sizeof b, kmax, &tradeoff_tex_style);
     fprintf(f, "\\newcommand{\\TradeoffKEMax}{%s}\n", b);
     fprintf(f, "\\newcommand{\\TradeoffRefCPU}{%.3g}\n", S->sum[0].cpu_mean);
-    tex_num(S->sum[0].ps_mean, 2, b, sizeof b);
+    texnum_format(b, sizeof b, S->sum[0].ps_mean, &tradeoff_tex_style);
     fprintf(f, "\\newcommand{\\TradeoffRefParticleSteps}{%s}\n", b);
     fprintf(f, "\\newcommand{\\TradeoffDefaultCPU}{%.3g}\n", def->cpu_mean);
     fprintf(f, "\\newcommand{\\TradeoffDefaultSpeedupCPU}{%.2f}\n", def->speedup_cpu);
@@ -606,7 +594,7 @@ static int write_macros(const char *path, const state_t *S, err_t *e)
     fprintf(f, "}\n");
     double emax = 0;
     for (size_t i = 0; i < S->n; i++) emax = fmax(emax, S->rows[i].energy_error);
-    tex_num(emax, 2, b, sizeof b);
+    texnum_format(b, sizeof b, emax, &tradeoff_tex_style);
     fprintf(f, "\\newcommand{\\TradeoffRefEnergyError}{%s}\n", b);
     return ofile_commit(&out, e);
 }
