@@ -204,6 +204,42 @@ int main(void)
     free(iv);
     free(ifa);
     snap_close(&s);
+    /* export_contacts against every pair: a polydisperse random cluster on
+     * the chondrule (radius 1e-4 m, top at the origin), contact_tol 0.05 */
+    {
+        enum { M = 400 };
+        double rr[M], pp[3 * M], rch = 1e-4, ctol = 0.05;
+        int32_t got[M], want[M];
+        unsigned long x = 12345;
+        for (int i = 0; i < M; i++) {
+            double u[4];
+            for (int k = 0; k < 4; k++) {
+                x = x * 6364136223846793005UL + 1442695040888963407UL;
+                u[k] = (double)(x >> 11) / 9007199254740992.0;
+            }
+            rr[i] = 1e-7 * (0.5 + 2 * u[3]);
+            pp[3 * i] = 3e-6 * (u[0] - 0.5);
+            pp[3 * i + 1] = 3e-6 * (u[1] - 0.5);
+            pp[3 * i + 2] = 1.5e-6 * u[2];
+        }
+        for (int i = 0; i < M; i++) {
+            double h = sqrt(pp[3 * i] * pp[3 * i] + pp[3 * i + 1] * pp[3 * i + 1] +
+                            (pp[3 * i + 2] + rch) * (pp[3 * i + 2] + rch)) - rch;
+            want[i] = h <= rr[i] * (1 + ctol);
+            for (int j = 0; j < M; j++) {
+                if (j == i) continue;
+                double dx = pp[3 * i] - pp[3 * j], dy = pp[3 * i + 1] - pp[3 * j + 1],
+                       dz = pp[3 * i + 2] - pp[3 * j + 2], reach = (rr[i] + rr[j]) * (1 + ctol);
+                want[i] += dx * dx + dy * dy + dz * dz < reach * reach;
+            }
+        }
+        st = export_contacts(ctol, rch, M, rr, pp, got, &e);
+        int same = st == ERR_OK, total = 0;
+        for (int i = 0; i < M; i++) same &= got[i] == want[i], total += want[i];
+        CHECK(same && total > M, "export_contacts: every grain's count equals the all-pairs count "
+                                 "(%d contacts of %d grains)", total, M);
+        CHECK(export_contacts(ctol, rch, 0, rr, pp, got, &e) == ERR_OK, "no grains: no contacts");
+    }
     char cmd[300];
     snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
     if (system(cmd) != 0) printf("# could not remove %s\n", dir);

@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "export.h"
+#include "neigh.h"
 
 /* Significant digits of the text dump: 17 reproduce a double exactly. */
 #define EXPORT_DIGITS 17
@@ -15,70 +16,49 @@ static const char *base_name(const char *path)
     return b ? b + 1 : path;
 }
 
-typedef struct {
-    int64_t c[3];  /* cell */
-    size_t i;      /* grain */
-} export_cell;
-
-static int export_cell_cmp(const void *pa, const void *pb)
-{
-    const export_cell *a = pa, *b = pb;
-    for (int k = 0; k < 3; k++)
-        if (a->c[k] != b->c[k]) return a->c[k] < b->c[k] ? -1 : 1;
-    return (a->i > b->i) - (a->i < b->i);
-}
-
-/* First entry of the sorted cells at or after cell key (grain index 0). */
-static size_t export_cell_lower(const export_cell *v, size_t n, const int64_t key[3])
-{
-    size_t lo = 0, hi = n;
-    export_cell k = {{key[0], key[1], key[2]}, 0};
-    while (lo < hi) {
-        size_t mid = lo + (hi - lo) / 2;
-        if (export_cell_cmp(&v[mid], &k) < 0) lo = mid + 1;
-        else hi = mid;
-    }
-    return lo;
-}
-
 int export_contacts(double contact_tol, double chondrule_radius, size_t n, const double *radius,
                     const double *pos, int32_t *contacts, err_t *e)
 {
-    double rmax = 0, tol = 1 + contact_tol;
-    for (size_t i = 0; i < n; i++) rmax = fmax(rmax, radius[i]);
-    export_cell *v = err_malloc(e, n ? n : 1, sizeof *v, "contact cells");
-    if (!v) return e->code;
-    double h = 2 * rmax * tol;
+    double rmax = 0, rmean = 0, tol = 1 + contact_tol;
+    if (n == 0) return ERR_OK;
+    double *xr = err_malloc(e, 4 * n, sizeof *xr, "contact search");
+    if (!xr) return ERR_RUNTIME;
     for (size_t i = 0; i < n; i++) {
-        for (int k = 0; k < 3; k++) v[i].c[k] = (int64_t)floor(pos[3 * i + k] / h);
-        v[i].i = i;
+        for (int k = 0; k < 3; k++) xr[4 * i + k] = pos[3 * i + k];
+        xr[4 * i + 3] = radius[i];
+        rmax = fmax(rmax, radius[i]);
+        rmean += radius[i] / (double)n;
     }
-    qsort(v, n, sizeof *v, export_cell_cmp);
+    /* The candidates: pairs closer than r_i + r_j + 2 tol r_max, a superset
+     * of the contacts (r_i + r_j)(1 + tol), found by the pair list; the
+     * exact test below decides.  The margin of 1e-9 r_max keeps a pair at
+     * the contact distance among the candidates whatever the rounding. */
+    neigh_t nl;
+    neigh_init(&nl);
+    int st = neigh_build(&nl, n, xr, 2 * rmean, 2 * contact_tol * rmax + 1e-9 * rmax, e);
+    free(xr);
+    if (st != ERR_OK) {
+        neigh_free(&nl);
+        return st;
+    }
     const double c[3] = {0, 0, -chondrule_radius};
-    for (size_t q = 0; q < n; q++) {
-        size_t i = v[q].i;
+    for (size_t i = 0; i < n; i++) {
         const double *pi = pos + 3 * i;
         double dc = sqrt((pi[0] - c[0]) * (pi[0] - c[0]) + (pi[1] - c[1]) * (pi[1] - c[1]) +
                          (pi[2] - c[2]) * (pi[2] - c[2]));
-        int32_t count = dc - chondrule_radius <= radius[i] * tol; /* the chondrule surface */
-        for (int dx = -1; dx <= 1; dx++)
-            for (int dy = -1; dy <= 1; dy++)
-                for (int dz = -1; dz <= 1; dz++) {
-                    int64_t key[3] = {v[q].c[0] + dx, v[q].c[1] + dy, v[q].c[2] + dz};
-                    for (size_t w = export_cell_lower(v, n, key); w < n; w++) {
-                        if (v[w].c[0] != key[0] || v[w].c[1] != key[1] || v[w].c[2] != key[2])
-                            break;
-                        size_t j = v[w].i;
-                        if (j == i) continue;
-                        const double *pj = pos + 3 * j;
-                        double ex = pi[0] - pj[0], ey = pi[1] - pj[1], ez = pi[2] - pj[2];
-                        double reach = (radius[i] + radius[j]) * tol;
-                        count += ex * ex + ey * ey + ez * ez < reach * reach;
-                    }
-                }
-        contacts[i] = count;
+        contacts[i] = dc - chondrule_radius <= radius[i] * tol; /* the chondrule surface */
     }
-    free(v);
+    for (size_t k = 0; k < nl.np; k++) {
+        size_t i = (size_t)nl.pi[k], j = (size_t)nl.pj[k];
+        const double *pi = pos + 3 * i, *pj = pos + 3 * j;
+        double ex = pi[0] - pj[0], ey = pi[1] - pj[1], ez = pi[2] - pj[2];
+        double reach = (radius[i] + radius[j]) * tol;
+        if (ex * ex + ey * ey + ez * ez < reach * reach) {
+            contacts[i]++;
+            contacts[j]++;
+        }
+    }
+    neigh_free(&nl);
     return ERR_OK;
 }
 

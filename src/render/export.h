@@ -52,8 +52,8 @@ int export_series(snap_t *s, const size_t *ks, size_t nk, const outcome_params *
 /* Contact count per grain at positions pos (m): the grains closer than
  * (r_i + r_j)(1 + contact_tol), plus 1 when it touches the chondrule surface
  * (height |p - c| - R_ch <= r_i (1 + contact_tol)): the outcome module's
- * touching rule (src/analysis/outcome.h; contact_tol is outcome.contact_tol).  A cell
- * list keeps it O(N log N). */
+ * touching rule (src/analysis/outcome.h; contact_tol is outcome.contact_tol).  The
+ * candidate pairs come from the pair list (src/geometry/neigh.h). */
 int export_contacts(double contact_tol, double chondrule_radius, size_t n, const double *radius,
                     const double *pos, int32_t *contacts, err_t *e);
 
