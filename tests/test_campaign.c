@@ -66,7 +66,7 @@ static int read_shard(const char *path, record_t **rows, size_t *n)
 
 int main(void)
 {
-    err_t e = {0};
+    err_t e = CLI_ERR("test_campaign");   /* its notices on stderr, as a program's */
     piles_t piles;
     projectiles_t proj;
     scene_layer_pile(&piles);
@@ -239,6 +239,19 @@ int main(void)
     CHECK(read_shard(b, &rb, &nb) == 0 && nb == na && rows_equal(ra, rb, na),
           "and the finished shard equals the uninterrupted one");
     free(rb);
+
+    /* Library code prints nothing itself: the same kind of resume with an
+     * err_t that has no notice callback says nothing. */
+    unlink(b);
+    R.stop_after = 1;
+    campaign_shard(&R, &fin, &e);
+    R.stop_after = 0;
+    err_t quiet = {0};
+    capture_begin(note);
+    st = campaign_shard(&R, &fin, &quiet);
+    capture_end(note);
+    CHECK(st == ERR_OK && fin == 1 && !strstr(captured, "resuming"),
+          "a resume through an err_t without a notice callback prints no notice");
 
     /* Two processes on one shard: the second fails at once, naming the
      * checkpoint, instead of appending to the same file. */

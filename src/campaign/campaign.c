@@ -300,8 +300,7 @@ int campaign_collision(const campaign_params *C, const collide_params *P, const 
     int st = collide_run(P, mat, &in, &res, e);
     if (st == ERR_OK) {
         if (res.status != 0)
-            fprintf(stderr, "dustrim-campaign: collision %lld stopped: %s\n", (long long)i,
-                    res.message);
+            err_notice(e, "collision %lld stopped: %s", (long long)i, res.message);
         st = campaign_record_result(&C->outcome, P, piles, &res, rec, e);
         if (st) err_prefix(e, "collision %lld: outcome: ", (long long)i);
     } else {
@@ -474,8 +473,8 @@ static int campaign_part_open(const campaign_shard_run *R, const char *part, FIL
             if (fread(&rows[k], sizeof(record_t), 1, f) != 1 || fread(&sum, sizeof sum, 1, f) != 1)
                 break;
             if (sum != campaign_row_sum(&rows[k])) {
-                fprintf(stderr, "dustrim-campaign: %s: row %ld fails its checksum (damaged "
-                                "checkpoint): dropping it and the rows after it\n", part, k);
+                err_notice(e, "%s: row %ld fails its checksum (damaged checkpoint): dropping it "
+                              "and the rows after it", part, k);
                 break;
             }
             if (rows[k].index != campaign_member(R, k)) break;
@@ -488,16 +487,14 @@ static int campaign_part_open(const campaign_shard_run *R, const char *part, FIL
         }
         fseek(f, 0, SEEK_END);
         if (k > 0)
-            fprintf(stderr, "dustrim-campaign: %s: resuming after %ld finished collisions\n",
-                    R->out, k);
+            err_notice(e, "%s: resuming after %ld finished collisions", R->out, k);
         *nkept = k;
         *fp = f;
         return ERR_OK;
     }
     if (have)
-        fprintf(stderr, "dustrim-campaign: %s: checkpoint of other inputs (its %s differs), "
-                        "discarded; starting the shard afresh\n", part,
-                campaign_part_mismatch(want, got));
+        err_notice(e, "%s: checkpoint of other inputs (its %s differs), discarded; starting the "
+                      "shard afresh", part, campaign_part_mismatch(want, got));
     fflush(f);
     if (ftruncate(fileno(f), 0) != 0 || fseek(f, 0, SEEK_SET) != 0 || fputs(want, f) == EOF ||
         fflush(f) != 0) {
@@ -749,9 +746,9 @@ int campaign_make_plan(const campaign_params *C, const collide_params *P, const 
         tot += load[k];
         if (load[k] > mx) mx = load[k];
     }
-    fprintf(stderr, "dustrim-campaign: %ld collisions in %ld shards (balance %s): predicted %.3g "
-            "CPU s, costliest shard %.3g s (mean %.3g s) -> %s\n", C->collisions, C->shards,
-            C->balance, tot, mx, tot / (double)C->shards, out);
+    err_notice(e, "%ld collisions in %ld shards (balance %s): predicted %.3g CPU s, costliest "
+                  "shard %.3g s (mean %.3g s) -> %s", C->collisions, C->shards, C->balance, tot, mx,
+               tot / (double)C->shards, out);
 out:
     free(mean);
     free(sd);

@@ -37,6 +37,11 @@ int cli_fail(const char *program, const err_t *e)
     return e->code ? e->code : ERR_RUNTIME;
 }
 
+void cli_notice(void *program, const char *line)
+{
+    fprintf(stderr, "%s: %s\n", (const char *)program, line);
+}
+
 int cli_long(const char *opt, const char *v, long min, long max, long *out, err_t *e)
 {
     char *end;

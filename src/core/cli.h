@@ -46,6 +46,11 @@ int cli_config(const conf_schema *schema, const char *path, const cli_sets *sets
 /* Print "program: message" to stderr and return the status as exit code. */
 int cli_fail(const char *program, const err_t *e);
 
+/* The notices' printer of a program (err.h, err_notice): "PROGRAM: line" on
+ * stderr, PROGRAM the context.  CLI_ERR(PROG) is a program's err_t with it. */
+void cli_notice(void *program, const char *line);
+#define CLI_ERR(program) {.notice = cli_notice, .notice_ctx = (void *)(program)}
+
 /* Parse a non-negative integer / a finite real option value. */
 int cli_long(const char *opt, const char *v, long min, long max, long *out, err_t *e);
 int cli_real(const char *opt, const char *v, double *out, err_t *e);

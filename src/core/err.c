@@ -44,3 +44,14 @@ void *err_malloc(err_t *e, size_t n, size_t size, const char *what)
         err_set(e, ERR_RUNTIME, "out of memory allocating %zu x %zu bytes for %s", n, size, what);
     return p;
 }
+
+void err_notice(const err_t *e, const char *fmt, ...)
+{
+    if (e == NULL || e->notice == NULL) return;
+    char line[ERR_MSG_MAX];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(line, sizeof line, fmt, ap);
+    va_end(ap);
+    e->notice(e->notice_ctx, line);
+}

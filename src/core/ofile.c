@@ -68,8 +68,8 @@ static int ofile_lock(ofile_t *o, err_t *e)
                                strerror(en));
             }
             if (!noted)
-                fprintf(stderr, "note: %s: another program is writing this file; waiting for "
-                                "it to finish (lock %s)\n", o->path, o->lock);
+                err_notice(e, "note: %s: another program is writing this file; waiting for it "
+                              "to finish (lock %s)", o->path, o->lock);
             noted = 1;
             if (flock(fd, LOCK_EX) != 0) {
                 int en = errno;

@@ -128,7 +128,7 @@ int main(int argc, char **argv)
     const char *config = NULL, *out = NULL, *out2 = NULL, *from = NULL, *ldata = NULL;
     long ntypes = 8;
     cli_sets sets = {0};
-    err_t e = {0};
+    err_t e = CLI_ERR(PROG);
     int act = CLI_RUN;
     const cli_opt opts[] = {
         CLI_COMMON_ROWS(&act, &config, &sets),

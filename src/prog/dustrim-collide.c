@@ -352,7 +352,7 @@ int main(int argc, char **argv)
             return 0;
         }
     }
-    err_t e = {0};
+    err_t e = CLI_ERR(PROG);
     opts o;
     if (parse(argc, argv, &o, &e)) return cli_fail(PROG, &e);
     int st = o.two_body ? two_body(&o, &e) : collision(&o, &e);

@@ -635,7 +635,7 @@ int main(int argc, char **argv)
 {
     int begin = cli_begin(PROG, &argc, &argv); /* --version, --opt=value */
     if (begin >= 0) return begin;
-    err_t e = {0};
+    err_t e = CLI_ERR(PROG);
     opts o;
     int done;
     int st = parse(argc, argv, &o, &done, &e);

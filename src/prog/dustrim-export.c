@@ -58,7 +58,7 @@ int main(int argc, char **argv)
     const char *conf_path = NULL, *out = NULL, *input = NULL, *campaign = NULL;
     int list = 0;
     cli_sets sets = {0};
-    err_t e = {0};
+    err_t e = CLI_ERR(PROG);
     int act = CLI_RUN;
     const cli_opt opts[] = {
         CLI_COMMON_ROWS(&act, &conf_path, &sets),

@@ -43,7 +43,7 @@ int main(int argc, char **argv)
     const char *config = NULL, *outcomes = NULL, *out = NULL, *metrics = NULL, *macros = NULL;
     const char *export = NULL, *learning = NULL, *lmacros = NULL;
     cli_sets sets = {0};
-    err_t e = {0};
+    err_t e = CLI_ERR(PROG);
     int act = CLI_RUN;
     const char *req = "--outcomes and -o are required (try --help)";
     const cli_opt opts[] = {

@@ -55,7 +55,7 @@ int main(int argc, char **argv)
     const char *config = NULL, *proj_path = NULL, *forest = NULL, *out = NULL, *tables = NULL;
     const char *predictor = NULL;
     cli_sets sets = {0};
-    err_t e = {0};
+    err_t e = CLI_ERR(PROG);
     int act = CLI_RUN;
     const char *req = "--projectiles and -o are required (try --help)";
     const cli_opt opts[] = {

@@ -388,7 +388,7 @@ int main(int argc, char **argv)
     const char *config = NULL, *out = NULL, *table = NULL, *lmp = NULL, *lunits = "si",
                *seat_config = NULL;
     cli_sets sets = {0};
-    err_t e = {0};
+    err_t e = CLI_ERR(PROGRAM);
     int act = CLI_RUN, doc = 0, lunits_seen = 0;
     /* --config-doc is a flag: the doc is printed once every argument is checked */
     const cli_opt opts[] = {

@@ -508,7 +508,7 @@ int main(int argc, char **argv)
     const char *out = NULL, *input = NULL, *select = NULL, *campaign = NULL;
     int seq = 0, print_count = 0;
     cli_sets sets = {0};
-    err_t e = {0};
+    err_t e = CLI_ERR(PROG);
     job j;
     memset(&j, 0, sizeof j);
     int act = CLI_RUN;

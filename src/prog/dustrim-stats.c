@@ -198,7 +198,7 @@ static int stats_main(int argc, char **argv, const char **inputs)
 {
     int begin = cli_begin(PROG, &argc, &argv); /* --version, --opt=value */
     if (begin >= 0) return begin;
-    err_t e = {0};
+    err_t e = CLI_ERR(PROG);
     cli_sets sets = {0};
     const char *conf = NULL, *out = NULL, *tables = NULL, *summary = NULL, *macros = NULL;
     int allow_mixed = 0;

@@ -207,7 +207,7 @@ int main(int argc, char **argv)
 {
     int begin = cli_begin(PROG, &argc, &argv); /* --version, --opt=value */
     if (begin >= 0) return begin;
-    err_t e = {0};
+    err_t e = CLI_ERR(PROG);
     opts o;
     int done;
     if (parse(argc, argv, &o, &done, &e)) return cli_fail(PROG, &e);

@@ -261,6 +261,10 @@ static int run_all(state_t *S, const char *cache, char *const *run_text, const h
     int *have = calloc(total, sizeof *have);
     size_t *job = malloc(total * sizeof *job);
     err_t *errs = calloc(total, sizeof *errs);
+    for (size_t r = 0; errs && r < total; r++) {   /* the runs' notices are the program's */
+        errs[r].notice = e->notice;
+        errs[r].notice_ctx = e->notice_ctx;
+    }
     int st = ERR_OK;
     if (!S->rows || !S->key || !S->vmax || !have || !job || !errs) {
         st = err_set(e, ERR_RUNTIME, "out of memory for %zu runs", total);
@@ -731,7 +735,7 @@ int main(int argc, char **argv)
 {
     int begin = cli_begin(PROG, &argc, &argv); /* --version, --opt=value */
     if (begin >= 0) return begin;
-    err_t e = {0};
+    err_t e = CLI_ERR(PROG);
     opts o;
     int done;
     if (parse(argc, argv, &o, &done, &e)) return cli_fail(PROG, &e);

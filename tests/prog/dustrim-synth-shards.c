@@ -194,7 +194,7 @@ int main(int argc, char **argv)
 {
     int begin = cli_begin(PROG, &argc, &argv); /* --version, --opt=value */
     if (begin >= 0) return begin;
-    err_t e = {0};
+    err_t e = CLI_ERR(PROG);
     cli_sets sets = {0};
     const char *conf = NULL, *out = NULL;
     int act = CLI_RUN;

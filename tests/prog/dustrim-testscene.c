@@ -571,7 +571,7 @@ int main(int argc, char **argv)
     if (begin >= 0) return begin;
     const char *conf_path = NULL, *out = NULL;
     cli_sets sets = {0};
-    err_t e = {0};
+    err_t e = CLI_ERR(PROG);
     int act = CLI_RUN;
     const cli_opt opts[] = {
         CLI_COMMON_ROWS(&act, &conf_path, &sets),
