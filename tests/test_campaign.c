@@ -104,6 +104,19 @@ int main(void)
     campaign_draw(&C3, &P, &piles, &proj, 4, &in1, &r1, &e);
     campaign_draw(&C, &P, &piles, &proj, 4, &in2, &r2, &e);
     CHECK(memcmp(&r1, &r2, sizeof r1) == 0, "a collision does not depend on the shard count");
+    /* campaign_setup: the engine's input and the record from one choice */
+    campaign_choice ch = {0, 1, 0.7, 0.3, 1e-7, -2e-7, 99, -1, 1, 1};
+    campaign_setup(&piles, &proj, &ch, 17, &in1, &r1);
+    CHECK(in1.pile == 0 && in1.projectile == 1 && in1.speed == 0.7 && in1.angle == 0.3 &&
+              in1.impact_x == 1e-7 && in1.impact_y == -2e-7 && in1.seed == 99 && in1.frames == 1 &&
+              in1.piles == &piles && in1.proj == &proj,
+          "campaign_setup: the engine's input is the choice, with the first-contact frame");
+    CHECK(r1.index == 17 && r1.pile == 0 && r1.projectile == 1 && r1.proj_mass == proj.mass[1] &&
+              r1.proj_count == proj.count[1] && r1.pile_count == piles.count[0] &&
+              r1.thickness0 == piles.thickness[0] && r1.speed == 0.7 && r1.angle == 0.3 &&
+              r1.impact_x == 1e-7 && r1.impact_y == -2e-7 && r1.seed == 99 && r1.stratum == -1 &&
+              r1.w_log == 1 && r1.w_uniform == 1 && r1.ke == 0.5 * proj.mass[1] * 0.7 * 0.7,
+          "campaign_setup: the record's input columns, KE = m v^2 / 2 (%g J)", r1.ke);
 
     /* A whole shard, and the same shard interrupted twice and resumed. */
     char dir[] = "/tmp/dustrim-test-campaign-XXXXXX";

@@ -209,41 +209,50 @@ int campaign_draw(const campaign_params *C, const collide_params *P, const piles
     gsl_rng_free(r);
     size_t k = (size_t)(u_pile * (double)piles->npiles);
     if (k >= piles->npiles) k = piles->npiles - 1;
+    double rho = P->impact_radius * sqrt(u_rho), phi = 2 * M_PI * u_phi;
+    campaign_choice c = {k, (size_t)j, speed, u_angle * C->angle_max, rho * cos(phi), rho * sin(phi),
+                         seed, s, w.log, w.uniform};
+    campaign_setup(piles, proj, &c, i, in, rec);
+    return ERR_OK;
+}
+
+void campaign_setup(const piles_t *piles, const projectiles_t *proj, const campaign_choice *c,
+                    int64_t index, collide_input *in, record_t *rec)
+{
+    const size_t k = c->pile, j = c->projectile;
     memset(in, 0, sizeof *in);
     in->piles = piles;
     in->pile = k;
     in->proj = proj;
-    in->projectile = (size_t)j;
-    in->speed = speed;
-    in->angle = u_angle * C->angle_max;
-    double rho = P->impact_radius * sqrt(u_rho), phi = 2 * M_PI * u_phi;
-    in->impact_x = rho * cos(phi);
-    in->impact_y = rho * sin(phi);
-    in->seed = seed;
+    in->projectile = j;
+    in->speed = c->speed;
+    in->angle = c->angle;
+    in->impact_x = c->impact_x;
+    in->impact_y = c->impact_y;
+    in->seed = c->seed;
     in->frames = 1;  /* the first-contact frame is the outcome's reference state */
 
     memset(rec, 0, sizeof *rec);
-    rec->index = i;
+    rec->index = index;
     rec->pile = (int64_t)k;
-    rec->projectile = j;
+    rec->projectile = (int64_t)j;
     rec->proj_kind = proj->kind[j];
     rec->proj_count = proj->count[j];
     rec->proj_mass = proj->mass[j];
     rec->r_sigma = proj->r_sigma[j];
-    rec->speed = in->speed;
-    rec->angle = in->angle;
-    rec->impact_x = in->impact_x;
-    rec->impact_y = in->impact_y;
-    rec->ke = 0.5 * proj->mass[j] * in->speed * in->speed;  /* paper: KE = m v^2 / 2 */
-    rec->seed = (int64_t)seed;
+    rec->speed = c->speed;
+    rec->angle = c->angle;
+    rec->impact_x = c->impact_x;
+    rec->impact_y = c->impact_y;
+    rec->ke = record_ke(proj->mass[j], c->speed);
+    rec->seed = (int64_t)c->seed;
     rec->pile_count = piles->count[k];
     rec->thickness0 = piles->thickness[k];
     rec->porosity0 = piles->porosity[k];
     rec->mass0 = piles->pmass[k];
-    rec->stratum = s;
-    rec->w_log = w.log;
-    rec->w_uniform = w.uniform;
-    return ERR_OK;
+    rec->stratum = c->stratum;
+    rec->w_log = c->w_log;
+    rec->w_uniform = c->w_uniform;
 }
 
 static void campaign_outcome_nan(record_t *rec)

@@ -78,6 +78,26 @@ conf_schema campaign_schema(campaign_keyset *ks);
 /* Load campaign.conf (NULL: defaults) and derive the SI fields. */
 int campaign_load(const char *path, const cli_sets *sets, campaign_params *C, err_t *e);
 
+/* What one collision is, however it was chosen: drawn by the campaign
+ * (campaign_draw), a case of the trade-off grid (tradeoff_run_case) or the
+ * command line of dustrim-collide. */
+typedef struct {
+    size_t pile, projectile;    /* 1, rows of the libraries */
+    double speed;               /* m/s, impact speed */
+    double angle;               /* rad, impact angle from the normal */
+    double impact_x, impact_y;  /* m, aim point on the pile's top plane */
+    uint64_t seed;              /* 1, the engine's seed (dustrim-collide --seed) */
+    long stratum;               /* 1, design stratum, -1: drawn by no stratum */
+    double w_log, w_uniform;    /* 1, design weights (1: chosen, not drawn) */
+} campaign_choice;
+
+/* The one place a choice becomes the engine's input and the input columns of
+ * the record: in (frames = 1, the first-contact frame that is the outcome's
+ * reference) and rec (zeroed, then index, the library columns of the pile and
+ * projectile, the choice and its KE, record_ke). */
+void campaign_setup(const piles_t *piles, const projectiles_t *proj, const campaign_choice *c,
+                    int64_t index, collide_input *in, record_t *rec);
+
 /* The inputs of collision i (fills the input fields of rec and in). */
 int campaign_draw(const campaign_params *C, const collide_params *P, const piles_t *piles,
                   const projectiles_t *proj, int64_t i, collide_input *in, record_t *rec,

@@ -277,7 +277,7 @@ int tradeoff_cases(const tradeoff_params *T, const campaign_params *C, const pil
                 c[i].speed = C->speed_min * pow(C->speed_max / C->speed_min,
                                                 ((double)s + 0.5) / (double)T->speeds);
                 c[i].angle = T->angle;
-                c[i].ke = 0.5 * proj->mass[j] * c[i].speed * c[i].speed;  /* paper: KE = m v^2 / 2 */
+                c[i].ke = record_ke(proj->mass[j], c[i].speed);
                 c[i].weight = wclass / (double)npl / (double)T->speeds;
                 c[i].bin = -1;
                 for (size_t q = 0; q + 1 < ne; q++)
@@ -317,36 +317,11 @@ int tradeoff_run_case(const collide_params *P, const material_t *mat, const outc
                       record_t *rec, double *vmax, err_t *e)
 {
     if (vmax) *vmax = NAN;
+    /* Aimed at the pile axis.  A reference case is chosen, not drawn: it
+     * belongs to no stratum and carries no design weight of a population. */
+    campaign_choice ch = {c->pile, c->projectile, c->speed, c->angle, 0, 0, c->seed, -1, 1, 1};
     collide_input in;
-    memset(&in, 0, sizeof in);
-    in.piles = piles;
-    in.pile = c->pile;
-    in.proj = proj;
-    in.projectile = c->projectile;
-    in.speed = c->speed;
-    in.angle = c->angle;
-    in.impact_x = in.impact_y = 0;  /* aimed at the pile axis */
-    in.seed = c->seed;
-    in.frames = 1;                  /* the first-contact frame is the outcome's reference */
-    memset(rec, 0, sizeof *rec);
-    rec->pile = (int64_t)c->pile;
-    rec->projectile = (int64_t)c->projectile;
-    rec->proj_kind = proj->kind[c->projectile];
-    rec->proj_count = proj->count[c->projectile];
-    rec->proj_mass = proj->mass[c->projectile];
-    rec->r_sigma = proj->r_sigma[c->projectile];
-    rec->speed = c->speed;
-    rec->angle = c->angle;
-    rec->ke = c->ke;
-    rec->seed = (int64_t)c->seed;
-    rec->pile_count = piles->count[c->pile];
-    rec->thickness0 = piles->thickness[c->pile];
-    rec->porosity0 = piles->porosity[c->pile];
-    rec->mass0 = piles->pmass[c->pile];
-    /* A reference case is chosen, not drawn: it belongs to no stratum and
-     * carries no design weight of a population. */
-    rec->stratum = -1;
-    rec->w_log = rec->w_uniform = 1;
+    campaign_setup(piles, proj, &ch, 0, &in, rec);
     collide_result res;
     memset(&res, 0, sizeof res);
     double t0 = tradeoff_thread_cpu();

@@ -66,6 +66,10 @@ typedef struct {
 enum { RECORD_OK = 0, RECORD_STOP_NAN = 3, RECORD_STOP_OVERLAP = 4, RECORD_STOP_DT = 5,
        RECORD_STOP_ENERGY = 6 };
 
+/* The impact kinetic energy of the ke column, the paper's KE = m v^2 / 2
+ * (J, from kg and m/s): the one place it is written. */
+static inline double record_ke(double mass, double speed) { return 0.5 * mass * speed * speed; }
+
 typedef enum { RECORD_I64, RECORD_F64 } record_kind;
 
 typedef struct {

@@ -386,7 +386,7 @@ int grow_run(const grow_ctx *c, size_t ia, long k, grow_series *s, err_t *e)
         predict_features f = {
             .porosity = phi, .thickness = R - p->ch_radius, .mass = f_patch * m_rim,
             .proj_kind = L->kind[j], .r_sigma = L->r_sigma[j], .proj_mass = L->mass[j],
-            .proj_count = L->count[j], .speed = v, .angle = angle, .ke = 0.5 * mk * v * v};
+            .proj_count = L->count[j], .speed = v, .angle = angle, .ke = record_ke(mk, v)};
         predict_outcome o;
         ERR_TRY_GOTO(st, predict_eval(c->pred, &f, &o, e), done);
         double dm = o.dmass;

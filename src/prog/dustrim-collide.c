@@ -195,31 +195,31 @@ static int collision(const opts *o, err_t *e)
     h5io_file f = {.file = -1};
     ERR_TRY_GOTO(st, piles_read(&pl, o->piles, e), out);
     ERR_TRY_GOTO(st, projectiles_read(&pr, o->projs, e), out);
-    collide_input in = {0};
-    in.piles = &pl;
-    in.pile = (size_t)o->pile;
-    in.proj = &pr;
-    in.projectile = (size_t)o->proj;
-    in.speed = o->speed;
-    in.angle = o->have_angle_rad ? o->angle_rad : o->angle_deg * M_PI / 180.0;
-    in.seed = (uint64_t)o->seed;
-    /* The first-contact frame is the outcome's reference (always kept; the
-     * frames are written with --frames), plus --frames N evenly spaced ones. */
-    in.frames = 1 + (o->frames ? (int)o->sequence : 0);
+    /* one collision, drawn by no campaign design: no stratum, weight 1; the
+     * impact point from --impact-x/y, else drawn below from the seed */
+    double angle = o->have_angle_rad ? o->angle_rad : o->angle_deg * M_PI / 180.0;
+    campaign_choice ch = {(size_t)o->pile, (size_t)o->proj, o->speed, angle, 0, 0,
+                          (uint64_t)o->seed, -1, 1, 1};
+    collide_input in;
+    record_t row;
     if (o->have_ix) {
-        in.impact_x = o->ix;
-        in.impact_y = o->iy;
+        ch.impact_x = o->ix;
+        ch.impact_y = o->iy;
     } else if (P.impact_radius > 0) {
-        gsl_rng *g = rng_stream(in.seed, "collide-impact", 0, e);
+        gsl_rng *g = rng_stream(ch.seed, "collide-impact", 0, e);
         if (!g) {
             st = e->code ? e->code : ERR_RUNTIME;
             goto out;
         }
         double rr = P.impact_radius * sqrt(gsl_rng_uniform(g)), ph = 2 * M_PI * gsl_rng_uniform(g);
         gsl_rng_free(g);
-        in.impact_x = rr * cos(ph);
-        in.impact_y = rr * sin(ph);
+        ch.impact_x = rr * cos(ph);
+        ch.impact_y = rr * sin(ph);
     }
+    campaign_setup(&pl, &pr, &ch, 0, &in, &row);
+    /* The first-contact frame is the outcome's reference (always kept; the
+     * frames are written with --frames), plus --frames N evenly spaced ones. */
+    in.frames = 1 + (o->frames ? (int)o->sequence : 0);
     ERR_TRY_GOTO(st, collide_run(&P, &mat, &in, &r, e), out);
     if (r.status != DEM_OK) {
         st = err_set(e, ERR_RUNTIME, "safety stop (status %d): %s; nothing written", r.status,
@@ -272,26 +272,8 @@ static int collision(const opts *o, err_t *e)
     }
     ERR_TRY_GOTO(st, h5io_group(&f, "/diagnostics", "time series every run.diag_every steps", e), fail);
     ERR_TRY_GOTO(st, write_series(&f, &r, e), fail);
-    /* the record as the campaign writes it (src/campaign/campaign.c): inputs as
-     * campaign_draw fills them, then campaign_record_result */
-    record_t row;
-    memset(&row, 0, sizeof row);
-    row.pile = o->pile;
-    row.projectile = o->proj;
-    row.proj_kind = pr.kind[o->proj];
-    row.proj_count = pr.count[o->proj];
-    row.proj_mass = pr.mass[o->proj];
-    row.r_sigma = pr.r_sigma[o->proj];
-    row.speed = o->speed;
-    row.angle = in.angle;
-    row.impact_x = in.impact_x;
-    row.impact_y = in.impact_y;
-    row.ke = 0.5 * pr.mass[o->proj] * o->speed * o->speed; /* paper: KE = m v^2 / 2 */
-    row.seed = o->seed;
-    row.pile_count = pl.count[o->pile];
-    /* one collision, drawn by no campaign design: no stratum, weight 1 */
-    row.stratum = -1;
-    row.w_log = row.w_uniform = 1;
+    /* the record as the campaign writes it (src/campaign/campaign.c): inputs
+     * by campaign_setup (above), then campaign_record_result */
     ERR_TRY_GOTO(st, campaign_record_result(&C.outcome, &P, &pl, &r, &row, e), fail);
     ERR_TRY_GOTO(st, record_write(&f, &row, 1, e), fail);
     struct { const char *k; double v; } af[] = {
