@@ -186,12 +186,21 @@ FIG := figures/$(RUN)
 # with STATS_SYNTHETIC=1, the synthetic collision for render) come first:
 # they set the stats stage's input before pipeline/3-stats.mk reads it.
 include tests/synthetic.mk
+STAGES :=
 include $(sort $(wildcard pipeline/[0-9]*.mk))
 include pipeline/cluster.mk
 
 .PHONY: pipeline
 ## pipeline: every product of RUN (make RUN=name pipeline; all and smoke call it)
 pipeline: $(PIPELINE_OUT)
+
+# The stage table: each stage file declares its rows (STAGES, STAGE_ROW_s);
+# this prints them, one a line: stage | mk file | own configs | programs |
+# other recipes | stages read from | configs of other stages.
+.PHONY: stage-table
+## stage-table: print the stage table that the stage files declare (read by tests/test_pipeline.sh)
+stage-table:
+	@$(foreach s,$(STAGES),echo '$(s) | $(STAGE_ROW_$(s))';)
 
 # ---------------------------------------------------------------------------
 .PHONY: all smoke check check-unit check-fresh check-cluster fuzz bench stress docs clean distclean help

@@ -20,7 +20,7 @@ COLLIDE_CONF := $(CONF)/collide.conf
 CAMPAIGN_CONF := $(CONF)/campaign.conf
 COLLIDE_MK := $(DATA)/collisions/collide.mk
 COLLIDE_NO_RUN_GOALS := all smoke check programs tests clean distclean help docs bench stress check-cluster \
-                        check-fresh install uninstall
+                        check-fresh install uninstall stage-table
 # A config folder without the collide stage's configs (a single stage tried
 # alone) has no collide stage: nothing to ask.
 ifneq ($(filter-out $(COLLIDE_NO_RUN_GOALS),$(or $(MAKECMDGOALS),all)),)

@@ -22,3 +22,13 @@ $(FIG)/projectile-library.png $(FIG)/projectile-library.pdf &: figures/projectil
 	@mkdir -p $(FIG)
 	gnuplot -e "out='$(FIG)/projectile-library'; fmt='png'; table='$(DATA)/tables/projectiles.dat'" figures/projectile-library.gp
 	gnuplot -e "out='$(FIG)/projectile-library'; fmt='pdf'; table='$(DATA)/tables/projectiles.dat'" figures/projectile-library.gp
+
+# ---------------------------------------------------------------------------
+# The stage table's row of this file: the one description of what the stage reads
+# and runs (`make stage-table` prints every row; tests/test_pipeline.sh checks
+# them against the rules above and make's plans).  Columns: own configs |
+# programs | other recipes (figure scripts, products) | stages read from |
+# configs of other stages ("material": the file collide.conf names).
+STAGE_MK := $(notdir $(lastword $(MAKEFILE_LIST)))
+STAGES += agg
+STAGE_ROW_agg := $(STAGE_MK) | agg.conf | dustrim-agg | projectile-library | - | -

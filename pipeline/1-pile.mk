@@ -41,3 +41,13 @@ $(FIG)/pile-library.png $(FIG)/pile-library.pdf &: figures/pile-library.gp figur
 	@mkdir -p $(FIG)
 	gnuplot -e "out='$(FIG)/pile-library'; fmt='png'; table='$(DATA)/tables/piles.dat'" figures/pile-library.gp
 	gnuplot -e "out='$(FIG)/pile-library'; fmt='pdf'; table='$(DATA)/tables/piles.dat'" figures/pile-library.gp
+
+# ---------------------------------------------------------------------------
+# The stage table's row of this file: the one description of what the stage reads
+# and runs (`make stage-table` prints every row; tests/test_pipeline.sh checks
+# them against the rules above and make's plans).  Columns: own configs |
+# programs | other recipes (figure scripts, products) | stages read from |
+# configs of other stages ("material": the file collide.conf names).
+STAGE_MK := $(notdir $(lastword $(MAKEFILE_LIST)))
+STAGES += pile
+STAGE_ROW_pile := $(STAGE_MK) | pile.conf | dustrim-pile | pile-library | - | collide.conf material

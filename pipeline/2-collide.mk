@@ -51,3 +51,13 @@ $(DATA)/collisions/shard-%.h5: $(BIN)/dustrim-campaign $(COLLIDE_CONF) $(CAMPAIG
 .PHONY: collide
 ## collide: run (or resume) every shard of the collision campaign
 collide: $(SHARDS)
+
+# ---------------------------------------------------------------------------
+# The stage table's row of this file: the one description of what the stage reads
+# and runs (`make stage-table` prints every row; tests/test_pipeline.sh checks
+# them against the rules above and make's plans).  Columns: own configs |
+# programs | other recipes (figure scripts, products) | stages read from |
+# configs of other stages ("material": the file collide.conf names).
+STAGE_MK := $(notdir $(lastword $(MAKEFILE_LIST)))
+STAGES += collide
+STAGE_ROW_collide := $(STAGE_MK) | collide.conf campaign.conf material | dustrim-campaign | - | pile agg | -

@@ -34,3 +34,13 @@ $(STATS_OUT) &: $(BIN)/dustrim-stats $(CONF)/stats.conf $(STATS_INPUT)
 stats: $(STATS_OUT)
 
 PIPELINE_OUT += $(STATS_OUT)
+
+# ---------------------------------------------------------------------------
+# The stage table's row of this file: the one description of what the stage reads
+# and runs (`make stage-table` prints every row; tests/test_pipeline.sh checks
+# them against the rules above and make's plans).  Columns: own configs |
+# programs | other recipes (figure scripts, products) | stages read from |
+# configs of other stages ("material": the file collide.conf names).
+STAGE_MK := $(notdir $(lastword $(MAKEFILE_LIST)))
+STAGES += stats
+STAGE_ROW_stats := $(STAGE_MK) | stats.conf | dustrim-stats | - | collide | -

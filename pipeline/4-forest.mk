@@ -42,3 +42,13 @@ $(FIG)/learning-curve.png $(FIG)/learning-curve.pdf &: $(DATA)/tables/forest-lea
 forest: $(FOREST_OUT)
 
 PIPELINE_OUT += $(FOREST_OUT) $(FIG)/learning-curve.png $(FIG)/learning-curve.pdf
+
+# ---------------------------------------------------------------------------
+# The stage table's row of this file: the one description of what the stage reads
+# and runs (`make stage-table` prints every row; tests/test_pipeline.sh checks
+# them against the rules above and make's plans).  Columns: own configs |
+# programs | other recipes (figure scripts, products) | stages read from |
+# configs of other stages ("material": the file collide.conf names).
+STAGE_MK := $(notdir $(lastword $(MAKEFILE_LIST)))
+STAGES += forest
+STAGE_ROW_forest := $(STAGE_MK) | forest.conf | dustrim-forest | learning-curve | stats | -

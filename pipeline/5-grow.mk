@@ -50,3 +50,13 @@ $(FIG)/relative-velocity.png $(FIG)/relative-velocity.pdf &: $(DATA)/tables/grow
 
 PIPELINE_OUT += $(DATA)/growth.h5 \
   $(foreach f,growth-collisions growth-rate relative-velocity,$(FIG)/$(f).png $(FIG)/$(f).pdf)
+
+# ---------------------------------------------------------------------------
+# The stage table's row of this file: the one description of what the stage reads
+# and runs (`make stage-table` prints every row; tests/test_pipeline.sh checks
+# them against the rules above and make's plans).  Columns: own configs |
+# programs | other recipes (figure scripts, products) | stages read from |
+# configs of other stages ("material": the file collide.conf names).
+STAGE_MK := $(notdir $(lastword $(MAKEFILE_LIST)))
+STAGES += grow
+STAGE_ROW_grow := $(STAGE_MK) | grow.conf | dustrim-grow | growth-collisions growth-rate relative-velocity | agg forest | -

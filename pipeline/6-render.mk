@@ -125,3 +125,13 @@ $(RENDER_SERIES) &: $(BIN)/dustrim-export $(RENDER_COLLISION) $(CAMPAIGN_CONF)
 	@mkdir -p $(RENDER_DIR)/export
 	$(STAGE) "$^" "$(RENDER_SERIES)" -- \
 	  $(BIN)/dustrim-export --set export.series=seq_ --campaign $(CAMPAIGN_CONF) -o $(RENDER_DIR)/export/series $(RENDER_COLLISION)
+
+# ---------------------------------------------------------------------------
+# The stage table's row of this file: the one description of what the stage reads
+# and runs (`make stage-table` prints every row; tests/test_pipeline.sh checks
+# them against the rules above and make's plans).  Columns: own configs |
+# programs | other recipes (figure scripts, products) | stages read from |
+# configs of other stages ("material": the file collide.conf names).
+STAGE_MK := $(notdir $(lastword $(MAKEFILE_LIST)))
+STAGES += render
+STAGE_ROW_render := $(STAGE_MK) | render.conf | dustrim-render dustrim-collide | snapshots fates | stats pile agg | collide.conf campaign.conf material

@@ -42,3 +42,13 @@ $(SECTION3_PDF): $(FIG)/%.pdf: figures/%.gp figures/style.gp
 figures-section3: $(SECTION3_PNG) $(SECTION3_PDF)
 
 PIPELINE_OUT += $(SECTION3_PNG) $(SECTION3_PDF)
+
+# ---------------------------------------------------------------------------
+# The stage table's row of this file: the one description of what the stage reads
+# and runs (`make stage-table` prints every row; tests/test_pipeline.sh checks
+# them against the rules above and make's plans).  Columns: own configs |
+# programs | other recipes (figure scripts, products) | stages read from |
+# configs of other stages ("material": the file collide.conf names).
+STAGE_MK := $(notdir $(lastword $(MAKEFILE_LIST)))
+STAGES += figures
+STAGE_ROW_figures := $(STAGE_MK) | - | - | affected-fraction affected-range monomer-vs-aggregate range-normalised rim-pre-post rim-change thickness-change-map porosity-change-map lost-kept-size incidence-angle | stats | -

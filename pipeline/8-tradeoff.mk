@@ -52,3 +52,13 @@ $(FIG)/tradeoff.png $(FIG)/tradeoff.pdf: $(FIG)/tradeoff.%: figures/tradeoff.gp 
 tradeoff: $(TRADEOFF_OUT) $(TRADEOFF_FIGS)
 
 PIPELINE_OUT += $(TRADEOFF_OUT) $(TRADEOFF_FIGS)
+
+# ---------------------------------------------------------------------------
+# The stage table's row of this file: the one description of what the stage reads
+# and runs (`make stage-table` prints every row; tests/test_pipeline.sh checks
+# them against the rules above and make's plans).  Columns: own configs |
+# programs | other recipes (figure scripts, products) | stages read from |
+# configs of other stages ("material": the file collide.conf names).
+STAGE_MK := $(notdir $(lastword $(MAKEFILE_LIST)))
+STAGES += tradeoff
+STAGE_ROW_tradeoff := $(STAGE_MK) | tradeoff.conf | dustrim-tradeoff | tradeoff | pile agg | collide.conf campaign.conf material

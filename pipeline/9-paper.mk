@@ -54,3 +54,17 @@ $(PAPER_DIR)/paper.pdf: $(PAPER_SRC) $(PAPER_DIR)/numbers.tex $(PAPER_FIGS) | $(
 paper: $(PAPER_DIR)/paper.pdf
 
 PIPELINE_OUT += $(PAPER_DIR)/paper.pdf
+
+# ---------------------------------------------------------------------------
+# The stage table's rows of this file: the one description of what its stages read
+# and runs (`make stage-table` prints every row; tests/test_pipeline.sh checks
+# them against the rules above and make's plans).  Columns: own configs |
+# programs | other recipes (figure scripts, products) | stages read from |
+# configs of other stages ("material": the file collide.conf names).
+STAGE_MK := $(notdir $(lastword $(MAKEFILE_LIST)))
+STAGES += summary
+STAGE_ROW_summary := $(STAGE_MK) | - | dustrim-summary | - | pile agg stats | collide.conf campaign.conf material stats.conf
+STAGES += numbers
+STAGE_ROW_numbers := $(STAGE_MK) | - | - | numbers.tex | summary stats forest tradeoff | -
+STAGES += paper
+STAGE_ROW_paper := $(STAGE_MK) | - | - | pdflatex | numbers forest grow render figures tradeoff | -

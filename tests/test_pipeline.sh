@@ -17,12 +17,14 @@
 # dustrim-campaign --print-args, then dustrim-collide: it is render's), a
 # gnuplot recipe by its script "figures/NAME.gp", the paper's two text
 # recipes by their product (numbers.tex, built by cat) and "pdflatex".  The
-# table below says, for every stage, its mk file, its own configs, programs,
+# stage table says, for every stage, its mk file, its own configs, programs,
 # other recipes, the stages it reads from, and the configs of other stages
 # it reads ("material" is the file named by collide.conf's model.material).
-# Rows whose mk file is absent are skipped (tradeoff: merged later), and a
-# mk file, config, program or figure script of the pipeline that no row
-# names fails the test: a new stage needs a row here.
+# The stage files declare it, each its own rows (STAGES, STAGE_ROW_s), and
+# `make stage-table` prints it: this test reads it from there and checks it
+# against the mk files and make's plans.  A mk file, config, program or
+# figure script of the pipeline that no row names fails the test: a new
+# stage needs its row.
 #
 # Provenance names the project version (git describe, with -dirty): do not
 # commit in this worktree while the test runs, or two runs differ in it.
@@ -41,21 +43,6 @@
 set -u
 cd "$(dirname "$0")/.."
 
-# stage | mk file | own configs | programs | other recipes | upstream stages | configs of other stages
-TABLE='
-agg       | 1-agg.mk      | agg.conf       | dustrim-agg       | projectile-library | -     | -
-pile      | 1-pile.mk     | pile.conf      | dustrim-pile      | pile-library       | -     | collide.conf material
-collide   | 2-collide.mk  | collide.conf campaign.conf material | dustrim-campaign | - | pile agg | -
-stats     | 3-stats.mk    | stats.conf     | dustrim-stats     | -                  | collide | -
-forest    | 4-forest.mk   | forest.conf    | dustrim-forest    | learning-curve     | stats | -
-grow      | 5-grow.mk     | grow.conf      | dustrim-grow      | growth-collisions growth-rate relative-velocity | agg forest | -
-render    | 6-render.mk   | render.conf    | dustrim-render dustrim-collide | snapshots fates | stats pile agg | collide.conf campaign.conf material
-figures   | 7-figures.mk  | -              | -                 | affected-fraction affected-range monomer-vs-aggregate range-normalised rim-pre-post rim-change thickness-change-map porosity-change-map lost-kept-size incidence-angle | stats | -
-summary   | 9-paper.mk    | -              | dustrim-summary   | -                  | pile agg stats | collide.conf campaign.conf material stats.conf
-tradeoff  | 8-tradeoff.mk | tradeoff.conf  | dustrim-tradeoff  | tradeoff           | pile agg | collide.conf campaign.conf material
-numbers   | 9-paper.mk    | -              | -                 | numbers.tex        | summary stats forest tradeoff | -
-paper     | 9-paper.mk    | -              | -                 | pdflatex           | numbers forest grow render figures tradeoff | -
-'
 # The make variable that stands for a config in a mk file, besides $(CONF)/NAME.
 conf_var() { case $1 in collide.conf) echo COLLIDE_CONF;; campaign.conf) echo CAMPAIGN_CONF;;
                         material) echo COLLIDE_MATERIAL;; *) echo NONE;; esac; }
@@ -147,7 +134,8 @@ skipped()    { grep -oE '^stage\.sh: [^ ]+: inputs unchanged in content, not rer
 cmds_reading() { stage_cmds "$T/full.plan" | awk -F'\t' -v f="$1" '{n = split($2, p, " "); for (i = 1; i <= n; i++) if (p[i] == f) {print $1; break}}'; }
 
 # ---------------------------------------------------------------------------
-# The stage table against the mk files.
+# The stage table (declared by the stage files) against the mk files.
+TABLE=$("${MK[@]}" -s stage-table 2>&1) || { echo "not ok 1 - make stage-table: $TABLE"; exit 1; }
 # field STAGE K: column K (1-7) of the stage's row, read once into FIELD.
 declare -A FIELD
 stages=""
