@@ -23,6 +23,7 @@
 
 #include "check.h"
 #include "collide.h"
+#include "deposit.h"
 #include "outcome.h"
 #include "record.h"
 #include "rim.h"
@@ -161,7 +162,7 @@ int main(int argc, char **argv)
     piles_init(&pl[0]), piles_init(&pl[1]);
     projectiles_init(&pr);
     compact_pile(&pl[0], &e);
-    collide_bpd_pile(&pl[1], 120, 1e-6, 2e-6, 8e-6, R_CH, &mat, 7, &e);
+    deposit_test_pile(&pl[1], 120, 1e-6, 2e-6, 8e-6, R_CH, &mat, 7, &e);
     projectiles(&pr, &e);
     CHECK(pl[0].npiles == 1 && pl[1].npiles == 1 && pr.nproj == 2,
           "scenes: compact pile (%lld grains, porosity %.2f), porous pile (%lld grains, porosity "

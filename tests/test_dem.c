@@ -12,6 +12,7 @@
 
 #include "check.h"
 #include "collide.h"
+#include "deposit.h"
 #include "dem.h"
 #include "neigh.h"
 #include "rng.h"
@@ -455,7 +456,7 @@ static void test_drag_rim_only(void)
     err_t e = {0};
     piles_init(&pl);
     projectiles_init(&pr);
-    collide_bpd_pile(&pl, 30, 0.5e-6, 1e-6, 3e-6, 500e-6, &mat, 7, &e);
+    deposit_test_pile(&pl, 30, 0.5e-6, 1e-6, 3e-6, 500e-6, &mat, 7, &e);
     enum { NCHAIN = 100 };
     double rm = 0.5e-6, rs = 8e-6, q[3 * NCHAIN], rr[NCHAIN];
     for (int k = 0; k < NCHAIN; k++) { /* Fibonacci points on the sphere */
@@ -506,7 +507,7 @@ static void scene(piles_t *pl, projectiles_t *pr, size_t npile)
     err_t e = {0};
     piles_init(pl);
     projectiles_init(pr);
-    collide_bpd_pile(pl, npile, 0.5e-6, 2e-6, 15e-6, 500e-6, &mat, 7, &e);
+    deposit_test_pile(pl, npile, 0.5e-6, 2e-6, 15e-6, 500e-6, &mat, 7, &e);
     double rm = 0.6e-6, s = 2 * rm * 0.999;
     double q[21] = {0, 0, 0, s, 0, 0, -s, 0, 0, 0, s, 0, 0, -s, 0, 0, 0, s, 0, 0, -s};
     double rr[7] = {rm, rm, rm, rm, rm, rm, rm};

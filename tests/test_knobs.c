@@ -14,6 +14,7 @@
 
 #include "check.h"
 #include "collide.h"
+#include "deposit.h"
 #include "dem.h"
 #include "rng.h"
 
@@ -268,7 +269,7 @@ static void test_settle(void)
     piles_t sh;
     piles_init(&sh);
     err_t e = {0};
-    collide_bpd_pile(&sh, 400, 0.5e-6, 2e-6, 8e-6, 500e-6, &mat, 9, &e);
+    deposit_test_pile(&sh, 400, 0.5e-6, 2e-6, 8e-6, 500e-6, &mat, 9, &e);
     gsl_rng *g = rng_stream(5, "test-settle", 0, &e);
     for (size_t i = 0; i < 3 * (size_t)sh.count[0]; i++)
         sh.pos[i] += 0.5e-9 * (2 * gsl_rng_uniform(g) - 1);
@@ -310,7 +311,7 @@ int main(void)
     err_t e = {0};
     piles_init(&pl);
     projectiles_init(&pr);
-    collide_bpd_pile(&pl, 1200, 0.5e-6, 2e-6, 12e-6, 500e-6, &mat, 7, &e);
+    deposit_test_pile(&pl, 1200, 0.5e-6, 2e-6, 12e-6, 500e-6, &mat, 7, &e);
     double rm = 0.6e-6, s = 2 * rm * 0.999;
     double q[21] = {0, 0, 0, s, 0, 0, -s, 0, 0, 0, s, 0, 0, -s, 0, 0, 0, s, 0, 0, -s};
     double rr[7] = {rm, rm, rm, rm, rm, rm, rm};

@@ -3,7 +3,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "contact.h"
 #include "deposit.h"
+#include "rng.h"
 
 /* Column width as a multiple of the smallest radius: a typical (small)
  * falling grain then scans 2x2 to 3x3 columns. */
@@ -719,4 +721,52 @@ int deposit_build(const deposit_params *p, int method, double target, gsl_rng *r
         batch = rest < 1 ? 1 : (size_t)rest;
     }
     return rim_measure(&p->rim, pile->pos, pile->r, pile->m, NULL, pile->n, out, e);
+}
+
+int deposit_test_pile(piles_t *pl, size_t n, double rmin, double rmax, double pile_radius,
+                      double rch, const material_t *mat, uint64_t seed, err_t *e)
+{
+    contact_model cm;
+    ERR_TRY(contact_setup(&cm, mat, "paper", 0.1, 1.0, e));
+    double *pos = malloc(3 * n * sizeof *pos), *r = malloc(n * sizeof *r), *m = malloc(n * sizeof *m);
+    gsl_rng *g = rng_stream(seed, "bpd-pile", 0, e);
+    int st = ERR_OK;
+    if (!pos || !r || !m || !g) {
+        st = g ? err_set(e, ERR_RUNTIME, "out of memory") : (e->code ? e->code : ERR_RUNTIME);
+        goto out;
+    }
+    /* power law n(r) ~ r^-3.5 by inversion of its cumulative distribution */
+    const double q = -2.5;
+    double a = pow(rmin, q), b = pow(rmax, q);
+    for (size_t i = 0; i < n; i++) {
+        double ri = pow(a + gsl_rng_uniform(g) * (b - a), 1.0 / q);
+        double rho_ = pile_radius * sqrt(gsl_rng_uniform(g)), ph = 2 * M_PI * gsl_rng_uniform(g);
+        double x = rho_ * cos(ph), y = rho_ * sin(ph);
+        double rw = ri * rch / (ri + rch);
+        double dw = contact_delta_eq(&cm, rw);
+        double zs = sqrt(pow(rch + ri - dw, 2) - x * x - y * y) - rch;
+        double z = zs;
+        for (size_t j = 0; j < i; j++) {
+            double dd = ri + r[j] - contact_delta_eq(&cm, ri * r[j] / (ri + r[j]));
+            double ex = x - pos[3 * j], ey = y - pos[3 * j + 1], h2 = ex * ex + ey * ey;
+            if (h2 >= dd * dd) continue;
+            double zc = pos[3 * j + 2] + sqrt(dd * dd - h2);
+            if (zc > z) z = zc;
+        }
+        pos[3 * i] = x, pos[3 * i + 1] = y, pos[3 * i + 2] = z;
+        r[i] = ri;
+        m[i] = 4.0 / 3.0 * M_PI * ri * ri * ri * mat->rho;
+    }
+    rim_geom geo = {rch, pile_radius, 0.95, 0.5, 1 << 14};
+    rim_state rs;
+    ERR_TRY_GOTO(st, rim_measure(&geo, pos, r, m, NULL, n, &rs, e), out);
+    pl->chondrule_radius = rch;
+    pl->pile_radius = pile_radius;
+    pl->density = mat->rho;
+    ERR_TRY_GOTO(st, piles_append(pl, pos, r, m, n, 0, (int64_t)seed, rs.porosity, rs.thickness,
+                                  rs.mass, e), out);
+out:
+    if (g) gsl_rng_free(g);
+    free(pos), free(r), free(m);
+    return st;
 }

@@ -50,6 +50,8 @@
 #include <gsl/gsl_rng.h>
 
 #include "err.h"
+#include "material.h"
+#include "piles.h"
 #include "rim.h"
 
 enum { DEPOSIT_BPD, DEPOSIT_BAM1, DEPOSIT_BAM2, DEPOSIT_AGGREGATE, DEPOSIT_FLUFFY,
@@ -134,5 +136,15 @@ int deposit_build(const deposit_params *p, int method, double target, gsl_rng *r
 /* Deposit exactly nunits units (tests). */
 int deposit_units(const deposit_params *p, int method, size_t nunits, gsl_rng *rng,
                   deposit_pile *pile, err_t *e);
+
+/* A porous test pile by ballistic hit-and-stick deposition (BPD): n grains
+ * with radii from n(r) dr ~ r^-3.5 dr in [rmin, rmax] (physics.md section 5)
+ * dropped along -z at uniform points of the disk of radius pile_radius onto
+ * the chondrule (radius rch); each stops at its first contact, placed at the
+ * paper law's equilibrium overlap (contact_delta_eq of mat), so that it
+ * starts at rest in the engine.  For tests and benchmarks (the pile stage
+ * builds the real library with deposit_build).  Appends one pile to pl. */
+int deposit_test_pile(piles_t *pl, size_t n, double rmin, double rmax, double pile_radius,
+                      double rch, const material_t *mat, uint64_t seed, err_t *e);
 
 #endif

@@ -1,6 +1,6 @@
 /* dustrim-benchscene: a standard benchmark / test scene when no library is at
  * hand: one porous pile by ballistic hit-and-stick deposition
- * (collide_bpd_pile) and a small projectile library (a monomer and a compact
+ * (deposit_test_pile) and a small projectile library (a monomer and a compact
  * 7-monomer cluster), written as piles.h5 and projectiles.h5. */
 #include <math.h>
 #include <stddef.h>
@@ -10,6 +10,7 @@
 
 #include "cli.h"
 #include "collide.h"
+#include "deposit.h"
 #include "h5io.h"
 
 static const char *PROG = "dustrim-benchscene";
@@ -165,7 +166,7 @@ int main(int argc, char **argv)
     projectiles_t pr;
     piles_init(&pl);
     projectiles_init(&pr);
-    int st = collide_bpd_pile(&pl, (size_t)c.n, c.rmin, c.rmax, c.pile_radius, c.rch, &mat,
+    int st = deposit_test_pile(&pl, (size_t)c.n, c.rmin, c.rmax, c.pile_radius, c.rch, &mat,
                               (uint64_t)c.seed, &e);
     double rm = c.proj_radius, s = 2 * rm * 0.999, m1 = 4.0 / 3.0 * M_PI * rm * rm * rm * mat.rho;
     double q[21] = {0, 0, 0, s, 0, 0, -s, 0, 0, 0, s, 0, 0, -s, 0, 0, 0, s, 0, 0, -s};
