@@ -159,6 +159,48 @@ double contact_jkr_a(const contact_model *cm, double delta, double rred); /* m, 
 /* ---- the paper-family force (paper, hertz, hertz_damped), inline so that
  * the engine's pair loop can use it without a call (docs/engine.md) ---- */
 #include <math.h>
+#include <stdint.h>
+#include <string.h>
+
+/* ---- the paper-family law, written once ----
+ * The pieces below take a contact's scalars and return theirs without
+ * branches: where the law has two regimes both are computed and one is kept
+ * by contact_pick, which is exact.  The scalar path (contact_paper_force, the
+ * friction of JKR) and the engine's SIMD lanes (src/engine/dem.c,
+ * lanes_paper_law: one lane per contact, the same calls) run the same code,
+ * so the lanes are the scalar law bit for bit by construction (ISO C mode:
+ * no contraction into FMA; tests/test_dem.c still checks it).  The material
+ * constants come in a contact_paper_k by value, so that the lanes' loop
+ * reads no memory its stores might alias. */
+
+/* c ? a : b by bit masks: exact, and never turned into a branch, which
+ * would leave floating-point operations under a condition and stop the
+ * vectorizer (they may raise exceptions) on targets without masked SIMD. */
+static inline double contact_pick(int c, double a, double b)
+{
+    uint64_t ua, ub, m = (uint64_t)0 - (uint64_t)(c != 0);
+    memcpy(&ua, &a, sizeof ua);
+    memcpy(&ub, &b, sizeof ub);
+    ua = (ua & m) | (ub & ~m);
+    memcpy(&a, &ua, sizeof a);
+    return a;
+}
+
+/* The material constants of the paper-family law. */
+typedef struct {
+    double c43M;     /* Pa, (4/3) M of eq. rep */
+    double A;        /* s, the viscoelastic damping constant of eq. rep */
+    double gam;      /* J/m^2, gamma_eff of eq. e_f_adh */
+    double xi;       /* m, the critical rolling displacement of eq. e_ro */
+    double cslide;   /* Pa, G pi / 2 of eq. e_sl */
+    double ctwist;   /* Pa, G / (3 pi) of eq. e_tw */
+} contact_paper_k;
+
+static inline contact_paper_k contact_paper_constants(const contact_model *cm)
+{
+    return (contact_paper_k){4.0 / 3.0 * cm->M, cm->A,          cm->gamma_eff,
+                             cm->xi,            0.5 * cm->G * M_PI, cm->G * (1.0 / (3.0 * M_PI))};
+}
 
 /* f_adh = 4 pi R_red gamma_eff (paper eq. e_f_adh), N */
 static inline double contact_fadh(const contact_model *cm, double rred)
@@ -166,45 +208,85 @@ static inline double contact_fadh(const contact_model *cm, double rred)
     return 4.0 * M_PI * rred * cm->gamma_eff;
 }
 
-/* ---- friction shared by the paper law and JKR (paper eqs. e_sl, e_ro, e_tw,
- * e_visc): f = -v/|v| min(eta |v|, cap), eta the pair's (contact_eta); the
- * rolling and twisting torques act through the lever R_red, so their caps
- * become the pseudo-forces D_r / R_red and D_t / R_red. */
-static inline void contact_reg_friction(double eta, const double *v, double cap, double *f, double *p)
+/* Hertz repulsion with viscoelastic damping A and constant DMT adhesion
+ * (paper eqs. rep, e_f_adh) at overlap delta, reduced radius rred and
+ * approach speed vn: the normal force fn (N, repulsive > 0), its
+ * conservative part fcons, the damping power pdamp (W), the contact radius
+ * a = sqrt(R_red delta) (m) and f_adh (N) for the friction caps.  The
+ * viscoelastic repulsion never pulls: max(0, .) (Schwager & Poeschel 2008:
+ * the collision ends when the repulsive force vanishes). */
+static inline __attribute__((always_inline)) void
+contact_paper_normal(const contact_paper_k *k, double delta, double rred, double vn, double *fn,
+                     double *fcons, double *pdamp, double *a, double *fadh)
 {
-    double s2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
-    if (eta * eta * s2 <= cap * cap) { /* linear regime: f = -eta v, no root needed */
-        f[0] = -eta * v[0];
-        f[1] = -eta * v[1];
-        f[2] = -eta * v[2];
-        *p = eta * s2;
-        return;
-    }
-    double s = sqrt(s2), k = -cap / s;
-    f[0] = k * v[0];
-    f[1] = k * v[1];
-    f[2] = k * v[2];
-    *p = cap * s;
+    const double sd = sqrt(rred * delta);
+    const double fel = k->c43M * sd * delta;           /* eq. rep, elastic part */
+    const double fd = k->c43M * sd * k->A * vn;        /* eq. rep, A v_n part */
+    const double frep = contact_pick(fel + fd > 0.0, fel + fd, 0.0);
+    const double fa = 4.0 * M_PI * rred * k->gam;
+    *fn = frep - fa;
+    *fcons = fel - fa;
+    *pdamp = (frep - fel) * vn;
+    *a = sd;
+    *fadh = fa;
 }
 
-static inline __attribute__((always_inline)) void contact_friction(const contact_model *cm, const contact_in *in, double a, double froll,
-                     contact_out *o)
+/* f = -v/|v| min(eta |v|, cap), the friction regularisation of one motion
+ * (velocity v, m/s): the force (N) and the power it takes (W); the linear
+ * regime f = -eta v needs no root. */
+static inline __attribute__((always_inline)) void
+contact_paper_reg(double eta, double vx, double vy, double vz, double cap, double *fx, double *fy,
+                  double *fz, double *p)
 {
-    /* The pair's eta (contact_eta: the paper's eta_factor m_red / dt or the
-     * contact-time form), times the contact's share: a grain with n_c
-     * contacts feels n_c such dampers, and their explicit sum is unstable
-     * above a few contacts (docs/physics.md, "Friction regularisation in
-     * packings"). */
-    double eta = in->eta * (in->share > 0.0 ? in->share : 1.0);
-    double inv_lever = 1.0 / in->rred;
-    double cap_slide = 0.5 * cm->G * M_PI * a * a;            /* eq. e_sl */
-    double cap_roll = 2.0 * froll * cm->xi * inv_lever;       /* eq. e_ro, / lever */
-    double cap_twist = cm->G * (1.0 / (3.0 * M_PI)) * a * a * a * inv_lever; /* eq. e_tw, / lever */
-    contact_reg_friction(eta, in->vt, cap_slide, o->ft, &o->p_slide);
-    contact_reg_friction(eta, in->vr, cap_roll, o->fr, &o->p_roll);
-    double s = fabs(in->vtw), mag = eta * s < cap_twist ? eta * s : cap_twist;
-    o->ftw = in->vtw > 0 ? -mag : (in->vtw < 0 ? mag : 0.0);
-    o->p_twist = mag * s;
+    const double s2 = vx * vx + vy * vy + vz * vz;
+    const int lin = eta * eta * s2 <= cap * cap;
+    const double s = sqrt(s2), kk = -cap / s;
+    *fx = contact_pick(lin, -eta * vx, kk * vx);
+    *fy = contact_pick(lin, -eta * vy, kk * vy);
+    *fz = contact_pick(lin, -eta * vz, kk * vz);
+    *p = contact_pick(lin, eta * s2, cap * s);
+}
+
+/* Sliding, rolling and twisting friction of the paper (eqs. e_sl, e_ro,
+ * e_tw, e_visc), shared by the paper law and JKR: the pair's eta (kg/s,
+ * contact_eta: the paper's eta_factor m_red / dt or the contact-time form)
+ * times the contact's share (> 0: a grain with n_c contacts feels n_c such
+ * dampers, and their explicit sum is unstable above a few contacts;
+ * docs/physics.md, "Friction regularisation in packings"); a the contact
+ * radius (m), froll the force of the rolling cap (N); vt the sliding, vr the
+ * rolling velocity (m/s), vtw the twisting speed (m/s).  The rolling and
+ * twisting torques act through the lever R_red, so their caps become the
+ * pseudo-forces D_r / R_red and D_t / R_red: ft, fr (N), ftw (N) and the
+ * powers (W). */
+static inline __attribute__((always_inline)) void
+contact_paper_friction(const contact_paper_k *k, double eta_pair, double share, double rred,
+                       double a, double froll, double vtx, double vty, double vtz, double vrx,
+                       double vry, double vrz, double vtw, double *ftx, double *fty, double *ftz,
+                       double *frx, double *fry, double *frz, double *ftw, double *p_slide,
+                       double *p_roll, double *p_twist)
+{
+    const double eta = eta_pair * contact_pick(share > 0.0, share, 1.0);
+    const double inv_lever = 1.0 / rred;
+    const double cap_slide = k->cslide * a * a;                   /* eq. e_sl */
+    const double cap_roll = 2.0 * froll * k->xi * inv_lever;      /* eq. e_ro, / lever */
+    const double cap_twist = k->ctwist * a * a * a * inv_lever;   /* eq. e_tw, / lever */
+    contact_paper_reg(eta, vtx, vty, vtz, cap_slide, ftx, fty, ftz, p_slide);
+    contact_paper_reg(eta, vrx, vry, vrz, cap_roll, frx, fry, frz, p_roll);
+    const double s = fabs(vtw), mag = contact_pick(eta * s < cap_twist, eta * s, cap_twist);
+    *ftw = contact_pick(vtw > 0, -mag, contact_pick(vtw < 0, mag, 0.0));
+    *p_twist = mag * s;
+}
+
+/* contact_paper_friction on a contact_in (the JKR law's friction). */
+static inline __attribute__((always_inline)) void
+contact_friction(const contact_model *cm, const contact_in *in, double a, double froll,
+                 contact_out *o)
+{
+    const contact_paper_k k = contact_paper_constants(cm);
+    contact_paper_friction(&k, in->eta, in->share, in->rred, a, froll, in->vt[0], in->vt[1],
+                           in->vt[2], in->vr[0], in->vr[1], in->vr[2], in->vtw, &o->ft[0],
+                           &o->ft[1], &o->ft[2], &o->fr[0], &o->fr[1], &o->fr[2], &o->ftw,
+                           &o->p_slide, &o->p_roll, &o->p_twist);
 }
 
 static inline void contact_no_friction(contact_out *o)
@@ -215,27 +297,19 @@ static inline void contact_no_friction(contact_out *o)
     o->p_slide = o->p_roll = o->p_twist = 0.0;
 }
 
-/* ---- Hertz + viscoelastic damping + constant DMT adhesion (paper) ---- */
-static inline __attribute__((always_inline)) void contact_hertz_normal(const contact_model *cm, const contact_in *in, contact_out *o, double *a)
+/* The paper-family force (paper, hertz, hertz_damped) of one contact. */
+static inline __attribute__((always_inline)) void
+contact_paper_force(const contact_model *cm, const contact_in *in, contact_out *o)
 {
-    double sd = sqrt(in->rred * in->delta);
-    double fel = 4.0 / 3.0 * cm->M * sd * in->delta;          /* eq. rep, elastic part */
-    double fd = 4.0 / 3.0 * cm->M * sd * cm->A * in->vn;      /* eq. rep, A v_n part */
-    /* The viscoelastic repulsion never pulls: max(0, .) (Schwager & Poeschel
-     * 2008: the collision ends when the repulsive force vanishes). */
-    double frep = fel + fd > 0.0 ? fel + fd : 0.0;
-    double fadh = contact_fadh(cm, in->rred);
-    o->fn = frep - fadh;
-    o->fcons = fel - fadh;
-    o->p_damp = (frep - fel) * in->vn;
-    *a = sd;
-}
-
-static inline __attribute__((always_inline)) void contact_paper_force(const contact_model *cm, const contact_in *in, contact_out *o)
-{
-    double a;
-    contact_hertz_normal(cm, in, o, &a);
-    if (cm->friction) contact_friction(cm, in, a, contact_fadh(cm, in->rred), o);
+    const contact_paper_k k = contact_paper_constants(cm);
+    double a, fadh;
+    contact_paper_normal(&k, in->delta, in->rred, in->vn, &o->fn, &o->fcons, &o->p_damp, &a,
+                         &fadh);
+    if (cm->friction)
+        contact_paper_friction(&k, in->eta, in->share, in->rred, a, fadh, in->vt[0], in->vt[1],
+                               in->vt[2], in->vr[0], in->vr[1], in->vr[2], in->vtw, &o->ft[0],
+                               &o->ft[1], &o->ft[2], &o->fr[0], &o->fr[1], &o->fr[2], &o->ftw,
+                               &o->p_slide, &o->p_roll, &o->p_twist);
     else contact_no_friction(o);
 }
 
