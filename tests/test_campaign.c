@@ -126,7 +126,8 @@ int main(void)
     snprintf(b, sizeof b, "%s/b.h5", dir);
     snprintf(bpart, sizeof bpart, "%s.part", b);
     h5io_prov prov = {"test_campaign", "0123456789abcdef", NULL, 1, NULL};
-    campaign_shard_run R = {&C, &P, &mat, &piles, &proj, 0, a, &prov, "0123456789abcdef", 0, NULL, 0, NULL};
+    campaign_shard_run R = {&C, &P, &mat, &piles, &proj, 0, a, &prov, "0123456789abcdef", 0, NULL, 0, NULL,
+                           NULL};   /* no progress lines: the library prints nothing itself */
     int fin = 0;
     err_clear(&e);
     CHECK(campaign_shard(&R, &fin, &e) == ERR_OK && fin == 1, "whole shard (%s)", e.msg);

@@ -541,6 +541,7 @@ int campaign_shard(const campaign_shard_run *R, int *finished, err_t *e)
     char label[H5IO_PATH_MAX + 32];
     snprintf(label, sizeof label, "dustrim-campaign: %s", R->out);
     progress_start(&pg, label, n);
+    progress_to(&pg, R->progress);
     progress_weights(&pg, R->pred);
     progress_resume(&pg, done);
     long fresh = 0;

@@ -138,6 +138,7 @@ typedef struct {
     const int64_t *members;   /* 1, the shard's collision indices, ascending (NULL: interleaved) */
     long nmembers;            /* 1, entries of members */
     const double *pred;       /* s, predicted CPU of each member (NULL: ETA by count) */
+    FILE *progress;           /* where the progress lines go (NULL: none; a program: stderr) */
 } campaign_shard_run;
 
 /* The collision index of the k-th row of a shard. */

@@ -26,6 +26,12 @@ void progress_start(progress_t *p, const char *label, long total)
     p->wtotal = p->wdone = p->wfirst = 0.0;
 }
 
+void progress_to(progress_t *p, FILE *out)
+{
+    p->out = out;
+    p->tty = out != NULL && isatty(fileno(out));
+}
+
 void progress_weights(progress_t *p, const double *w)
 {
     p->weight = w;
@@ -54,6 +60,7 @@ double progress_eta(const progress_t *p, double el)
 
 static void progress_print(progress_t *p, double now, const char *end)
 {
+    if (p->out == NULL) return;
     double el = now - p->t0, rate = el > 0 ? (double)(p->done - p->first) / el : 0.0;
     double eta = progress_eta(p, el);
     char stamp[32] = "";

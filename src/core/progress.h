@@ -19,7 +19,7 @@ typedef struct {
     double last;        /* last redraw, monotonic seconds */
     int last_pct;       /* last percent printed */
     int tty;            /* stderr is a terminal */
-    FILE *out;          /* where to print (stderr) */
+    FILE *out;          /* where to print (stderr; NULL: nowhere) */
     const double *weight; /* s, predicted cost of each item (NULL: all alike) */
     double wtotal;      /* s, sum of weight */
     double wdone;       /* s, weight of the items done */
@@ -28,6 +28,9 @@ typedef struct {
 
 double progress_now(void);  /* monotonic seconds */
 void progress_start(progress_t *p, const char *label, long total);
+/* Print to out instead of stderr (NULL: print nothing; library code that
+ * reports progress takes the stream from its caller). */
+void progress_to(progress_t *p, FILE *out);
 void progress_step(progress_t *p, long done);
 /* Cost-weight the ETA (w: total items long, kept by the caller; NULL: off). */
 void progress_weights(progress_t *p, const double *w);

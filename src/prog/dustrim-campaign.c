@@ -211,7 +211,7 @@ static int run(const opts *o, err_t *e)
         snprintf(inputs, sizeof inputs, "%s %s; %s %s", o->piles, ph, o->projs, qh);
         h5io_prov prov = {PROG, hash, all, (uint64_t)C.seed, inputs};
         campaign_shard_run R = {&C, &P, &mat, &piles, &proj, o->shard, o->out, &prov, hash,
-                                o->stop_after, members, nmembers, pred};
+                                o->stop_after, members, nmembers, pred, stderr};
         int finished;
         st = campaign_shard(&R, &finished, e);
         if (st == ERR_OK && !finished)
