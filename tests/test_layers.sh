@@ -51,4 +51,20 @@ $L "$T/none" docs/layers.md > /dev/null 2>&1; rc=$?
 check "a missing source folder exits 2" '[ $rc = 2 ]'
 $L src "$T/none.md" > /dev/null 2>&1; rc=$?
 check "a missing table exits 2" '[ $rc = 2 ]'
+# Only programs print: no library file but the programs' printers (core's
+# cli and progress) writes to stderr or stdout (docs/layers.md, "Who prints");
+# comments are stripped first (gcc -fpreprocessed).
+prints() { # the files under $1 (layer folders) whose code names stderr/stdout or calls printf, puts, perror
+  local f
+  for f in "$1"/*/*.[ch]; do
+    case $f in */prog/*|*/core/cli.c|*/core/progress.[ch]) continue;; esac
+    gcc -fpreprocessed -dD -E -P "$f" 2>/dev/null \
+      | grep -qE '\b(stderr|stdout)\b|(^|[^a-z_.>])(printf|puts|perror)\(' && echo "$f"
+  done | xargs; }
+pr=$(prints src)
+check "no library code prints (${pr:-none})" '[ -z "$pr" ]'
+cp src/core/err.c "$T/src/core/err.c"
+printf '/* stderr in a comment is fine */\nvoid err_planted(void) { fprintf(stderr, "x"); }\n' >> "$T/src/core/err.c"
+pr=$(prints "$T/src")
+check "a planted fprintf(stderr, ...) in core/err.c is seen ($pr)" '[[ "$pr" == *"/core/err.c" ]]'
 exit $fail

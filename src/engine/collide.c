@@ -687,7 +687,7 @@ int collide_seat(const collide_params *P, const material_t *mat, double stiffnes
     return st;
 }
 
-/* Relax the pile alone (docs/engine.md, "Settling"): the same model and wall,
+/* Relax the pile alone (docs/engine.md, "Speed knobs": speed.settle): the same model and wall,
  * drag on every grain, until KE < settle_ke x |potential|; pos (np x 3) is
  * replaced by the settled positions. */
 static int settle_pile(const collide_params *P, const contact_model *cm0, const dem_params *par0,
@@ -1088,59 +1088,10 @@ int collide_run(const collide_params *P, const material_t *mat, const collide_in
          * beyond overlap_max x R_red at any dt (stress_fast_aggregate.sh) */
         if (r->status == DEM_OK || r->status == DEM_FAIL_OVERLAP || attempt >= P->dt_retries)
             return ERR_OK;
-        fprintf(stderr, "dustrim: safety stop at dt = %.4g s (%s); rerunning at dt / 2\n", r->dt,
-                r->message);
+        err_notice(e, "safety stop at dt = %.4g s (%s); rerunning at dt / 2", r->dt, r->message);
         collide_result_free(r);
         if (Q.dt > 0.0) Q.dt *= 0.5;
         else Q.dt_factor *= 0.5;
         Q.eta_factor *= 0.5;
     }
-}
-
-int collide_bpd_pile(piles_t *pl, size_t n, double rmin, double rmax, double pile_radius,
-                     double rch, const material_t *mat, uint64_t seed, err_t *e)
-{
-    contact_model cm;
-    ERR_TRY(contact_setup(&cm, mat, "paper", 0.1, 1.0, e));
-    double *pos = malloc(3 * n * sizeof *pos), *r = malloc(n * sizeof *r), *m = malloc(n * sizeof *m);
-    gsl_rng *g = rng_stream(seed, "bpd-pile", 0, e);
-    int st = ERR_OK;
-    if (!pos || !r || !m || !g) {
-        st = g ? err_set(e, ERR_RUNTIME, "out of memory") : (e->code ? e->code : ERR_RUNTIME);
-        goto out;
-    }
-    /* power law n(r) ~ r^-3.5 by inversion of its cumulative distribution */
-    const double q = -2.5;
-    double a = pow(rmin, q), b = pow(rmax, q);
-    for (size_t i = 0; i < n; i++) {
-        double ri = pow(a + gsl_rng_uniform(g) * (b - a), 1.0 / q);
-        double rho_ = pile_radius * sqrt(gsl_rng_uniform(g)), ph = 2 * M_PI * gsl_rng_uniform(g);
-        double x = rho_ * cos(ph), y = rho_ * sin(ph);
-        double rw = ri * rch / (ri + rch);
-        double dw = contact_delta_eq(&cm, rw);
-        double zs = sqrt(pow(rch + ri - dw, 2) - x * x - y * y) - rch;
-        double z = zs;
-        for (size_t j = 0; j < i; j++) {
-            double dd = ri + r[j] - contact_delta_eq(&cm, ri * r[j] / (ri + r[j]));
-            double ex = x - pos[3 * j], ey = y - pos[3 * j + 1], h2 = ex * ex + ey * ey;
-            if (h2 >= dd * dd) continue;
-            double zc = pos[3 * j + 2] + sqrt(dd * dd - h2);
-            if (zc > z) z = zc;
-        }
-        pos[3 * i] = x, pos[3 * i + 1] = y, pos[3 * i + 2] = z;
-        r[i] = ri;
-        m[i] = sphere_mass(ri, mat->rho);
-    }
-    rim_geom geo = {rch, pile_radius, 0.95, 0.5, 1 << 14};
-    rim_state rs;
-    ERR_TRY_GOTO(st, rim_measure(&geo, pos, r, m, NULL, n, &rs, e), out);
-    pl->chondrule_radius = rch;
-    pl->pile_radius = pile_radius;
-    pl->density = mat->rho;
-    ERR_TRY_GOTO(st, piles_append(pl, pos, r, m, n, 0, (int64_t)seed, rs.porosity, rs.thickness,
-                                  rs.mass, e), out);
-out:
-    if (g) gsl_rng_free(g);
-    free(pos), free(r), free(m);
-    return st;
 }

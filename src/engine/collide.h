@@ -205,13 +205,4 @@ int collide_run(const collide_params *P, const material_t *mat, const collide_in
                 collide_result *res, err_t *e);
 void collide_result_free(collide_result *res);
 
-/* A porous test pile by ballistic hit-and-stick deposition (BPD): n grains
- * with radii from n(r) dr ~ r^-3.5 dr in [rmin, rmax] (physics.md section 5)
- * dropped along -z at uniform points of the disk of radius pile_radius onto
- * the chondrule (radius rch); each stops at its first contact, placed at the
- * paper law's equilibrium overlap.  For tests and benchmarks (the pile stage
- * builds the real library).  Appends one pile to pl. */
-int collide_bpd_pile(piles_t *pl, size_t n, double rmin, double rmax, double pile_radius,
-                     double rch, const material_t *mat, uint64_t seed, err_t *e);
-
 #endif
