@@ -3,8 +3,8 @@
 #
 # The text (paper/paper.tex, paper/intro-method.tex, paper/refs.bib) holds no
 # number of its own: every number is a LaTeX macro written by a stage
-# (stats-macros.tex by stats, forest-macros.tex by forest, tradeoff-macros.tex by
-# tradeoff) or by
+# (stats-macros.tex by stats, forest-macros.tex by forest, mlclaims-macros.tex by
+# mlclaims, tradeoff-macros.tex by tradeoff) or by
 # dustrim-summary (libraries, material, engine settings, campaign cost), and
 # every figure is a PDF of figures/RUN/.  The macro files are joined into
 # paper/RUN/numbers.tex; pdflatex and bibtex then build paper/RUN/paper.pdf in
@@ -23,7 +23,7 @@ $(DATA)/summary-macros.tex: $(BIN)/dustrim-summary $(DATA)/piles.h5 $(DATA)/proj
 # Every number of the paper, in one file.
 PAPER_DIR ?= paper/$(RUN)
 PAPER_MACROS := $(DATA)/summary-macros.tex $(DATA)/stats-macros.tex $(DATA)/forest-macros.tex \
-                $(DATA)/learning-macros.tex \
+                $(DATA)/learning-macros.tex $(DATA)/mlclaims-macros.tex \
                 $(DATA)/tradeoff-macros.tex
 $(PAPER_DIR)/numbers.tex: $(PAPER_MACROS)
 	@mkdir -p $(@D)
@@ -57,7 +57,7 @@ PIPELINE_OUT += $(PAPER_DIR)/paper.pdf
 
 # ---------------------------------------------------------------------------
 # The stage table's rows of this file: the one description of what its stages read
-# and runs (`make stage-table` prints every row; tests/test_pipeline.sh checks
+# and run (`make stage-table` prints every row; tests/test_pipeline.sh checks
 # them against the rules above and make's plans).  Columns: own configs |
 # programs | other recipes (figure scripts, products) | stages read from |
 # configs of other stages ("material": the file collide.conf names).
@@ -65,6 +65,6 @@ STAGE_MK := $(notdir $(lastword $(MAKEFILE_LIST)))
 STAGES += summary
 STAGE_ROW_summary := $(STAGE_MK) | - | dustrim-summary | - | pile agg stats | collide.conf campaign.conf material stats.conf
 STAGES += numbers
-STAGE_ROW_numbers := $(STAGE_MK) | - | - | numbers.tex | summary stats forest tradeoff | -
+STAGE_ROW_numbers := $(STAGE_MK) | - | - | numbers.tex | summary stats forest mlclaims tradeoff | -
 STAGES += paper
 STAGE_ROW_paper := $(STAGE_MK) | - | - | pdflatex | numbers forest grow render figures tradeoff | -
