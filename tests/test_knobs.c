@@ -91,8 +91,8 @@ static void test_neutral(void)
     dem_init(&b, n, pl.pos, v, NULL, pl.radius, m, NULL, &cm, &par, &e);
     dem_freeze(&b, flag, &e);
     for (int s = 0; s < 300; s++) dem_step(&a, &e), dem_step(&b, &e);
-    CHECK(!memcmp(a.gx, b.gx, DEM_GX * n * sizeof(double)) &&
-              !memcmp(a.gk, b.gk, DEM_GK * n * sizeof(double)) &&
+    CHECK(!memcmp(a.xr, b.xr, DEM_XR * n * sizeof(double)) &&
+              !memcmp(a.kin, b.kin, DEM_KIN * n * sizeof(double)) &&
               a.particle_steps == b.particle_steps,
           "dem_freeze with every grain active: bit-identical to no freezing");
     flag[0] = 7;

@@ -332,7 +332,7 @@ int collide_two_body(const collide_params *P, const material_t *mat, double r1, 
     int aprev = 0;
     while (d.t < tmax) {
         ERR_TRY_GOTO(st, dem_step(&d, e), done);
-        double dl = d.nl.np ? d.pd[d.cur][0] : -INFINITY;
+        double dl = d.nl.np ? d.pdelta[d.cur][0] : -INFINITY;
         int act = d.nl.np ? d.pact[0] : 0;
         if (act && !aprev) {
             double th = -dprev / (dl - dprev);
@@ -770,10 +770,29 @@ done:
 }
 
 /* One attempt of collide_run at the timestep P gives. */
-static int collide_attempt(const collide_params *P, const material_t *mat,
-                           const collide_input *in, collide_result *r, err_t *e)
+/* One collision's set-up as it crosses the seams of collide_attempt. */
+typedef struct {
+    size_t np, nq, n;        /* 1, pile grains, projectile monomers, both */
+    size_t oq;               /* 1, the projectile's first monomer in its library */
+    double rmin;             /* m, smallest grain of the collision */
+    double rmin_pile;        /* m, smallest pile grain */
+    double rmean_pile;       /* m, mean pile grain radius */
+    contact_model cm;        /* the contact law at the run's stiffness and dt */
+    dem_params par;          /* the engine's parameters */
+    size_t m;                /* 1, grains in the scene */
+    size_t *sel;             /* 1, n: the scene's grains, as rows of the result */
+    uint8_t *flag;           /* 1, n: DEM_ACTIVE, DEM_FROZEN or DEM_PINNED per scene grain */
+    double *tmp;             /* 9 n doubles of scratch */
+    int inited;              /* 1: dem_init succeeded (dem_free is due) */
+} collide_setup;
+
+/* Seam 1, parameter mapping: the checks of the input, the library rows into
+ * r, the impact KE, the contact model at the run's stiffness and timestep,
+ * and the engine's parameters.  Fills cs; on failure r may hold allocations
+ * (collide_attempt frees them). */
+static int collide_map(const collide_params *P, const material_t *mat, const collide_input *in,
+                       collide_result *r, collide_setup *cs, err_t *e)
 {
-    memset(r, 0, sizeof *r);
     const piles_t *pl = in->piles;
     const projectiles_t *pr = in->proj;
     if (in->pile >= pl->npiles)
@@ -801,16 +820,14 @@ static int collide_attempt(const collide_params *P, const material_t *mat,
     r->vel1 = malloc(3 * n * sizeof(double));
     r->omega1 = malloc(3 * n * sizeof(double));
     r->dropped = calloc(n, 1);
-    size_t *sel = malloc(n * sizeof *sel);
-    uint8_t *flag = calloc(n, 1);
-    double *tmp = malloc(9 * n * sizeof *tmp);
-    dem_t d;
-    memset(&d, 0, sizeof d);
+    size_t *sel = cs->sel = malloc(n * sizeof *sel);
+    uint8_t *flag = cs->flag = calloc(n, 1);
+    double *tmp = cs->tmp = malloc(9 * n * sizeof *tmp);
     int st = ERR_OK;
     if (!r->radius || !r->mass || !r->origin || !r->pos0 || !r->vel0 || !r->pos1 || !r->vel1 ||
         !r->omega1 || !r->dropped || !sel || !flag || !tmp) {
         st = err_set(e, ERR_RUNTIME, "out of memory for %zu grains", n);
-        goto fail;
+        return st;
     }
     double rmin = INFINITY, rmin_pile = INFINITY, rmean_pile = 0.0;
     for (size_t i = 0; i < np; i++) {
@@ -831,10 +848,10 @@ static int collide_attempt(const collide_params *P, const material_t *mat,
     r->ke = 0.5 * mproj * in->speed * in->speed;
     contact_model cm;
     r->stiffness = stiffness_used(P, mat, rmin, in->speed);
-    ERR_TRY_GOTO(st, collide_model(P, mat, r->stiffness, &cm, e), fail);
+    ERR_TRY(collide_model(P, mat, r->stiffness, &cm, e));
     double mmin = sphere_mass(rmin, mat->rho);
     cm.dt = collide_timestep(P, &cm, rmin, mmin, in->speed);
-    ERR_TRY_GOTO(st, cm.law->validate(&cm, e), fail);
+    ERR_TRY(cm.law->validate(&cm, e));
     r->dt = cm.dt;
     dem_params par = {0};
     par.dt = cm.dt;
@@ -850,7 +867,7 @@ static int collide_attempt(const collide_params *P, const material_t *mat,
     if (par.drag_tau > 0 && cm.dt > 0.1 * par.drag_tau) {
         st = err_set(e, ERR_INPUT, "drag.tau: %g s is shorter than 10 timesteps (dt = %g s)",
                      par.drag_tau, cm.dt);
-        goto fail;
+        return st;
     }
     par.sort_every = P->sort_every;
     par.overlap_max = P->overlap_max;
@@ -863,7 +880,7 @@ static int collide_attempt(const collide_params *P, const material_t *mat,
         if (P->dt > 0.0) {
             st = err_set(e, ERR_INPUT, "model.dt_adapt: needs model.dt = 0 (the timestep from "
                          "the contact times), not a fixed dt of %g s", P->dt);
-            goto fail;
+            return st;
         }
         /* the ceiling: the smallest pair at its well speed, and short enough
          * for the drag and the sleep window (checked below at the first dt) */
@@ -878,16 +895,48 @@ static int collide_attempt(const collide_params *P, const material_t *mat,
         /* a window of a few steps would put a grain woken at rest straight back */
         st = err_set(e, ERR_INPUT, "speed.sleep_window: %g s is shorter than 10 timesteps "
                      "(dt = %g s)", P->sleep_window, cm.dt);
-        goto fail;
+        return st;
     }
+    cs->np = np;
+    cs->nq = nq;
+    cs->n = n;
+    cs->oq = oq;
+    cs->rmin = rmin;
+    cs->rmin_pile = rmin_pile;
+    cs->rmean_pile = rmean_pile;
+    cs->cm = cm;
+    cs->par = par;
+    return ERR_OK;
+}
+
+/* Seam 2, scene placement and selection: the pile seated and settled, the
+ * projectile rotated, aimed and slid to its first touch, the grains within
+ * the reach selected (pinned, frozen or active), and the engine started on
+ * them (*d; cs->inited once dem_init succeeded). */
+static int collide_place(const collide_params *P, const material_t *mat,
+                         const collide_input *in, collide_result *r, collide_setup *cs,
+                         dem_t *d, err_t *e)
+{
+    const projectiles_t *pr = in->proj;
+    const size_t np = cs->np;
+    const size_t nq = cs->nq;
+    const size_t n = cs->n;
+    const size_t oq = cs->oq;
+    const double rmin_pile = cs->rmin_pile;
+    const double rmean_pile = cs->rmean_pile;
+    size_t *sel = cs->sel;
+    uint8_t *flag = cs->flag;
+    double *tmp = cs->tmp;
+    const contact_model cm = cs->cm;
+    const dem_params par = cs->par;
+    int st = ERR_OK;
     if (P->seat && np > 1) {
-        ERR_TRY_GOTO(st, seat_law_check(&cm, e), fail);
-        ERR_TRY_GOTO(st, seat_pile(P, &cm, &par, np, r->pos0, r->radius, r->mass, &r->seat, e),
-                     fail);
+        ERR_TRY(seat_law_check(&cm, e));
+        ERR_TRY(seat_pile(P, &cm, &par, np, r->pos0, r->radius, r->mass, &r->seat, e));
     }
     if (P->settle && np > 1)
-        ERR_TRY_GOTO(st, settle_pile(P, &cm, &par, np, r->pos0, r->radius, r->mass, rmin_pile,
-                                     sphere_mass(rmin_pile, mat->rho), r, e), fail);
+        ERR_TRY(settle_pile(P, &cm, &par, np, r->pos0, r->radius, r->mass, rmin_pile,
+                                     sphere_mass(rmin_pile, mat->rho), r, e));
     double ztop = -INFINITY;
     for (size_t i = 0; i < np; i++)
         if (r->pos0[3 * i + 2] + r->radius[i] > ztop) ztop = r->pos0[3 * i + 2] + r->radius[i];
@@ -895,7 +944,7 @@ static int collide_attempt(const collide_params *P, const material_t *mat,
     gsl_rng *g = rng_stream(in->seed, "collide", 0, e);
     if (!g) {
         st = e->code ? e->code : ERR_RUNTIME;
-        goto fail;
+        return st;
     }
     double R[9];
     random_rotation(g, R);
@@ -989,14 +1038,31 @@ static int collide_attempt(const collide_params *P, const material_t *mat,
         smass[q] = r->mass[i];
         sorig[q] = r->origin[i];
     }
-    ERR_TRY_GOTO(st, dem_init(&d, m, spos, svel, NULL, srad, smass, sorig, &cm, &par, e), fail);
-    if (P->freeze || r->n_pinned) ERR_TRY_GOTO(st, dem_freeze(&d, flag, e), run_fail);
+    ERR_TRY(dem_init(d, m, spos, svel, NULL, srad, smass, sorig, &cm, &par, e));
+    cs->inited = 1;
+    if (P->freeze || r->n_pinned) ERR_TRY(dem_freeze(d, flag, e));
+    cs->m = m;
+    return ERR_OK;
+}
+
+/* Seam 3, the run loop: steps to run.t_end or a stop (a safety check, the
+ * energy budget, the quiet scene), keeping the frames, the animation
+ * sequence and the diagnostics, then the final state and the cost. */
+static int collide_loop(const collide_params *P, const collide_input *in, collide_result *r,
+                        const collide_setup *cs, dem_t *d, err_t *e)
+{
+    const size_t n = cs->n;
+    size_t *sel = cs->sel;
+    double *tmp = cs->tmp;
+    const contact_model cm = cs->cm;
+    const dem_params par = cs->par;
+    int st = ERR_OK;
     double w0 = now_s();
     clock_t c0 = clock();
     long nsteps = (long)ceil(P->t_end / cm.dt - 1e-9);
     dem_diag_t gd, g0;
-    dem_diag(&d, &g0);
-    ERR_TRY_GOTO(st, push_diag(r, &g0, e), run_fail);
+    dem_diag(d, &g0);
+    ERR_TRY(push_diag(r, &g0, e));
     /* energy scale of the budget: the impact KE or the scene's own energy
      * (adhesion relaxation of the pile), whichever is larger */
     r->energy_scale = fmax(r->ke, g0.ekin_trans + g0.ekin_rot + fabs(g0.e_elastic) +
@@ -1014,13 +1080,13 @@ static int collide_attempt(const collide_params *P, const material_t *mat,
         r->seq_time = malloc(nseq * sizeof(double));
         if (!r->seq_pos || !r->seq_vel || !r->seq_time) {
             st = err_set(e, ERR_RUNTIME, "out of memory for %zu sequence frames", nseq);
-            goto run_fail;
+            return st;
         }
         for (size_t q = 0; q < nseq; q++)
             r->seq_time[q] = nseq > 1 ? P->t_end * (double)q / (double)(nseq - 1) : P->t_end;
         r->nseq = nseq;
         while (next_seq < nseq && r->seq_time[next_seq] <= 0.5 * cm.dt)
-            keep_seq(r, next_seq++, &d, sel, tmp + 6 * n, 1);
+            keep_seq(r, next_seq++, d, sel, tmp + 6 * n, 1);
     }
     err_t se = {0};
     long ev_mark = 0;
@@ -1028,25 +1094,25 @@ static int collide_attempt(const collide_params *P, const material_t *mat,
     /* fixed dt: nsteps steps; adaptive: until t_end is reached */
     const int adaptive = par.dt_live > 0.0;
     for (long k = 0; adaptive || k < nsteps; k++) {
-        const int last = adaptive ? d.t + d.par.dt >= P->t_end * (1.0 - 1e-12) : k == nsteps - 1;
-        ERR_TRY_GOTO(st, dem_step(&d, e), run_fail);
-        if (!have_fc && d.first_cross >= 0) {
+        const int last = adaptive ? d->t + d->par.dt >= P->t_end * (1.0 - 1e-12) : k == nsteps - 1;
+        ERR_TRY(dem_step(d, e));
+        if (!have_fc && d->first_cross >= 0) {
             have_fc = 1;
-            dem_contact_point(&d, d.first_cross, r->first_contact);
-            r->first_contact_time = d.t;
-            mid_step = d.step + (nsteps - d.step) / 2;
-            mid_t = 0.5 * (d.t + P->t_end);
+            dem_contact_point(d, d->first_cross, r->first_contact);
+            r->first_contact_time = d->t;
+            mid_step = d->step + (nsteps - d->step) / 2;
+            mid_t = 0.5 * (d->t + P->t_end);
             if (in->frames)
-                ERR_TRY_GOTO(st, keep_frame(r, COLLIDE_FRAME_FIRST, &d, sel, tmp + 6 * n, e), run_fail);
+                ERR_TRY(keep_frame(r, COLLIDE_FRAME_FIRST, d, sel, tmp + 6 * n, e));
         }
-        while (next_seq < nseq && d.t >= r->seq_time[next_seq] - 0.5 * cm.dt)
-            keep_seq(r, next_seq++, &d, sel, tmp + 6 * n, 1);
-        if (in->frames && (adaptive ? d.t >= mid_t : d.step == mid_step) &&
+        while (next_seq < nseq && d->t >= r->seq_time[next_seq] - 0.5 * cm.dt)
+            keep_seq(r, next_seq++, d, sel, tmp + 6 * n, 1);
+        if (in->frames && (adaptive ? d->t >= mid_t : d->step == mid_step) &&
             !r->have_frame[COLLIDE_FRAME_MID])
-            ERR_TRY_GOTO(st, keep_frame(r, COLLIDE_FRAME_MID, &d, sel, tmp + 6 * n, e), run_fail);
-        if (d.step % P->diag_every == 0 || last) {
-            dem_diag(&d, &gd);
-            ERR_TRY_GOTO(st, push_diag(r, &gd, e), run_fail);
+            ERR_TRY(keep_frame(r, COLLIDE_FRAME_MID, d, sel, tmp + 6 * n, e));
+        if (d->step % P->diag_every == 0 || last) {
+            dem_diag(d, &gd);
+            ERR_TRY(push_diag(r, &gd, e));
             /* the budget error relative to the largest energy the scene has
              * held so far: a slow impact can release far more adhesion
              * energy (woken grains snapping into their wells) than it brings */
@@ -1055,8 +1121,8 @@ static int collide_attempt(const collide_params *P, const material_t *mat,
             double dev = fabs(gd.total - g0.total);
             if (dev > dev_max) dev_max = dev;
             r->energy_error = dev_max / r->energy_scale;
-            if (dem_check(&d, &gd, &se) != ERR_OK) { /* NaN, timestep, overlap first */
-                r->status = d.fail;
+            if (dem_check(d, &gd, &se) != ERR_OK) { /* NaN, timestep, overlap first */
+                r->status = d->fail;
                 snprintf(r->message, sizeof r->message, "%s", se.msg);
                 break;
             }
@@ -1064,29 +1130,29 @@ static int collide_attempt(const collide_params *P, const material_t *mat,
                 r->status = DEM_FAIL_ENERGY;
                 snprintf(r->message, sizeof r->message,
                          "step %ld (t = %.6g s): the energy budget is off by %.3g of the largest "
-                         "energy held (%.3g J; limit model.energy_max = %g)", d.step, d.t,
+                         "energy held (%.3g J; limit model.energy_max = %g)", d->step, d->t,
                          r->energy_error, r->energy_scale, P->energy_max);
                 break;
             }
             if (P->depart) { /* take out what has left for good */
-                double ekin_away = 0.0, t_left = P->t_end - d.t;
+                double ekin_away = 0.0, t_left = P->t_end - d->t;
                 size_t n_away = 0, removed = 0;
                 int64_t blocker = -1;
-                ERR_TRY_GOTO(st, dem_departed(&d, &ekin_away, &n_away, e), run_fail);
+                ERR_TRY(dem_departed(d, &ekin_away, &n_away, e));
                 if (n_away && !last) {
-                    if (!dem_departure_clear(&d, t_left, &blocker)) r->n_blocked++;
-                    ERR_TRY_GOTO(st, dem_depart(&d, t_left, &removed, e), run_fail);
+                    if (!dem_departure_clear(d, t_left, &blocker)) r->n_blocked++;
+                    ERR_TRY(dem_depart(d, t_left, &removed, e));
                     r->n_departed += removed;
                 }
             }
             if (P->quiet_ke > 0.0) { /* early stop when the scene is quiet */
                 int calm = gd.ekin_trans + gd.ekin_rot < P->quiet_ke * r->ke;
-                if (!calm || d.events != ev_mark) {
-                    quiet_since = calm ? d.t : NAN;
-                    ev_mark = d.events;
+                if (!calm || d->events != ev_mark) {
+                    quiet_since = calm ? d->t : NAN;
+                    ev_mark = d->events;
                 } else if (isnan(quiet_since)) {
-                    quiet_since = d.t;
-                } else if (d.t - quiet_since >= P->quiet_window && !last) {
+                    quiet_since = d->t;
+                } else if (d->t - quiet_since >= P->quiet_window && !last) {
                     r->quiet_stop = 1;
                     break;
                 }
@@ -1094,26 +1160,39 @@ static int collide_attempt(const collide_params *P, const material_t *mat,
         }
         if (last) break;
     }
-    dem_depart_finish(&d); /* the removed pieces' velocities at t_end */
+    dem_depart_finish(d); /* the removed pieces' velocities at t_end */
     while (next_seq < nseq) /* stopped early: the rest hold the final (quiet) state */
-        keep_seq(r, next_seq++, &d, sel, tmp + 6 * n, 0);
+        keep_seq(r, next_seq++, d, sel, tmp + 6 * n, 0);
     if (in->frames && !r->have_frame[COLLIDE_FRAME_MID]) /* stopped before mid: the end state */
-        ERR_TRY_GOTO(st, keep_frame(r, COLLIDE_FRAME_MID, &d, sel, tmp + 6 * n, e), run_fail);
-    if (in->frames) ERR_TRY_GOTO(st, keep_frame(r, COLLIDE_FRAME_END, &d, sel, tmp + 6 * n, e), run_fail);
-    scene_state(r, &d, sel, tmp + 6 * n, r->pos1, r->vel1, r->omega1);
-    r->t_stop = d.t;
-    r->n_woken = (size_t)d.n_woken;
-    r->n_slept = (size_t)d.n_slept;
-    r->steps = d.step;
-    r->dt_low = d.dt_low;
-    r->dt_high = d.dt_high;
-    r->particle_steps = d.particle_steps;
+        ERR_TRY(keep_frame(r, COLLIDE_FRAME_MID, d, sel, tmp + 6 * n, e));
+    if (in->frames) ERR_TRY(keep_frame(r, COLLIDE_FRAME_END, d, sel, tmp + 6 * n, e));
+    scene_state(r, d, sel, tmp + 6 * n, r->pos1, r->vel1, r->omega1);
+    r->t_stop = d->t;
+    r->n_woken = (size_t)d->n_woken;
+    r->n_slept = (size_t)d->n_slept;
+    r->steps = d->step;
+    r->dt_low = d->dt_low;
+    r->dt_high = d->dt_high;
+    r->particle_steps = d->particle_steps;
     r->wall_s = now_s() - w0;
     r->cpu_s = (double)(clock() - c0) / CLOCKS_PER_SEC;
-run_fail:
-    dem_free(&d);
-fail:
-    free(sel), free(flag), free(tmp);
+    return ERR_OK;
+}
+
+/* One run of a collision: the three seams in turn. */
+static int collide_attempt(const collide_params *P, const material_t *mat,
+                           const collide_input *in, collide_result *r, err_t *e)
+{
+    memset(r, 0, sizeof *r);
+    collide_setup cs;
+    memset(&cs, 0, sizeof cs);
+    dem_t d;
+    memset(&d, 0, sizeof d);
+    int st = collide_map(P, mat, in, r, &cs, e);
+    if (st == ERR_OK) st = collide_place(P, mat, in, r, &cs, &d, e);
+    if (st == ERR_OK) st = collide_loop(P, in, r, &cs, &d, e);
+    if (cs.inited) dem_free(&d);
+    free(cs.sel), free(cs.flag), free(cs.tmp);
     if (st) collide_result_free(r);
     return st;
 }

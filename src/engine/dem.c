@@ -28,26 +28,26 @@ static int alloc_u8(uint8_t **p, size_t n, err_t *e)
     return *p ? ERR_OK : err_set(e, ERR_RUNTIME, "out of memory for %zu grains", n);
 }
 
-/* The per-grain double arrays, for allocation, freeing and permutation
- * (the packed rows: grain_rows). */
+/* The 5 per-grain double arrays besides the packed rows (grain_rows), for
+ * allocation, freeing and permutation: the wall overlap and conservative
+ * force (prev, cur) and the calm time; *count receives how many. */
 static double **grain_arrays(dem_t *d, int *count)
 {
-    static const int N = 6;
+    double **l[] = {&d->wd[0], &d->wd[1], &d->wg[0], &d->wg[1], &d->calm};
+    const int N = (int)(sizeof l / sizeof l[0]);
     double **a = malloc(N * sizeof *a);
     if (!a) return NULL;
-    double **l[] = {&d->wd[0], &d->wd[1], &d->wg[0], &d->wg[1], &d->calm, NULL};
-    int k = 0;
-    for (int i = 0; i < N && l[i]; i++) a[k++] = (double *)l[i];
-    *count = k;
+    for (int i = 0; i < N; i++) a[i] = (double *)l[i];
+    *count = N;
     return a;
 }
 
-/* neigh_build reads the gx rows as they are: x, y, z, r. */
-_Static_assert(DEM_GX == 4 && DEM_GX_X == 0 && DEM_GX_R == 3, "gx rows are neigh_build's");
+/* neigh_build reads the xr rows as they are: x, y, z, r. */
+_Static_assert(DEM_XR == 4 && DEM_XR_X == 0 && DEM_XR_R == 3, "xr rows are neigh_build's");
 /* spatial_sort's scratch holds the widest row. */
-_Static_assert((int)DEM_GK >= (int)DEM_GX && (int)DEM_GK >= (int)DEM_G0 &&
-                   (int)DEM_GK >= (int)DEM_GV,
-               "gk is the widest row");
+_Static_assert((int)DEM_KIN >= (int)DEM_XR && (int)DEM_KIN >= (int)DEM_REF &&
+                   (int)DEM_KIN >= (int)DEM_PRED,
+               "kin is the widest row");
 
 /* The packed rows and their widths (doubles per grain). */
 typedef struct {
@@ -57,25 +57,26 @@ typedef struct {
 
 static void grain_rows(dem_t *d, grain_row out[4])
 {
-    out[0] = (grain_row){&d->gx, DEM_GX};
-    out[1] = (grain_row){&d->gk, DEM_GK};
-    out[2] = (grain_row){&d->g0, DEM_G0};
-    out[3] = (grain_row){&d->gv, DEM_GV};
+    out[0] = (grain_row){&d->xr, DEM_XR};
+    out[1] = (grain_row){&d->kin, DEM_KIN};
+    out[2] = (grain_row){&d->ref, DEM_REF};
+    out[3] = (grain_row){&d->pred, DEM_PRED};
 }
 
 static int pair_capacity(dem_t *d, size_t np, err_t *e)
 {
     if (np <= d->pcap) return ERR_OK;
     size_t cap = np + np / 4 + 64;
-    double **dd[] = {&d->prred, &d->pmred, &d->peta, &d->pd[0], &d->pd[1], &d->pg[0], &d->pg[1]};
+    double **dd[] = {&d->prred,     &d->pmred,     &d->peta,     &d->pdelta[0],
+                     &d->pdelta[1], &d->pfcons[0], &d->pfcons[1]};
     for (size_t i = 0; i < sizeof dd / sizeof dd[0]; i++) {
         double *q = realloc(*dd[i], cap * sizeof(double));
         if (!q) return err_set(e, ERR_RUNTIME, "out of memory for %zu pairs", cap);
         *dd[i] = q;
     }
-    double *sf = realloc(d->sf, 12 * cap * sizeof(double)); /* 2 incidences x 6 */
-    if (!sf) return err_set(e, ERR_RUNTIME, "out of memory for %zu pairs", cap);
-    d->sf = sf;
+    double *incft = realloc(d->incft, 12 * cap * sizeof(double)); /* 2 incidences x 6 */
+    if (!incft) return err_set(e, ERR_RUNTIME, "out of memory for %zu pairs", cap);
+    d->incft = incft;
     uint8_t *sa = realloc(d->sact, 2 * cap);
     if (!sa) return err_set(e, ERR_RUNTIME, "out of memory for %zu pairs", cap);
     d->sact = sa;
@@ -153,7 +154,7 @@ static int spatial_sort(dem_t *d, err_t *e)
 {
     size_t n = d->n;
     sort_key *k = malloc(n * sizeof *k);
-    double *tmp = malloc(DEM_GK * n * sizeof *tmp); /* the widest row */
+    double *tmp = malloc(DEM_KIN * n * sizeof *tmp); /* the widest row */
     int64_t *ti = malloc(n * sizeof *ti);
     uint8_t *tu = malloc(n);
     int na = 0;
@@ -222,15 +223,15 @@ static void active_rebuild(dem_t *d)
     }
     /* coordination numbers of every grain (active ones are recounted by each
      * force sweep; frozen ones keep theirs: a contact made or broken wakes them) */
-    double *const gv = d->gv;
-    for (size_t p = 0; p < d->n; p++) gv[DEM_GV * p + DEM_GV_NC] = 0.0;
+    double *const pred = d->pred;
+    for (size_t p = 0; p < d->n; p++) pred[DEM_PRED * p + DEM_PRED_NC] = 0.0;
     for (size_t k = 0; k < d->nl.np; k++)
         if (d->pact[k]) {
-            gv[DEM_GV * (size_t)d->nl.pi[k] + DEM_GV_NC] += 1.0;
-            gv[DEM_GV * (size_t)d->nl.pj[k] + DEM_GV_NC] += 1.0;
+            pred[DEM_PRED * (size_t)d->nl.pi[k] + DEM_PRED_NC] += 1.0;
+            pred[DEM_PRED * (size_t)d->nl.pj[k] + DEM_PRED_NC] += 1.0;
         }
     for (size_t p = 0; p < d->n; p++)
-        if (d->wact[p] & 1) gv[DEM_GV * p + DEM_GV_NC] += 1.0;
+        if (d->wact[p] & 1) pred[DEM_PRED * p + DEM_PRED_NC] += 1.0;
 }
 
 /* Merge the m entries of b (any order, none in a) into the ascending list a
@@ -297,7 +298,7 @@ static int build_list(dem_t *d, err_t *e)
             return st;
         }
     }
-    int st = neigh_build(&d->nl, d->n, d->gx, d->cell, d->par.skin + d->reach_max, e);
+    int st = neigh_build(&d->nl, d->n, d->xr, d->cell, d->par.skin + d->reach_max, e);
     if (!st) st = pair_capacity(d, d->nl.np, e);
     if (st) {
         free(bonds);
@@ -316,10 +317,11 @@ static int build_list(dem_t *d, err_t *e)
             uint64_t key = pair_key(d->id[i], d->id[j]);
             s = bsearch(&key, bonds, nb, sizeof key, cmp_u64) != NULL;
         }
-        d->pd[o][k] = d->pd[o ^ 1][k] = dl;
+        d->pdelta[o][k] = d->pdelta[o ^ 1][k] = dl;
         d->ps[o][k] = d->ps[o ^ 1][k] = (uint8_t)s;
-        d->pg[o][k] = contact_active(dl, s) ? d->cm.law->fcons(&d->cm, dl, d->prred[k], s) : 0.0;
-        d->pg[o ^ 1][k] = d->pg[o][k];
+        d->pfcons[o][k] =
+            contact_active(dl, s) ? d->cm.law->fcons(&d->cm, dl, d->prred[k], s) : 0.0;
+        d->pfcons[o ^ 1][k] = d->pfcons[o][k];
         /* both buffers and the activity hold the contact: pairs of frozen
          * grains are not evaluated (compute_forces overwrites the rest) */
         d->pact[k] = (uint8_t)contact_active(dl, s);
@@ -406,11 +408,12 @@ one_contact(const contact_model *cm, double delta, double rred, double mred, dou
  * contacts.  For the paper-family laws (contact_law.force_inline) the forces
  * run as straight-line loops over the lanes that the compiler turns into SIMD
  * (target_clones picks AVX-512, AVX2 or SSE4 when the program starts; plain
- * x86-64 runs them one lane at a time).  Every lane does exactly the
- * operations of one_contact and contact_paper_force, in the same order, and
- * ISO C mode forbids contraction into FMA: the results are those of the
+ * x86-64 runs them one lane at a time).  Every lane does the kinematics of
+ * one_contact in the same order and then runs the very pieces of the law that
+ * contact_paper_force runs (src/contact/contact.h: the law is written once),
+ * and ISO C mode forbids contraction into FMA: the results are those of the
  * scalar law bit for bit, whatever the vector width (docs/engine.md,
- * Performance).  The powers are summed afterwards in pair
+ * Performance; tests/test_dem.c checks it).  The powers are summed afterwards in pair
  * order, so the chunk sums are unchanged too. */
 #define DEM_LANES 64
 /* How many pairs ahead the pair loop prefetches the grains' rows. */
@@ -454,48 +457,22 @@ DEM_SIMD static void lanes_distance(int n, const double *ex, const double *ey, c
     }
 }
 
-/* c ? a : b by bit masks: exact, and never turned into a branch, which
- * would leave floating-point operations under a condition and stop the
- * vectorizer (they may raise exceptions) on targets without masked SIMD. */
-static inline double lanes_pick(int c, double a, double b)
-{
-    uint64_t ua, ub, m = (uint64_t)0 - (uint64_t)(c != 0);
-    memcpy(&ua, &a, sizeof ua);
-    memcpy(&ub, &b, sizeof ub);
-    ua = (ua & m) | (ub & ~m);
-    memcpy(&a, &ua, sizeof a);
-    return a;
-}
-
-/* contact_reg_friction, lane by lane: both regimes computed, one kept. */
-static inline void lanes_reg(double eta, double vx, double vy, double vz, double cap, double *fx,
-                             double *fy, double *fz, double *p)
-{
-    double s2 = vx * vx + vy * vy + vz * vz;
-    int lin = eta * eta * s2 <= cap * cap;
-    double s = sqrt(s2), k = -cap / s;
-    *fx = lanes_pick(lin, -eta * vx, k * vx);
-    *fy = lanes_pick(lin, -eta * vy, k * vy);
-    *fz = lanes_pick(lin, -eta * vz, k * vz);
-    *p = lanes_pick(lin, eta * s2, cap * s);
-}
-
-/* one_contact with contact_paper_force for every lane (the expressions and
- * their order are those of the scalar functions, see above). */
+/* one_contact with contact_paper_force for every lane: the kinematics are
+ * one_contact's expressions in its order, the law is contact.h's pieces
+ * (contact_paper_normal, contact_paper_friction), the very code of the
+ * scalar path. */
 static inline __attribute__((always_inline)) void lanes_paper_law(const contact_model *cm,
                                                                   int ecoord, dem_lanes *b,
                                                                   const int fric)
 {
-    const double c43M = 4.0 / 3.0 * cm->M, A = cm->A;
-    const double gam = cm->gamma_eff, xi = cm->xi;
-    const double cslide = 0.5 * cm->G * M_PI, ctwist = cm->G * (1.0 / (3.0 * M_PI));
+    const contact_paper_k k = contact_paper_constants(cm);
     const int n = b->n;
     for (int l = 0; l < n; l++) {
         const double dist = b->dist[l], delta = b->delta[l], rred = b->rred[l];
         const double nx = b->ex[l] / dist, ny = b->ey[l] / dist, nz = b->ez[l] / dist;
         /* 1 / nc in every lane, kept where it applies */
         const double nc = b->nc[l];
-        const double share = lanes_pick(ecoord & (nc > 1.0), 1.0 / nc, 1.0);
+        const double share = contact_pick(ecoord & (nc > 1.0), 1.0 / nc, 1.0);
         /* one_contact: relative velocities at the contact */
         const double vrx = b->vix[l] - b->vjx[l], vry = b->viy[l] - b->vjy[l],
                      vrz = b->viz[l] - b->vjz[l];
@@ -514,29 +491,15 @@ static inline __attribute__((always_inline)) void lanes_paper_law(const contact_
         const double vtx = vcx - vcn * nx, vty = vcy - vcn * ny, vtz = vcz - vcn * nz;
         const double vlx = rred * oxnx, vly = rred * oxny, vlz = rred * oxnz;
         const double vtw = rred * (omx * nx + omy * ny + omz * nz);
-        /* contact_hertz_normal */
-        const double sd = sqrt(rred * delta);
-        const double fel = c43M * sd * delta, fd = c43M * sd * A * vn;
-        const double frep = lanes_pick(fel + fd > 0.0, fel + fd, 0.0);
-        const double fadh = 4.0 * M_PI * rred * gam;
-        const double fn = frep - fadh;
-        b->fcons[l] = fel - fadh;
-        b->pdamp[l] = (frep - fel) * vn;
-        /* contact_friction */
+        /* the law: contact_paper_normal, contact_paper_friction */
+        double fn, sd, fadh;
+        contact_paper_normal(&k, delta, rred, vn, &fn, &b->fcons[l], &b->pdamp[l], &sd, &fadh);
         double ftx = 0.0, fty = 0.0, ftz = 0.0, frx = 0.0, fry = 0.0, frz = 0.0, ftw = 0.0;
         double ps = 0.0, pr = 0.0, pt = 0.0;
-        if (fric) {
-            const double eta = b->eta[l] * lanes_pick(share > 0.0, share, 1.0);
-            const double inv_lever = 1.0 / rred;
-            const double cap_slide = cslide * sd * sd;
-            const double cap_roll = 2.0 * fadh * xi * inv_lever;
-            const double cap_twist = ctwist * sd * sd * sd * inv_lever;
-            lanes_reg(eta, vtx, vty, vtz, cap_slide, &ftx, &fty, &ftz, &ps);
-            lanes_reg(eta, vlx, vly, vlz, cap_roll, &frx, &fry, &frz, &pr);
-            const double s = fabs(vtw), mag = lanes_pick(eta * s < cap_twist, eta * s, cap_twist);
-            ftw = lanes_pick(vtw > 0, -mag, lanes_pick(vtw < 0, mag, 0.0));
-            pt = mag * s;
-        }
+        if (fric)
+            contact_paper_friction(&k, b->eta[l], share, rred, sd, fadh, vtx, vty, vtz, vlx, vly,
+                                   vlz, vtw, &ftx, &fty, &ftz, &frx, &fry, &frz, &ftw, &ps, &pr,
+                                   &pt);
         b->pslide[l] = ps;
         b->proll[l] = pr;
         b->ptwist[l] = pt;
@@ -621,13 +584,13 @@ static void pair_chunk(dem_t *d, size_t ch)
     const double wake2 = d->par.wake_speed * d->par.wake_speed;
     const int ecoord = d->par.eta_coordination;
     /* the arrays, read once (the byte-sized stores below could alias d) */
-    const double *const gx = d->gx, *const gv = d->gv;
+    const double *const xr = d->xr, *const pred = d->pred;
     const double *const prred = d->prred, *const pmred = d->pmred, *const peta = d->peta;
     const int32_t *const pi = d->nl.pi, *const pj = d->nl.pj;
-    const double *const pdo = d->pd[o];
-    double *const pdc = d->pd[c], *const pgc = d->pg[c];
+    const double *const pdo = d->pdelta[o];
+    double *const pdc = d->pdelta[c], *const pgc = d->pfcons[c];
     const int32_t *const slot = d->nl.slot;
-    double *const sf = d->sf;
+    double *const incft = d->incft;
     const uint8_t *const pso = d->ps[o], *const origin = d->origin;
     uint8_t *const psc = d->ps[c], *const pact = d->pact, *const pcross = d->pcross;
     uint8_t *const sact = d->sact;
@@ -649,20 +612,20 @@ static void pair_chunk(dem_t *d, size_t ch)
             const int32_t k = plist[kk], i = pi[k], j = pj[k];
             if (kk + DEM_PREFETCH < k1) { /* the rows this loop reads a few pairs on */
                 const int32_t kf = plist[kk + DEM_PREFETCH];
-                __builtin_prefetch(gx + DEM_GX * (size_t)pj[kf]);
-                __builtin_prefetch(gx + DEM_GX * (size_t)pi[kf]);
+                __builtin_prefetch(xr + DEM_XR * (size_t)pj[kf]);
+                __builtin_prefetch(xr + DEM_XR * (size_t)pi[kf]);
             }
             /* both at rest: the contact stands (both buffers hold it, see
              * dem_freeze and build_list), no force is evaluated */
             if (fz && fz[i] && fz[j]) continue;
-            __builtin_prefetch(gv + DEM_GV * (size_t)i); /* read below if in contact */
-            __builtin_prefetch(gv + DEM_GV * (size_t)j);
-            const double *gi = gx + DEM_GX * (size_t)i, *gj = gx + DEM_GX * (size_t)j;
+            __builtin_prefetch(pred + DEM_PRED * (size_t)i); /* read below if in contact */
+            __builtin_prefetch(pred + DEM_PRED * (size_t)j);
+            const double *gi = xr + DEM_XR * (size_t)i, *gj = xr + DEM_XR * (size_t)j;
             bk[m] = k, bi[m] = i, bj[m] = j;
-            bex[m] = gi[DEM_GX_X] - gj[DEM_GX_X];
-            bey[m] = gi[DEM_GX_Y] - gj[DEM_GX_Y];
-            bez[m] = gi[DEM_GX_Z] - gj[DEM_GX_Z];
-            brs[m] = gi[DEM_GX_R] + gj[DEM_GX_R];
+            bex[m] = gi[DEM_XR_X] - gj[DEM_XR_X];
+            bey[m] = gi[DEM_XR_Y] - gj[DEM_XR_Y];
+            bez[m] = gi[DEM_XR_Z] - gj[DEM_XR_Z];
+            brs[m] = gi[DEM_XR_R] + gj[DEM_XR_R];
             m++;
         }
         lanes_distance(m, bex, bey, bez, brs, bdist, bdelta);
@@ -681,9 +644,9 @@ static void pair_chunk(dem_t *d, size_t ch)
             if (fz && (fz[i] == DEM_FROZEN || fz[j] == DEM_FROZEN) && (act || crossed)) {
                 /* wake the frozen one on a contact made or broken, or when
                  * the active one touching it is fast */
-                const double *va = gv + DEM_GV * (size_t)(fz[i] ? j : i);
-                double v2 = va[DEM_GV_VX] * va[DEM_GV_VX] + va[DEM_GV_VY] * va[DEM_GV_VY] +
-                            va[DEM_GV_VZ] * va[DEM_GV_VZ];
+                const double *va = pred + DEM_PRED * (size_t)(fz[i] ? j : i);
+                double v2 = va[DEM_PRED_VX] * va[DEM_PRED_VX] + va[DEM_PRED_VY] * va[DEM_PRED_VY] +
+                            va[DEM_PRED_VZ] * va[DEM_PRED_VZ];
                 if (crossed || v2 > wake2) wl[nw++] = fz[i] ? i : j;
             }
             if (!act) {
@@ -695,14 +658,14 @@ static void pair_chunk(dem_t *d, size_t ch)
             b.ex[l] = bex[q], b.ey[l] = bey[q], b.ez[l] = bez[q];
             b.dist[l] = bdist[q], b.delta[l] = delta;
             b.rred[l] = rred, b.mred[l] = pmred[k], b.eta[l] = peta[k];
-            b.ri[l] = gx[DEM_GX * (size_t)i + DEM_GX_R];
-            b.rj[l] = gx[DEM_GX * (size_t)j + DEM_GX_R];
-            const double *vi = gv + DEM_GV * (size_t)i, *vj = gv + DEM_GV * (size_t)j;
-            b.nc[l] = vi[DEM_GV_NC] > vj[DEM_GV_NC] ? vi[DEM_GV_NC] : vj[DEM_GV_NC];
-            b.vix[l] = vi[DEM_GV_VX], b.viy[l] = vi[DEM_GV_VY], b.viz[l] = vi[DEM_GV_VZ];
-            b.vjx[l] = vj[DEM_GV_VX], b.vjy[l] = vj[DEM_GV_VY], b.vjz[l] = vj[DEM_GV_VZ];
-            b.wix[l] = vi[DEM_GV_WX], b.wiy[l] = vi[DEM_GV_WY], b.wiz[l] = vi[DEM_GV_WZ];
-            b.wjx[l] = vj[DEM_GV_WX], b.wjy[l] = vj[DEM_GV_WY], b.wjz[l] = vj[DEM_GV_WZ];
+            b.ri[l] = xr[DEM_XR * (size_t)i + DEM_XR_R];
+            b.rj[l] = xr[DEM_XR * (size_t)j + DEM_XR_R];
+            const double *vi = pred + DEM_PRED * (size_t)i, *vj = pred + DEM_PRED * (size_t)j;
+            b.nc[l] = vi[DEM_PRED_NC] > vj[DEM_PRED_NC] ? vi[DEM_PRED_NC] : vj[DEM_PRED_NC];
+            b.vix[l] = vi[DEM_PRED_VX], b.viy[l] = vi[DEM_PRED_VY], b.viz[l] = vi[DEM_PRED_VZ];
+            b.vjx[l] = vj[DEM_PRED_VX], b.vjy[l] = vj[DEM_PRED_VY], b.vjz[l] = vj[DEM_PRED_VZ];
+            b.wix[l] = vi[DEM_PRED_WX], b.wiy[l] = vi[DEM_PRED_WY], b.wiz[l] = vi[DEM_PRED_WZ];
+            b.wjx[l] = vj[DEM_PRED_WX], b.wjy[l] = vj[DEM_PRED_WY], b.wjz[l] = vj[DEM_PRED_WZ];
             if (origin[i] != origin[j] && (first < 0 || (int64_t)k < first)) first = (int64_t)k;
         }
         lanes_force(cm, ecoord, &b);
@@ -710,7 +673,7 @@ static void pair_chunk(dem_t *d, size_t ch)
             /* the force and torque on each grain at its incidence slot (on j
              * the force is -f: a - b and a + (-b) round alike) */
             const size_t k = (size_t)b.k[l];
-            double *si = sf + 6 * (size_t)slot[2 * k], *sj = sf + 6 * (size_t)slot[2 * k + 1];
+            double *si = incft + 6 * (size_t)slot[2 * k], *sj = incft + 6 * (size_t)slot[2 * k + 1];
             si[0] = b.fx[l], si[1] = b.fy[l], si[2] = b.fz[l];
             si[3] = b.tix[l], si[4] = b.tiy[l], si[5] = b.tiz[l];
             sj[0] = -b.fx[l], sj[1] = -b.fy[l], sj[2] = -b.fz[l];
@@ -748,10 +711,10 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
     const uint8_t *fz = d->frozen;
     const int ecoord = d->par.eta_coordination;
     /* the arrays, read once (the byte-sized stores below could alias d) */
-    const double *const gx = d->gx, *const sf = d->sf;
+    const double *const xr = d->xr, *const incft = d->incft;
     const uint8_t *const origin = d->origin;
-    double *const gk = d->gk;
-    double *const gv = d->gv;
+    double *const kin = d->kin;
+    double *const pred = d->pred;
     const int32_t *const start = d->nl.start;
     const uint8_t *const sact = d->sact, *const wnear = d->wnear;
     const uint8_t *const wso = d->wstate[o];
@@ -774,11 +737,11 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
             const size_t p = (size_t)alist[pp];
             if (pp + DEM_GRAIN_AHEAD < p1) { /* pair forces and position, a few grains on */
                 const size_t pn = (size_t)alist[pp + DEM_GRAIN_AHEAD];
-                __builtin_prefetch(sf + 6 * (size_t)start[pn]);
-                __builtin_prefetch(gx + DEM_GX * pn);
-                __builtin_prefetch(gv + DEM_GV * pn);
-                __builtin_prefetch(gk + DEM_GK * pn, 1);
-                __builtin_prefetch(gk + DEM_GK * pn + DEM_GK / 2, 1);
+                __builtin_prefetch(incft + 6 * (size_t)start[pn]);
+                __builtin_prefetch(xr + DEM_XR * pn);
+                __builtin_prefetch(pred + DEM_PRED * pn);
+                __builtin_prefetch(kin + DEM_KIN * pn, 1);
+                __builtin_prefetch(kin + DEM_KIN * pn + DEM_KIN / 2, 1);
             }
             if (fz && fz[p]) continue; /* at rest: its wall contact stands (dem_freeze) */
             const int q = nq++;
@@ -787,7 +750,7 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
             for (int32_t s = start[p]; s < start[p + 1]; s++) {
                 if (!sact[s]) continue;
                 nc += 1.0;
-                const double *f = sf + 6 * (size_t)s;
+                const double *f = incft + 6 * (size_t)s;
                 F[0] += f[0], F[1] += f[1], F[2] += f[2];
                 T[0] += f[3], T[1] += f[4], T[2] += f[5];
             }
@@ -795,16 +758,16 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
             bl[q] = -1;
             bnc[q] = nc;
             if (!wall) continue;
-            const double *const gvp = gv + DEM_GV * p;
-            const double *const gxp = gx + DEM_GX * p;
-            const double rp = gxp[DEM_GX_R];
+            const double *const predp = pred + DEM_PRED * p;
+            const double *const xrp = xr + DEM_XR * p;
+            const double rp = xrp[DEM_XR_R];
             double wex = 0.0, wey = 0.0, wez = 0.0, wd2 = 0.0;
             int far = !wnear[p];
             if (!far) {
                 const double wfar = wr + rp + wall_margin;
-                wex = gxp[DEM_GX_X] - wc[0];
-                wey = gxp[DEM_GX_Y] - wc[1];
-                wez = gxp[DEM_GX_Z] - wc[2];
+                wex = xrp[DEM_XR_X] - wc[0];
+                wey = xrp[DEM_XR_Y] - wc[1];
+                wez = xrp[DEM_XR_Z] - wc[2];
                 wd2 = wex * wex + wey * wey + wez * wez;
                 far = wd2 >= wfar * wfar && !wso[p];
             }
@@ -818,7 +781,7 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
             } else {
                 double dist = sqrt(wd2);
                 double delta = wr + rp - dist;
-                double rred = d->g0[DEM_G0 * p + DEM_G0_WR];
+                double rred = d->ref[DEM_REF * p + DEM_REF_WR];
                 int s, act;
                 const int crossed = regime(cm, stateful, delta, rred, wso[p], wdo[p], &s, &act);
                 wdc[p] = delta;
@@ -832,12 +795,14 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
                     b.s[l] = s;
                     b.ex[l] = wex, b.ey[l] = wey, b.ez[l] = wez;
                     b.dist[l] = dist, b.delta[l] = delta;
-                    b.rred[l] = rred, b.mred[l] = gk[DEM_GK * p + DEM_GK_M];
-                    b.eta[l] = d->g0[DEM_G0 * p + DEM_G0_WE];
+                    b.rred[l] = rred, b.mred[l] = kin[DEM_KIN * p + DEM_KIN_M];
+                    b.eta[l] = d->ref[DEM_REF * p + DEM_REF_WE];
                     b.ri[l] = rp, b.rj[l] = wr;
-                    b.nc[l] = gvp[DEM_GV_NC];
-                    b.vix[l] = gvp[DEM_GV_VX], b.viy[l] = gvp[DEM_GV_VY], b.viz[l] = gvp[DEM_GV_VZ];
-                    b.wix[l] = gvp[DEM_GV_WX], b.wiy[l] = gvp[DEM_GV_WY], b.wiz[l] = gvp[DEM_GV_WZ];
+                    b.nc[l] = predp[DEM_PRED_NC];
+                    b.vix[l] = predp[DEM_PRED_VX], b.viy[l] = predp[DEM_PRED_VY];
+                    b.viz[l] = predp[DEM_PRED_VZ];
+                    b.wix[l] = predp[DEM_PRED_WX], b.wiy[l] = predp[DEM_PRED_WY];
+                    b.wiz[l] = predp[DEM_PRED_WZ];
                     b.vjx[l] = b.vjy[l] = b.vjz[l] = b.wjx[l] = b.wjy[l] = b.wjz[l] = 0.0;
                 }
             }
@@ -846,7 +811,7 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
         for (int q = 0; q < nq; q++) {
             const size_t p = (size_t)bp[q];
             double *F = bF[q], *T = bT[q];
-            double *const gvp = gv + DEM_GV * p;
+            double *const predp = pred + DEM_PRED * p;
             const int l = bl[q];
             if (l >= 0) {
                 wgc[p] = b.fcons[l];
@@ -857,30 +822,30 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
                 P[DEM_DISS_ROLL] += b.proll[l];
                 P[DEM_DISS_TWIST] += b.ptwist[l];
             }
-            const double *const gxp = gx + DEM_GX * p;
-            double *const g = gk + DEM_GK * p;
+            const double *const xrp = xr + DEM_XR * p;
+            double *const g = kin + DEM_KIN * p;
             /* the drag stands in for the rim beyond the patch: it acts on
              * pile grains that moved out of the pile's radial extent, never
              * on the incoming projectile (paper, Method; docs/physics.md) */
             if (tau > 0.0 && origin[p] == DEM_ORIGIN_PILE &&
-                gxp[DEM_GX_X] * gxp[DEM_GX_X] + gxp[DEM_GX_Y] * gxp[DEM_GX_Y] > rdrag2) {
+                xrp[DEM_XR_X] * xrp[DEM_XR_X] + xrp[DEM_XR_Y] * xrp[DEM_XR_Y] > rdrag2) {
                 /* velocities predicted to the end of the step */
-                double v[3] = {gvp[DEM_GV_VX], gvp[DEM_GV_VY], gvp[DEM_GV_VZ]};
-                double k = g[DEM_GK_M] / tau; /* F = -m v / tau (docs/physics.md, drag) */
+                double v[3] = {predp[DEM_PRED_VX], predp[DEM_PRED_VY], predp[DEM_PRED_VZ]};
+                double k = g[DEM_KIN_M] / tau; /* F = -m v / tau (docs/physics.md, drag) */
                 for (int a = 0; a < 3; a++) F[a] -= k * v[a];
                 P[DEM_DISS_DRAG] += k * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
             }
-            gvp[DEM_GV_NC] = bnc[q] + (double)(wact[p] & 1); /* read by the next sweep */
-            g[DEM_GK_FX] = F[0], g[DEM_GK_FY] = F[1], g[DEM_GK_FZ] = F[2];
-            g[DEM_GK_TX] = T[0], g[DEM_GK_TY] = T[1], g[DEM_GK_TZ] = T[2];
+            predp[DEM_PRED_NC] = bnc[q] + (double)(wact[p] & 1); /* read by the next sweep */
+            g[DEM_KIN_FX] = F[0], g[DEM_KIN_FY] = F[1], g[DEM_KIN_FZ] = F[2];
+            g[DEM_KIN_TX] = T[0], g[DEM_KIN_TY] = T[1], g[DEM_KIN_TZ] = T[2];
             if (!init) { /* closing half-kick of velocity Verlet */
-                const double im = g[DEM_GK_IM], iI = g[DEM_GK_II];
-                g[DEM_GK_VX] += h * F[0] * im;
-                g[DEM_GK_VY] += h * F[1] * im;
-                g[DEM_GK_VZ] += h * F[2] * im;
-                g[DEM_GK_WX] += h * T[0] * iI;
-                g[DEM_GK_WY] += h * T[1] * iI;
-                g[DEM_GK_WZ] += h * T[2] * iI;
+                const double im = g[DEM_KIN_IM], iI = g[DEM_KIN_II];
+                g[DEM_KIN_VX] += h * F[0] * im;
+                g[DEM_KIN_VY] += h * F[1] * im;
+                g[DEM_KIN_VZ] += h * F[2] * im;
+                g[DEM_KIN_WX] += h * T[0] * iI;
+                g[DEM_KIN_WY] += h * T[1] * iI;
+                g[DEM_KIN_WZ] += h * T[2] * iI;
             }
         }
     }
@@ -1008,8 +973,8 @@ static void corrections(dem_t *d)
             double nv[3] = {ex / dist, ey / dist, ez / dist};
             double vi[3] = {DEM_VX(d, i), DEM_VY(d, i), DEM_VZ(d, i)},
                    vj[3] = {DEM_VX(d, j), DEM_VY(d, j), DEM_VZ(d, j)};
-            jump_correction(d, mred, d->pd[o][k], d->ps[o][k], d->pg[o][k], d->pd[c][k],
-                            d->ps[c][k], d->pg[c][k], d->prred[k], nv, vi, vj, invmi, invmj);
+            jump_correction(d, mred, d->pdelta[o][k], d->ps[o][k], d->pfcons[o][k], d->pdelta[c][k],
+                            d->ps[c][k], d->pfcons[c][k], d->prred[k], nv, vi, vj, invmi, invmj);
             DEM_VX(d, i) = vi[0], DEM_VY(d, i) = vi[1], DEM_VZ(d, i) = vi[2];
             DEM_VX(d, j) = vj[0], DEM_VY(d, j) = vj[1], DEM_VZ(d, j) = vj[2];
         }
@@ -1138,18 +1103,18 @@ int dem_init(dem_t *d, size_t n, const double *pos, const double *vel, const dou
     st = build_list(d, e);
     if (!st && d->reach_max > 0) /* grains that start overlapping start bonded */
         for (size_t k = 0; k < d->nl.np; k++)
-            if (d->pd[0][k] > 0) {
+            if (d->pdelta[0][k] > 0) {
                 d->ps[0][k] = 1;
-                d->pg[0][k] = cm->law->fcons(cm, d->pd[0][k], d->prred[k], 1);
+                d->pfcons[0][k] = cm->law->fcons(cm, d->pdelta[0][k], d->prred[k], 1);
             }
     if (st) {
         dem_free(d);
         return st;
     }
     for (size_t p = 0; p < n; p++) {
-        double *g = d->gv + DEM_GV * p;
-        g[DEM_GV_VX] = DEM_VX(d, p), g[DEM_GV_VY] = DEM_VY(d, p), g[DEM_GV_VZ] = DEM_VZ(d, p);
-        g[DEM_GV_WX] = DEM_WX(d, p), g[DEM_GV_WY] = DEM_WY(d, p), g[DEM_GV_WZ] = DEM_WZ(d, p);
+        double *g = d->pred + DEM_PRED * p;
+        g[DEM_PRED_VX] = DEM_VX(d, p), g[DEM_PRED_VY] = DEM_VY(d, p), g[DEM_PRED_VZ] = DEM_VZ(d, p);
+        g[DEM_PRED_WX] = DEM_WX(d, p), g[DEM_PRED_WY] = DEM_WY(d, p), g[DEM_PRED_WZ] = DEM_WZ(d, p);
     }
     compute_forces(d, 1);
     return ERR_OK;
@@ -1167,11 +1132,12 @@ void dem_free(dem_t *d)
         free(d->id);
     free(d->frozen), free(d->wlist), free(d->chunk_nw);
     free(d->xlist), free(d->wxlist), free(d->chunk_nx);
-    free(d->gx), free(d->gk), free(d->g0), free(d->gv);
+    free(d->xr), free(d->kin), free(d->ref), free(d->pred);
     free(d->ain), free(d->alist), free(d->newg), free(d->plist), free(d->newp), free(d->pin);
-    free(d->prred), free(d->pmred), free(d->peta), free(d->pd[0]), free(d->pd[1]), free(d->pg[0]);
-    free(d->pg[1]), free(d->ps[0]), free(d->ps[1]), free(d->pact), free(d->pcross);
-    free(d->sf), free(d->sact), free(d->chunk_p), free(d->chunk_first);
+    free(d->prred), free(d->pmred), free(d->peta), free(d->pdelta[0]), free(d->pdelta[1]);
+    free(d->pfcons[0]);
+    free(d->pfcons[1]), free(d->ps[0]), free(d->ps[1]), free(d->pact), free(d->pcross);
+    free(d->incft), free(d->sact), free(d->chunk_p), free(d->chunk_first);
     free(d->away), free(d->dep_root), free(d->dep_sum), free(d->dep_flag), free(d->dep_vel);
     neigh_free(&d->nl);
     memset(d, 0, sizeof *d);
@@ -1181,13 +1147,14 @@ void dem_free(dem_t *d)
  * zero, its position before the drift its position now. */
 static void put_at_rest(dem_t *d, size_t p)
 {
-    double *const k = d->gk + DEM_GK * p, *const g0 = d->g0 + DEM_G0 * p;
-    const double *const q = d->gx + DEM_GX * p;
-    static const int zero[] = {DEM_GK_VX, DEM_GK_VY, DEM_GK_VZ, DEM_GK_WX, DEM_GK_WY, DEM_GK_WZ,
-                               DEM_GK_FX, DEM_GK_FY, DEM_GK_FZ, DEM_GK_TX, DEM_GK_TY, DEM_GK_TZ};
+    double *const k = d->kin + DEM_KIN * p, *const g0 = d->ref + DEM_REF * p;
+    const double *const q = d->xr + DEM_XR * p;
+    static const int zero[] = {DEM_KIN_VX, DEM_KIN_VY, DEM_KIN_VZ, DEM_KIN_WX,
+                               DEM_KIN_WY, DEM_KIN_WZ, DEM_KIN_FX, DEM_KIN_FY,
+                               DEM_KIN_FZ, DEM_KIN_TX, DEM_KIN_TY, DEM_KIN_TZ};
     for (size_t a = 0; a < sizeof zero / sizeof zero[0]; a++) k[zero[a]] = 0.0;
-    memset(d->gv + DEM_GV * p, 0, DEM_GV_NC * sizeof(double)); /* predicted v and w */
-    g0[DEM_G0_XP] = q[DEM_GX_X], g0[DEM_G0_YP] = q[DEM_GX_Y], g0[DEM_G0_ZP] = q[DEM_GX_Z];
+    memset(d->pred + DEM_PRED * p, 0, DEM_PRED_NC * sizeof(double)); /* predicted v and w */
+    g0[DEM_REF_XP] = q[DEM_XR_X], g0[DEM_REF_YP] = q[DEM_XR_Y], g0[DEM_REF_ZP] = q[DEM_XR_Z];
 }
 
 int dem_freeze(dem_t *d, const uint8_t *flag, err_t *e)
@@ -1200,9 +1167,9 @@ int dem_freeze(dem_t *d, const uint8_t *flag, err_t *e)
      * pending: a pair of grains at rest then needs no evaluation */
     const int c = d->cur, o = c ^ 1;
     for (size_t k = 0; k < d->nl.np; k++) {
-        d->pd[o][k] = d->pd[c][k];
+        d->pdelta[o][k] = d->pdelta[c][k];
         d->ps[o][k] = d->ps[c][k];
-        d->pg[o][k] = d->pg[c][k];
+        d->pfcons[o][k] = d->pfcons[c][k];
         d->pcross[k] = 0;
     }
     for (size_t p = 0; p < d->n; p++) {
@@ -1260,9 +1227,9 @@ static void sleep_pass(dem_t *d)
         for (int32_t s = d->nl.start[p]; s < d->nl.start[p + 1]; s++) {
             int32_t q = d->nl.inc[s], k = q >> 1, other = q & 1 ? d->nl.pi[k] : d->nl.pj[k];
             if (!fz[other]) continue; /* still evaluated, from the active side */
-            d->pd[o][k] = d->pd[c][k];
+            d->pdelta[o][k] = d->pdelta[c][k];
             d->ps[o][k] = d->ps[c][k];
-            d->pg[o][k] = d->pg[c][k];
+            d->pfcons[o][k] = d->pfcons[c][k];
             d->pcross[k] = 0;
             d->np_dead++;
         }
@@ -1278,25 +1245,27 @@ static void sleep_pass(dem_t *d)
  * displacement since the last list build (m^2). */
 static inline double drift_one(dem_t *d, size_t p, double dt)
 {
-    double *const k = d->gk + DEM_GK * p, *const q = d->gx + DEM_GX * p;
-    double *const g0 = d->g0 + DEM_G0 * p, *const g = d->gv + DEM_GV * p;
-    const double h = 0.5 * dt, im = k[DEM_GK_IM], iI = k[DEM_GK_II];
+    double *const k = d->kin + DEM_KIN * p, *const q = d->xr + DEM_XR * p;
+    double *const g0 = d->ref + DEM_REF * p, *const g = d->pred + DEM_PRED * p;
+    const double h = 0.5 * dt, im = k[DEM_KIN_IM], iI = k[DEM_KIN_II];
     /* the half-kick's increments, each used twice (the same rounding both times) */
-    const double ax = h * k[DEM_GK_FX] * im, ay = h * k[DEM_GK_FY] * im, az = h * k[DEM_GK_FZ] * im;
-    const double bx = h * k[DEM_GK_TX] * iI, by = h * k[DEM_GK_TY] * iI, bz = h * k[DEM_GK_TZ] * iI;
-    const double vx = k[DEM_GK_VX] + ax, vy = k[DEM_GK_VY] + ay, vz = k[DEM_GK_VZ] + az;
-    const double wx = k[DEM_GK_WX] + bx, wy = k[DEM_GK_WY] + by, wz = k[DEM_GK_WZ] + bz;
-    const double x = q[DEM_GX_X], y = q[DEM_GX_Y], z = q[DEM_GX_Z];
-    k[DEM_GK_VX] = vx, k[DEM_GK_VY] = vy, k[DEM_GK_VZ] = vz;
-    k[DEM_GK_WX] = wx, k[DEM_GK_WY] = wy, k[DEM_GK_WZ] = wz;
+    const double ax = h * k[DEM_KIN_FX] * im, ay = h * k[DEM_KIN_FY] * im,
+                 az = h * k[DEM_KIN_FZ] * im;
+    const double bx = h * k[DEM_KIN_TX] * iI, by = h * k[DEM_KIN_TY] * iI,
+                 bz = h * k[DEM_KIN_TZ] * iI;
+    const double vx = k[DEM_KIN_VX] + ax, vy = k[DEM_KIN_VY] + ay, vz = k[DEM_KIN_VZ] + az;
+    const double wx = k[DEM_KIN_WX] + bx, wy = k[DEM_KIN_WY] + by, wz = k[DEM_KIN_WZ] + bz;
+    const double x = q[DEM_XR_X], y = q[DEM_XR_Y], z = q[DEM_XR_Z];
+    k[DEM_KIN_VX] = vx, k[DEM_KIN_VY] = vy, k[DEM_KIN_VZ] = vz;
+    k[DEM_KIN_WX] = wx, k[DEM_KIN_WY] = wy, k[DEM_KIN_WZ] = wz;
     /* velocities predicted to the end of the step, for the velocity-
      * dependent forces: v + dt/2 F_old / m on top of the half-kick */
-    g[DEM_GV_VX] = vx + ax, g[DEM_GV_VY] = vy + ay, g[DEM_GV_VZ] = vz + az;
-    g[DEM_GV_WX] = wx + bx, g[DEM_GV_WY] = wy + by, g[DEM_GV_WZ] = wz + bz;
-    g0[DEM_G0_XP] = x, g0[DEM_G0_YP] = y, g0[DEM_G0_ZP] = z;
+    g[DEM_PRED_VX] = vx + ax, g[DEM_PRED_VY] = vy + ay, g[DEM_PRED_VZ] = vz + az;
+    g[DEM_PRED_WX] = wx + bx, g[DEM_PRED_WY] = wy + by, g[DEM_PRED_WZ] = wz + bz;
+    g0[DEM_REF_XP] = x, g0[DEM_REF_YP] = y, g0[DEM_REF_ZP] = z;
     const double x1 = x + dt * vx, y1 = y + dt * vy, z1 = z + dt * vz;
-    q[DEM_GX_X] = x1, q[DEM_GX_Y] = y1, q[DEM_GX_Z] = z1;
-    double ex = x1 - g0[DEM_G0_X0], ey = y1 - g0[DEM_G0_Y0], ez = z1 - g0[DEM_G0_Z0];
+    q[DEM_XR_X] = x1, q[DEM_XR_Y] = y1, q[DEM_XR_Z] = z1;
+    double ex = x1 - g0[DEM_REF_X0], ey = y1 - g0[DEM_REF_Y0], ez = z1 - g0[DEM_REF_Z0];
     return ex * ex + ey * ey + ez * ez;
 }
 
@@ -1363,7 +1332,7 @@ double dem_live_contact_time(const dem_t *d)
                ez = DEM_Z(d, i) - DEM_Z(d, j);
         double vr = (DEM_VX(d, i) - DEM_VX(d, j)) * ex + (DEM_VY(d, i) - DEM_VY(d, j)) * ey +
                     (DEM_VZ(d, i) - DEM_VZ(d, j)) * ez;
-        const double rred = d->prred[k], mred = d->pmred[k], delta = d->pd[c][k];
+        const double rred = d->prred[k], mred = d->pmred[k], delta = d->pdelta[c][k];
         double v2;
         if (d->pact[k] && delta > 0.0) {
             /* 2 U_el / m with U_el = (8/15) M sqrt(R) delta^(5/2) (Hertz) */
@@ -1417,11 +1386,11 @@ void dem_diag(const dem_t *d, dem_diag_t *g)
     for (size_t k = 0; k < d->nl.np; k++) {
         if (!d->pact[k]) continue;
         double el, adh;
-        d->cm.law->energy(&d->cm, d->pd[c][k], d->prred[k], d->ps[c][k], &el, &adh);
+        d->cm.law->energy(&d->cm, d->pdelta[c][k], d->prred[k], d->ps[c][k], &el, &adh);
         g->e_elastic += el;
         g->e_adhesion += adh;
         g->contacts++;
-        double ratio = d->pd[c][k] / d->prred[k];
+        double ratio = d->pdelta[c][k] / d->prred[k];
         if (ratio > g->max_overlap_ratio) g->max_overlap_ratio = ratio;
     }
     if (d->par.wall)
@@ -1643,9 +1612,9 @@ int dem_depart(dem_t *d, double t_left, size_t *removed, err_t *e)
             for (int32_t q = d->nl.start[p]; q < d->nl.start[p + 1]; q++) {
                 int32_t w = d->nl.inc[q], k = w >> 1, other = w & 1 ? d->nl.pi[k] : d->nl.pj[k];
                 if (!fz[other]) continue;
-                d->pd[o][k] = d->pd[c][k];
+                d->pdelta[o][k] = d->pdelta[c][k];
                 d->ps[o][k] = d->ps[c][k];
-                d->pg[o][k] = d->pg[c][k];
+                d->pfcons[o][k] = d->pfcons[c][k];
                 d->pcross[k] = 0;
                 d->np_dead++;
             }
@@ -1711,7 +1680,7 @@ int dem_check(dem_t *d, const dem_diag_t *g, err_t *e)
     if (g->max_overlap_ratio > d->par.overlap_max) {
         const int c = d->cur;
         for (size_t k = 0; k < d->nl.np; k++)
-            if (d->pact[k] && d->pd[c][k] / d->prred[k] > d->par.overlap_max) {
+            if (d->pact[k] && d->pdelta[c][k] / d->prred[k] > d->par.overlap_max) {
                 const int32_t i = d->nl.pi[k], j = d->nl.pj[k];
                 double ex = DEM_X(d, i) - DEM_X(d, j), ey = DEM_Y(d, i) - DEM_Y(d, j),
                        ez = DEM_Z(d, i) - DEM_Z(d, j), dist = sqrt(ex * ex + ey * ey + ez * ez);
@@ -1726,10 +1695,10 @@ int dem_check(dem_t *d, const dem_diag_t *g, err_t *e)
                                "R_red (limit model.overlap_max = %g; radii %.3g and %.3g m, %s "
                                "and %s, %g and %g contacts, approaching at %.3g m/s)", d->step,
                                d->t, (long long)d->id[i], (long long)d->id[j],
-                               d->pd[c][k] / d->prred[k], d->par.overlap_max, DEM_R(d, i),
+                               d->pdelta[c][k] / d->prred[k], d->par.overlap_max, DEM_R(d, i),
                                DEM_R(d, j), oname[d->origin[i] ? 1 : 0],
-                               oname[d->origin[j] ? 1 : 0], d->gv[DEM_GV * (size_t)i + DEM_GV_NC],
-                               d->gv[DEM_GV * (size_t)j + DEM_GV_NC], vn);
+                               oname[d->origin[j] ? 1 : 0], d->pred[DEM_PRED * (size_t)i + DEM_PRED_NC],
+                               d->pred[DEM_PRED * (size_t)j + DEM_PRED_NC], vn);
             }
         d->fail = DEM_FAIL_OVERLAP;
         return err_set(e, ERR_RUNTIME, "step %ld: a grain overlaps the chondrule wall by %.4g of "

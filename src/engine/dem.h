@@ -66,54 +66,57 @@ typedef struct {
 
 /* The grains are stored in packed rows, one per grain, each holding what
  * one loop reads together (docs/engine.md, "Performance"):
- *   gx: position x, y, z (m) and radius r (m): the pair and grain loops;
- *   gk: velocity (m/s), spin (rad/s), force (N), torque (N m), 1/m (1/kg),
- *       1/I (1/(kg m^2)) and m (kg): the drift and the closing kick;
- *   g0: position at the last list build, and before the last drift (m),
- *       the reduced radius R r / (R + r) of the grain and the wall (m) and
- *       that contact's friction regularisation eta (kg/s, contact_eta);
- *   gv: velocity (m/s) and spin (rad/s) predicted to the end of the step and
- *       the grain's active contacts (grains and wall) at the last step (1):
- *       the pair loop, for two grains at once.
+ *   xr (x, y, z, r): position (m) and radius (m): the pair and grain loops;
+ *   kin (kinematics): velocity (m/s), spin (rad/s), force (N), torque (N m),
+ *       1/m (1/kg), 1/I (1/(kg m^2)) and m (kg): the drift and the closing
+ *       kick;
+ *   ref (reference positions): position at the last list build, and before
+ *       the last drift (m), the reduced radius R r / (R + r) of the grain and
+ *       the wall (m) and that contact's friction regularisation eta (kg/s,
+ *       contact_eta);
+ *   pred (predicted): velocity (m/s) and spin (rad/s) predicted to the end of
+ *       the step and the grain's active contacts (grains and wall) at the
+ *       last step (1): the pair loop, for two grains at once.
  * The DEM_X(d, p) ... macros name one field of grain p. */
-enum { DEM_GX_X, DEM_GX_Y, DEM_GX_Z, DEM_GX_R, DEM_GX };
+enum { DEM_XR_X, DEM_XR_Y, DEM_XR_Z, DEM_XR_R, DEM_XR };
 enum {
-    DEM_GK_VX, DEM_GK_VY, DEM_GK_VZ, DEM_GK_WX, DEM_GK_WY, DEM_GK_WZ,
-    DEM_GK_FX, DEM_GK_FY, DEM_GK_FZ, DEM_GK_TX, DEM_GK_TY, DEM_GK_TZ,
-    DEM_GK_IM, DEM_GK_II, DEM_GK_M, DEM_GK = 16
+    DEM_KIN_VX, DEM_KIN_VY, DEM_KIN_VZ, DEM_KIN_WX, DEM_KIN_WY, DEM_KIN_WZ,
+    DEM_KIN_FX, DEM_KIN_FY, DEM_KIN_FZ, DEM_KIN_TX, DEM_KIN_TY, DEM_KIN_TZ,
+    DEM_KIN_IM, DEM_KIN_II, DEM_KIN_M, DEM_KIN = 16
 };
-enum { DEM_G0_X0, DEM_G0_Y0, DEM_G0_Z0, DEM_G0_XP, DEM_G0_YP, DEM_G0_ZP, DEM_G0_WR, DEM_G0_WE,
-       DEM_G0 = 8 };
-enum { DEM_GV_VX, DEM_GV_VY, DEM_GV_VZ, DEM_GV_WX, DEM_GV_WY, DEM_GV_WZ, DEM_GV_NC, DEM_GV = 8 };
+enum { DEM_REF_X0, DEM_REF_Y0, DEM_REF_Z0, DEM_REF_XP, DEM_REF_YP, DEM_REF_ZP, DEM_REF_WR,
+       DEM_REF_WE, DEM_REF = 8 };
+enum { DEM_PRED_VX, DEM_PRED_VY, DEM_PRED_VZ, DEM_PRED_WX, DEM_PRED_WY, DEM_PRED_WZ, DEM_PRED_NC,
+       DEM_PRED = 8 };
 
 #define DEM_ROW(d, a, n, p, f) ((d)->a[(size_t)(n) * (size_t)(p) + (f)])
-#define DEM_X(d, p) DEM_ROW(d, gx, DEM_GX, p, DEM_GX_X)
-#define DEM_Y(d, p) DEM_ROW(d, gx, DEM_GX, p, DEM_GX_Y)
-#define DEM_Z(d, p) DEM_ROW(d, gx, DEM_GX, p, DEM_GX_Z)
-#define DEM_R(d, p) DEM_ROW(d, gx, DEM_GX, p, DEM_GX_R)
-#define DEM_VX(d, p) DEM_ROW(d, gk, DEM_GK, p, DEM_GK_VX)
-#define DEM_VY(d, p) DEM_ROW(d, gk, DEM_GK, p, DEM_GK_VY)
-#define DEM_VZ(d, p) DEM_ROW(d, gk, DEM_GK, p, DEM_GK_VZ)
-#define DEM_WX(d, p) DEM_ROW(d, gk, DEM_GK, p, DEM_GK_WX)
-#define DEM_WY(d, p) DEM_ROW(d, gk, DEM_GK, p, DEM_GK_WY)
-#define DEM_WZ(d, p) DEM_ROW(d, gk, DEM_GK, p, DEM_GK_WZ)
-#define DEM_FX(d, p) DEM_ROW(d, gk, DEM_GK, p, DEM_GK_FX)
-#define DEM_FY(d, p) DEM_ROW(d, gk, DEM_GK, p, DEM_GK_FY)
-#define DEM_FZ(d, p) DEM_ROW(d, gk, DEM_GK, p, DEM_GK_FZ)
-#define DEM_TX(d, p) DEM_ROW(d, gk, DEM_GK, p, DEM_GK_TX)
-#define DEM_TY(d, p) DEM_ROW(d, gk, DEM_GK, p, DEM_GK_TY)
-#define DEM_TZ(d, p) DEM_ROW(d, gk, DEM_GK, p, DEM_GK_TZ)
-#define DEM_INVM(d, p) DEM_ROW(d, gk, DEM_GK, p, DEM_GK_IM)
-#define DEM_INVI(d, p) DEM_ROW(d, gk, DEM_GK, p, DEM_GK_II)
-#define DEM_M(d, p) DEM_ROW(d, gk, DEM_GK, p, DEM_GK_M)
-#define DEM_X0(d, p) DEM_ROW(d, g0, DEM_G0, p, DEM_G0_X0)
-#define DEM_Y0(d, p) DEM_ROW(d, g0, DEM_G0, p, DEM_G0_Y0)
-#define DEM_Z0(d, p) DEM_ROW(d, g0, DEM_G0, p, DEM_G0_Z0)
-#define DEM_XP(d, p) DEM_ROW(d, g0, DEM_G0, p, DEM_G0_XP)
-#define DEM_YP(d, p) DEM_ROW(d, g0, DEM_G0, p, DEM_G0_YP)
-#define DEM_ZP(d, p) DEM_ROW(d, g0, DEM_G0, p, DEM_G0_ZP)
-#define DEM_WRRED(d, p) DEM_ROW(d, g0, DEM_G0, p, DEM_G0_WR)
-#define DEM_WETA(d, p) DEM_ROW(d, g0, DEM_G0, p, DEM_G0_WE)
+#define DEM_X(d, p) DEM_ROW(d, xr, DEM_XR, p, DEM_XR_X)
+#define DEM_Y(d, p) DEM_ROW(d, xr, DEM_XR, p, DEM_XR_Y)
+#define DEM_Z(d, p) DEM_ROW(d, xr, DEM_XR, p, DEM_XR_Z)
+#define DEM_R(d, p) DEM_ROW(d, xr, DEM_XR, p, DEM_XR_R)
+#define DEM_VX(d, p) DEM_ROW(d, kin, DEM_KIN, p, DEM_KIN_VX)
+#define DEM_VY(d, p) DEM_ROW(d, kin, DEM_KIN, p, DEM_KIN_VY)
+#define DEM_VZ(d, p) DEM_ROW(d, kin, DEM_KIN, p, DEM_KIN_VZ)
+#define DEM_WX(d, p) DEM_ROW(d, kin, DEM_KIN, p, DEM_KIN_WX)
+#define DEM_WY(d, p) DEM_ROW(d, kin, DEM_KIN, p, DEM_KIN_WY)
+#define DEM_WZ(d, p) DEM_ROW(d, kin, DEM_KIN, p, DEM_KIN_WZ)
+#define DEM_FX(d, p) DEM_ROW(d, kin, DEM_KIN, p, DEM_KIN_FX)
+#define DEM_FY(d, p) DEM_ROW(d, kin, DEM_KIN, p, DEM_KIN_FY)
+#define DEM_FZ(d, p) DEM_ROW(d, kin, DEM_KIN, p, DEM_KIN_FZ)
+#define DEM_TX(d, p) DEM_ROW(d, kin, DEM_KIN, p, DEM_KIN_TX)
+#define DEM_TY(d, p) DEM_ROW(d, kin, DEM_KIN, p, DEM_KIN_TY)
+#define DEM_TZ(d, p) DEM_ROW(d, kin, DEM_KIN, p, DEM_KIN_TZ)
+#define DEM_INVM(d, p) DEM_ROW(d, kin, DEM_KIN, p, DEM_KIN_IM)
+#define DEM_INVI(d, p) DEM_ROW(d, kin, DEM_KIN, p, DEM_KIN_II)
+#define DEM_M(d, p) DEM_ROW(d, kin, DEM_KIN, p, DEM_KIN_M)
+#define DEM_X0(d, p) DEM_ROW(d, ref, DEM_REF, p, DEM_REF_X0)
+#define DEM_Y0(d, p) DEM_ROW(d, ref, DEM_REF, p, DEM_REF_Y0)
+#define DEM_Z0(d, p) DEM_ROW(d, ref, DEM_REF, p, DEM_REF_Z0)
+#define DEM_XP(d, p) DEM_ROW(d, ref, DEM_REF, p, DEM_REF_XP)
+#define DEM_YP(d, p) DEM_ROW(d, ref, DEM_REF, p, DEM_REF_YP)
+#define DEM_ZP(d, p) DEM_ROW(d, ref, DEM_REF, p, DEM_REF_ZP)
+#define DEM_WRRED(d, p) DEM_ROW(d, ref, DEM_REF, p, DEM_REF_WR)
+#define DEM_WETA(d, p) DEM_ROW(d, ref, DEM_REF, p, DEM_REF_WE)
 
 /* Grain activity (dem_freeze): active grains are integrated; frozen grains
  * stay at rest and cost no force evaluation until woken; pinned grains are
@@ -134,7 +137,7 @@ typedef struct {
 
 typedef struct {
     size_t n;                /* 1, grains */
-    double *gx, *gk, *g0, *gv; /* the packed rows (see DEM_GX ...; units per field there) */
+    double *xr, *kin, *ref, *pred; /* the packed rows (see DEM_XR ...; units per field there) */
     double *calm;            /* s, how long the grain has been slower than sleep_speed */
     int64_t *id;             /* 1, original index of each grain (spatial sorting permutes) */
     uint8_t *origin;         /* 1, caller's tag (DEM_ORIGIN_PILE 0, DEM_ORIGIN_PROJECTILE 1) */
@@ -165,11 +168,11 @@ typedef struct {
     size_t pcap;             /* 1, allocated pair rows */
     double *prred, *pmred;   /* m, kg */
     double *peta;            /* kg/s, the pair's friction regularisation (contact_eta) */
-    double *pd[2], *pg[2];   /* m, N: overlap and conservative normal force (prev, cur) */
+    double *pdelta[2], *pfcons[2]; /* m, N: overlap and conservative normal force (prev, cur) */
     uint8_t *ps[2];          /* 1, pair state (prev, cur) */
     uint8_t *pact, *pcross;  /* 1, active; regime changed during the last drift */
     /* per incidence (nl.inc order: each grain's pairs together, in pair order) */
-    double *sf;              /* N, N m: the pair's force and torque on this grain (6 each) */
+    double *incft;           /* N, N m: the pair's force and torque on this grain (6 each) */
     uint8_t *sact;           /* 1, the pair's contact is active */
     int cur;                 /* 1, which of the [2] arrays is current */
     /* chunk sums of dissipated power */
