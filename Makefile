@@ -80,7 +80,7 @@ $(shell mkdir -p $(BUILD); [ "$$(cat $(BUILD)/flags.stamp 2>/dev/null)" = '$(FLA
   echo '$(FLAGS_ID)' > $(BUILD)/flags.stamp)
 endif
 ALL_CFLAGS = -std=c11 -D_XOPEN_SOURCE=700 $(CFLAGS) $(SAN_FLAGS) $(WARN) -fopenmp -MMD -MP \
-             -Isrc $(shell pkg-config --cflags $(PKGS))
+             $(LAYER_INC) $(shell pkg-config --cflags $(PKGS))
 LDLIBS = $(shell pkg-config --libs $(PKGS)) -lhdf5_hl -fopenmp -lm
 
 # The git description travels to programs through the environment, so that a
@@ -89,17 +89,27 @@ export DUSTRIM_GIT := $(shell git describe --always --dirty 2>/dev/null || echo 
 VERSION := $(shell cat VERSION)
 # It is also written to build/git-describe (only when it changed; nothing
 # depends on it), where a program run outside make finds it beside its
-# executable (cli_git_recorded in src/cli.c; an installed one reads
+# executable (cli_git_recorded in src/core/cli.c; an installed one reads
 # PREFIX/share/dustrim/git): provenance outside make without compiling the
 # description in, so a commit still rebuilds and reruns nothing.
 GIT_RECORD := $(BUILD)/git-describe
 $(shell mkdir -p $(BUILD) && { [ "$$(cat $(GIT_RECORD) 2>/dev/null)" = "$(DUSTRIM_GIT)" ] || echo "$(DUSTRIM_GIT)" > $(GIT_RECORD); })
 
-LIB_SRC := $(sort $(wildcard src/*.c))
+# The library's sources sit in one folder per layer (src/LAYER/*.c; which
+# layer may include which: docs/layers.md).  Every layer folder is on the
+# include path, so that a file names a header by its module alone.
+LAYERS := $(filter-out prog,$(notdir $(patsubst %/,%,$(sort $(dir $(wildcard src/*/*.c))))))
+LAYER_INC := $(patsubst %,-Isrc/%,$(LAYERS))
+LIB_SRC := $(sort $(foreach l,$(LAYERS),$(wildcard src/$(l)/*.c)))
 LIB_OBJ := $(patsubst src/%.c,$(OBJ)/%.o,$(LIB_SRC))
 LIB := $(BUILD)/libdustrim.a
 PROG_SRC := $(sort $(wildcard src/prog/*.c))
 PROGS := $(patsubst src/prog/%.c,$(BIN)/%,$(PROG_SRC))
+# Test-only programs (tests/prog/: synthetic shards, a synthetic outcome
+# table, a synthetic collision file), run by the tests and by the stand-in
+# rules of tests/synthetic.mk; built beside the programs, never installed.
+TEST_PROG_SRC := $(sort $(wildcard tests/prog/*.c))
+TEST_PROGS := $(patsubst tests/prog/%.c,$(BIN)/%,$(TEST_PROG_SRC))
 TEST_SRC := $(sort $(wildcard tests/test_*.c))
 TESTS := $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
 
@@ -107,8 +117,8 @@ $(OBJ)/%.o: src/%.c $(BUILD)/flags.stamp | $(DEPS_STAMP)
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) -c $< -o $@
 
-$(OBJ)/h5io.o: VERSION
-$(OBJ)/h5io.o: ALL_CFLAGS += -DDUSTRIM_VERSION='"$(VERSION)"'
+$(OBJ)/core/h5io.o: VERSION
+$(OBJ)/core/h5io.o: ALL_CFLAGS += -DDUSTRIM_VERSION='"$(VERSION)"'
 
 $(LIB): $(LIB_OBJ)
 	@rm -f $@
@@ -119,6 +129,14 @@ $(OBJ)/prog/%.o: src/prog/%.c $(BUILD)/flags.stamp | $(DEPS_STAMP)
 	$(CC) $(ALL_CFLAGS) -c $< -o $@
 
 $(BIN)/%: $(OBJ)/prog/%.o $(LIB)
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) $< $(LIB) $(LDLIBS) -o $@
+
+$(OBJ)/tests/prog/%.o: tests/prog/%.c $(BUILD)/flags.stamp | $(DEPS_STAMP)
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) -c $< -o $@
+
+$(TEST_PROGS): $(BIN)/%: $(OBJ)/tests/prog/%.o $(LIB)
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) $< $(LIB) $(LDLIBS) -o $@
 
@@ -148,28 +166,41 @@ $(BUILD)/fuzz/replay-%: tests/fuzz/fuzz_%.c tests/fuzz/replay.c $(LIB)
 $(BUILD)/fuzz/fuzz-%: tests/fuzz/fuzz_%.c $(LIB_SRC) VERSION | $(DEPS_STAMP)
 	@mkdir -p $(@D)
 	$(FUZZ_CC) -std=c11 -D_XOPEN_SOURCE=700 -DDUSTRIM_VERSION='"$(VERSION)"' -g -O1 -fopenmp \
-	  -fsanitize=fuzzer,address,undefined -Isrc $(shell pkg-config --cflags $(PKGS)) \
+	  -fsanitize=fuzzer,address,undefined $(LAYER_INC) $(shell pkg-config --cflags $(PKGS)) \
 	  $< $(LIB_SRC) $(LDLIBS) -o $@
 
 -include $(shell find $(BUILD) -name '*.d' -type f 2>/dev/null)
 
 .PHONY: programs tests
-## programs: build every program (build/bin)
+## programs: build every program (build/bin; with the test-only ones of tests/prog)
 ## tests: build every test program (build/tests)
-programs: $(PROGS)
-tests: $(TESTS)
+programs: $(PROGS) $(TEST_PROGS)
+tests: $(TESTS) $(TEST_PROGS)
 
 # ---------------------------------------------------------------------------
 # The pipeline stages, one file each, in pipeline order.
 CONF := pipeline/config/$(RUN)
 DATA := data/$(RUN)
 FIG := figures/$(RUN)
+# The stand-ins of tests/synthetic.mk (synthetic shards for the stats stage
+# with STATS_SYNTHETIC=1, the synthetic collision for render) come first:
+# they set the stats stage's input before pipeline/3-stats.mk reads it.
+include tests/synthetic.mk
+STAGES :=
 include $(sort $(wildcard pipeline/[0-9]*.mk))
 include pipeline/cluster.mk
 
 .PHONY: pipeline
 ## pipeline: every product of RUN (make RUN=name pipeline; all and smoke call it)
 pipeline: $(PIPELINE_OUT)
+
+# The stage table: each stage file declares its rows (STAGES, STAGE_ROW_s);
+# this prints them, one a line: stage | mk file | own configs | programs |
+# other recipes | stages read from | configs of other stages.
+.PHONY: stage-table
+## stage-table: print the stage table that the stage files declare (read by tests/test_pipeline.sh)
+stage-table:
+	@$(foreach s,$(STAGES),echo '$(s) | $(STAGE_ROW_$(s))';)
 
 # ---------------------------------------------------------------------------
 .PHONY: all smoke check check-unit check-fresh check-cluster fuzz bench stress docs clean distclean help
@@ -192,7 +223,7 @@ smoke:
 # The tests build the smoke paper and compile the paper's preamble, so the
 # TeX set is checked (and installed as root) first, as for the paper itself.
 # (tests/h5edit damages HDF5 files for tests/test_bad_input.sh)
-check: $(PROGS) $(TESTS) $(BUILD)/tests/h5edit $(FUZZ_REPLAY) | $(TEX_STAMP) $(CHECK_STAMP)
+check: $(PROGS) $(TEST_PROGS) $(TESTS) $(BUILD)/tests/h5edit $(FUZZ_REPLAY) | $(TEX_STAMP) $(CHECK_STAMP)
 	@tests/run.sh $(TESTS) $(sort $(wildcard tests/test_*.sh))
 
 ## check-fresh: make check and make smoke on a bare Debian 12 (debootstrap, root; tests/check_fresh.sh)
@@ -215,7 +246,7 @@ fuzz: $(patsubst %,$(BUILD)/fuzz/fuzz-%,$(FUZZ_NAMES))
 	done
 
 ## check-unit: the unit tests and the bad-input suite only (CI runs it with SANITIZE=1)
-check-unit: $(PROGS) $(TESTS) $(BUILD)/tests/h5edit
+check-unit: $(PROGS) $(TEST_PROGS) $(TESTS) $(BUILD)/tests/h5edit
 	@tests/run.sh $(TESTS) tests/test_bad_input.sh
 
 ## bench: speed and memory benchmarks (tests/bench/bench_*.sh), not timed tests
@@ -227,7 +258,7 @@ stress: $(PROGS) $(TESTS)
 	@tests/run.sh $(sort $(wildcard tests/stress/stress_*.sh))
 
 ## docs: regenerate docs/config.md from the programs' key tables
-docs: $(PROGS)
+docs: $(PROGS) $(TEST_PROGS)
 	@tests/config_doc.sh > docs/config.md.tmp && mv docs/config.md.tmp docs/config.md
 
 # ---------------------------------------------------------------------------

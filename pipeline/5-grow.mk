@@ -76,3 +76,15 @@ $(MLCLAIMS_OUT) &: $(BIN)/dustrim-mlclaims $(CONF)/stats.conf $(DATA)/outcomes.h
 mlclaims: $(MLCLAIMS_OUT)
 
 PIPELINE_OUT += $(MLCLAIMS_OUT)
+
+# ---------------------------------------------------------------------------
+# The stage table's rows of this file: the one description of what its stages read
+# and run (`make stage-table` prints every row; tests/test_pipeline.sh checks
+# them against the rules above and make's plans).  Columns: own configs |
+# programs | other recipes (figure scripts, products) | stages read from |
+# configs of other stages ("material": the file collide.conf names).
+STAGE_MK := $(notdir $(lastword $(MAKEFILE_LIST)))
+STAGES += grow
+STAGE_ROW_grow := $(STAGE_MK) | grow.conf | dustrim-grow | growth-collisions growth-rate relative-velocity | agg forest | -
+STAGES += mlclaims
+STAGE_ROW_mlclaims := $(STAGE_MK) | - | dustrim-mlclaims | - | stats forest grow | stats.conf

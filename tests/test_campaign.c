@@ -66,7 +66,7 @@ static int read_shard(const char *path, record_t **rows, size_t *n)
 
 int main(void)
 {
-    err_t e = {0};
+    err_t e = CLI_ERR("test_campaign");   /* its notices on stderr, as a program's */
     piles_t piles;
     projectiles_t proj;
     scene_layer_pile(&piles);
@@ -104,6 +104,19 @@ int main(void)
     campaign_draw(&C3, &P, &piles, &proj, 4, &in1, &r1, &e);
     campaign_draw(&C, &P, &piles, &proj, 4, &in2, &r2, &e);
     CHECK(memcmp(&r1, &r2, sizeof r1) == 0, "a collision does not depend on the shard count");
+    /* campaign_setup: the engine's input and the record from one choice */
+    campaign_choice ch = {0, 1, 0.7, 0.3, 1e-7, -2e-7, 99, -1, 1, 1};
+    campaign_setup(&piles, &proj, &ch, 17, &in1, &r1);
+    CHECK(in1.pile == 0 && in1.projectile == 1 && in1.speed == 0.7 && in1.angle == 0.3 &&
+              in1.impact_x == 1e-7 && in1.impact_y == -2e-7 && in1.seed == 99 && in1.frames == 1 &&
+              in1.piles == &piles && in1.proj == &proj,
+          "campaign_setup: the engine's input is the choice, with the first-contact frame");
+    CHECK(r1.index == 17 && r1.pile == 0 && r1.projectile == 1 && r1.proj_mass == proj.mass[1] &&
+              r1.proj_count == proj.count[1] && r1.pile_count == piles.count[0] &&
+              r1.thickness0 == piles.thickness[0] && r1.speed == 0.7 && r1.angle == 0.3 &&
+              r1.impact_x == 1e-7 && r1.impact_y == -2e-7 && r1.seed == 99 && r1.stratum == -1 &&
+              r1.w_log == 1 && r1.w_uniform == 1 && r1.ke == 0.5 * proj.mass[1] * 0.7 * 0.7,
+          "campaign_setup: the record's input columns, KE = m v^2 / 2 (%g J)", r1.ke);
 
     /* A whole shard, and the same shard interrupted twice and resumed. */
     char dir[] = "/tmp/dustrim-test-campaign-XXXXXX";
@@ -113,7 +126,8 @@ int main(void)
     snprintf(b, sizeof b, "%s/b.h5", dir);
     snprintf(bpart, sizeof bpart, "%s.part", b);
     h5io_prov prov = {"test_campaign", "0123456789abcdef", NULL, 1, NULL};
-    campaign_shard_run R = {&C, &P, &mat, &piles, &proj, 0, a, &prov, "0123456789abcdef", 0, NULL, 0, NULL};
+    campaign_shard_run R = {&C, &P, &mat, &piles, &proj, 0, a, &prov, "0123456789abcdef", 0, NULL, 0, NULL,
+                           NULL};   /* no progress lines: the library prints nothing itself */
     int fin = 0;
     err_clear(&e);
     CHECK(campaign_shard(&R, &fin, &e) == ERR_OK && fin == 1, "whole shard (%s)", e.msg);
@@ -239,6 +253,19 @@ int main(void)
     CHECK(read_shard(b, &rb, &nb) == 0 && nb == na && rows_equal(ra, rb, na),
           "and the finished shard equals the uninterrupted one");
     free(rb);
+
+    /* Library code prints nothing itself: the same kind of resume with an
+     * err_t that has no notice callback says nothing. */
+    unlink(b);
+    R.stop_after = 1;
+    campaign_shard(&R, &fin, &e);
+    R.stop_after = 0;
+    err_t quiet = {0};
+    capture_begin(note);
+    st = campaign_shard(&R, &fin, &quiet);
+    capture_end(note);
+    CHECK(st == ERR_OK && fin == 1 && !strstr(captured, "resuming"),
+          "a resume through an err_t without a notice callback prints no notice");
 
     /* Two processes on one shard: the second fails at once, naming the
      * checkpoint, instead of appending to the same file. */

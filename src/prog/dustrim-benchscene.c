@@ -1,6 +1,6 @@
 /* dustrim-benchscene: a standard benchmark / test scene when no library is at
  * hand: one porous pile by ballistic hit-and-stick deposition
- * (collide_bpd_pile) and a small projectile library (a monomer and a compact
+ * (deposit_test_pile) and a small projectile library (a monomer and a compact
  * 7-monomer cluster), written as piles.h5 and projectiles.h5. */
 #include <math.h>
 #include <stddef.h>
@@ -10,6 +10,7 @@
 
 #include "cli.h"
 #include "collide.h"
+#include "deposit.h"
 #include "h5io.h"
 
 static const char *PROG = "dustrim-benchscene";
@@ -69,7 +70,7 @@ static int lammps_scene(const char *from, const char *path, long nt, err_t *e)
     char p1[4200], p2[4200];
     snprintf(p1, sizeof p1, "%s.data", path);
     snprintf(p2, sizeof p2, "%s.coeff", path);
-    ofile_t od, oc; /* locked unique temporaries, renamed at the end (src/ofile.h) */
+    ofile_t od, oc; /* locked unique temporaries, renamed at the end (src/core/ofile.h) */
     int have_d = !st && ofile_open(&od, p1, e) == ERR_OK;
     int have_c = have_d && ofile_open(&oc, p2, e) == ERR_OK;
     if (!st && !have_c) st = e->code;
@@ -128,7 +129,7 @@ int main(int argc, char **argv)
     const char *config = NULL, *out = NULL, *out2 = NULL, *from = NULL, *ldata = NULL;
     long ntypes = 8;
     cli_sets sets = {0};
-    err_t e = {0};
+    err_t e = CLI_ERR(PROG);
     int act = CLI_RUN;
     const cli_opt opts[] = {
         CLI_COMMON_ROWS(&act, &config, &sets),
@@ -165,7 +166,7 @@ int main(int argc, char **argv)
     projectiles_t pr;
     piles_init(&pl);
     projectiles_init(&pr);
-    int st = collide_bpd_pile(&pl, (size_t)c.n, c.rmin, c.rmax, c.pile_radius, c.rch, &mat,
+    int st = deposit_test_pile(&pl, (size_t)c.n, c.rmin, c.rmax, c.pile_radius, c.rch, &mat,
                               (uint64_t)c.seed, &e);
     double rm = c.proj_radius, s = 2 * rm * 0.999, m1 = 4.0 / 3.0 * M_PI * rm * rm * rm * mat.rho;
     double q[21] = {0, 0, 0, s, 0, 0, -s, 0, 0, 0, s, 0, 0, -s, 0, 0, 0, s, 0, 0, -s};

@@ -1,7 +1,7 @@
 /* dustrim-campaign: the collide stage.  Runs (or resumes) shard k of the
  * collision campaign: draws each collision's pile, projectile, speed, angle
- * and aim point (src/campaign.h), integrates it with the engine
- * (src/collide.h), analyses the outcome (src/outcome.h) and writes one
+ * and aim point (src/campaign/campaign.h), integrates it with the engine
+ * (src/engine/collide.h), analyses the outcome (src/analysis/outcome.h) and writes one
  * record per collision to an HDF5 shard (schema dustrim-shard v1). */
 #include <math.h>
 #include <stdio.h>
@@ -211,7 +211,7 @@ static int run(const opts *o, err_t *e)
         snprintf(inputs, sizeof inputs, "%s %s; %s %s", o->piles, ph, o->projs, qh);
         h5io_prov prov = {PROG, hash, all, (uint64_t)C.seed, inputs};
         campaign_shard_run R = {&C, &P, &mat, &piles, &proj, o->shard, o->out, &prov, hash,
-                                o->stop_after, members, nmembers, pred};
+                                o->stop_after, members, nmembers, pred, stderr};
         int finished;
         st = campaign_shard(&R, &finished, e);
         if (st == ERR_OK && !finished)
@@ -234,7 +234,7 @@ int main(int argc, char **argv)
 {
     int begin = cli_begin(PROG, &argc, &argv); /* --version, --opt=value */
     if (begin >= 0) return begin;
-    err_t e = {0};
+    err_t e = CLI_ERR(PROG);
     opts o;
     int done;
     if (parse(argc, argv, &o, &done, &e)) return cli_fail(PROG, &e);

@@ -4,7 +4,7 @@
  *   dustrim-export [--config export.conf] [--set export.frame=end] [--campaign campaign.conf]
  *                  -o STEM COLLISION.h5
  *   dustrim-export --list COLLISION.h5     print the stored frames and times
- * writes STEM.h5, STEM.xdmf and STEM.dump (src/export.h).
+ * writes STEM.h5, STEM.xdmf and STEM.dump (src/render/export.h).
  */
 #include <stddef.h>
 #include <stdio.h>
@@ -58,7 +58,7 @@ int main(int argc, char **argv)
     const char *conf_path = NULL, *out = NULL, *input = NULL, *campaign = NULL;
     int list = 0;
     cli_sets sets = {0};
-    err_t e = {0};
+    err_t e = CLI_ERR(PROG);
     int act = CLI_RUN;
     const cli_opt opts[] = {
         CLI_COMMON_ROWS(&act, &conf_path, &sets),

@@ -1,6 +1,6 @@
 /* dustrim-mlclaims: the claims of the paper's learning section and its
  * conclusions, tested on the forest stage's models and the growth stage's
- * runs (src/mlclaims.h; docs/analysis.md).  Reads stats.conf (the claims'
+ * runs (src/analysis/mlclaims.h; docs/analysis.md).  Reads stats.conf (the claims'
  * bootstrap, seed and min_n), outcomes.h5 (the test rows' records),
  * forest.h5 (the models and the train/test split) and growth.h5 (the runs);
  * writes a claims table and its macros, each under a temporary name, then

@@ -13,6 +13,7 @@
 #include "cli.h"
 #include "h5io.h"
 #include "progress.h"
+#include "texnum.h"
 #include "tradeoff.h"
 
 static const char *PROG = "dustrim-tradeoff";
@@ -260,6 +261,10 @@ static int run_all(state_t *S, const char *cache, char *const *run_text, const h
     int *have = calloc(total, sizeof *have);
     size_t *job = malloc(total * sizeof *job);
     err_t *errs = calloc(total, sizeof *errs);
+    for (size_t r = 0; errs && r < total; r++) {   /* the runs' notices are the program's */
+        errs[r].notice = e->notice;
+        errs[r].notice_ctx = e->notice_ctx;
+    }
     int st = ERR_OK;
     if (!S->rows || !S->key || !S->vmax || !have || !job || !errs) {
         st = err_set(e, ERR_RUNTIME, "out of memory for %zu runs", total);
@@ -469,7 +474,7 @@ fail:
 
 static int write_table(const char *path, const state_t *S, err_t *e)
 {
-    ofile_t out; /* a locked unique temporary, renamed onto path (src/ofile.h) */
+    ofile_t out; /* a locked unique temporary, renamed onto path (src/core/ofile.h) */
     ERR_TRY(ofile_open(&out, path, e));
     FILE *f = out.fp;
     fprintf(f, "# dustrim-tradeoff: one row per setting (row 0 the reference)\n"
@@ -491,7 +496,7 @@ static int write_table(const char *path, const state_t *S, err_t *e)
 
 static int write_runs(const char *path, const state_t *S, err_t *e)
 {
-    ofile_t out; /* a locked unique temporary, renamed onto path (src/ofile.h) */
+    ofile_t out; /* a locked unique temporary, renamed onto path (src/core/ofile.h) */
     ERR_TRY(ofile_open(&out, path, e));
     FILE *f = out.fp;
     fprintf(f, "# dustrim-tradeoff: one row per run (setting 0 the reference)\n"
@@ -515,27 +520,14 @@ static int write_runs(const char *path, const state_t *S, err_t *e)
     return ofile_commit(&out, e);
 }
 
-/* A number as LaTeX math text: 3.2\times10^{-16}, or plain when 1e-3 <= |x| < 1e4. */
-static void tex_num(double x, int sig, char *buf, size_t n)
-{
-    if (!isfinite(x)) {
-        snprintf(buf, n, "\\text{n/a}");
-        return;
-    }
-    double a = fabs(x);
-    if (a == 0 || (a >= 1e-3 && a < 1e4)) {
-        snprintf(buf, n, "%.*g", sig, x);
-        return;
-    }
-    int ex = (int)floor(log10(a));
-    double m = x / pow(10, ex);
-    snprintf(buf, n, "%.*g\\times10^{%d}", sig, m, ex);
-}
+/* A number as LaTeX math text: 3.2\times10^{-16}, or plain when 1e-3 <= |x| < 1e4;
+ * two significant digits. */
+static const texnum_style tradeoff_tex_style = {"%.2g", 1e-3, 1e4, "%.2g", 0, 0, "\\text{n/a}"};
 
 static int write_macros(const char *path, const state_t *S, err_t *e)
 {
     char b[128];
-    ofile_t out; /* a locked unique temporary, renamed onto path (src/ofile.h) */
+    ofile_t out; /* a locked unique temporary, renamed onto path (src/core/ofile.h) */
     ERR_TRY(ofile_open(&out, path, e));
     FILE *f = out.fp;
     const tradeoff_summary *def = &S->sum[1];
@@ -561,12 +553,12 @@ static int write_macros(const char *path, const state_t *S, err_t *e)
         nfull += any;
     }
     fprintf(f, "\\newcommand{\\TradeoffNBins}{%zu}\n", nfull);
-    tex_num(kmin, 2, b, sizeof b);
+    texnum_format(b, sizeof b, kmin, &tradeoff_tex_style);
     fprintf(f, "\\newcommand{\\TradeoffKEMin}{%s}\n", b);
-    tex_num(kmax, 2, b, sizeof b);
+    texnum_format(b, sizeof b, kmax, &tradeoff_tex_style);
     fprintf(f, "\\newcommand{\\TradeoffKEMax}{%s}\n", b);
     fprintf(f, "\\newcommand{\\TradeoffRefCPU}{%.3g}\n", S->sum[0].cpu_mean);
-    tex_num(S->sum[0].ps_mean, 2, b, sizeof b);
+    texnum_format(b, sizeof b, S->sum[0].ps_mean, &tradeoff_tex_style);
     fprintf(f, "\\newcommand{\\TradeoffRefParticleSteps}{%s}\n", b);
     fprintf(f, "\\newcommand{\\TradeoffDefaultCPU}{%.3g}\n", def->cpu_mean);
     fprintf(f, "\\newcommand{\\TradeoffDefaultSpeedupCPU}{%.2f}\n", def->speedup_cpu);
@@ -606,7 +598,7 @@ static int write_macros(const char *path, const state_t *S, err_t *e)
     fprintf(f, "}\n");
     double emax = 0;
     for (size_t i = 0; i < S->n; i++) emax = fmax(emax, S->rows[i].energy_error);
-    tex_num(emax, 2, b, sizeof b);
+    texnum_format(b, sizeof b, emax, &tradeoff_tex_style);
     fprintf(f, "\\newcommand{\\TradeoffRefEnergyError}{%s}\n", b);
     return ofile_commit(&out, e);
 }
@@ -743,7 +735,7 @@ int main(int argc, char **argv)
 {
     int begin = cli_begin(PROG, &argc, &argv); /* --version, --opt=value */
     if (begin >= 0) return begin;
-    err_t e = {0};
+    err_t e = CLI_ERR(PROG);
     opts o;
     int done;
     if (parse(argc, argv, &o, &done, &e)) return cli_fail(PROG, &e);
