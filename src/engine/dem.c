@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "dem.h"
+#include "unionfind.h"
 
 /* Pairs and grains are processed in fixed chunks (a tuning constant, not
  * physics): every chunk's sums are formed in index order and the chunks are
@@ -1446,26 +1447,9 @@ void dem_diag(const dem_t *d, dem_diag_t *g)
     g->residual = d->residual;
 }
 
-/* Departed material (dem.h).  Union-find over the active contacts, the wall
- * node n standing for the chondrule; roots are visited in grain order, so the
- * result does not depend on threads. */
-static int32_t dep_find(int32_t *root, int32_t a)
-{
-    while (root[a] != a) {
-        root[a] = root[root[a]];
-        a = root[a];
-    }
-    return a;
-}
-
-static void dep_union(int32_t *root, int32_t a, int32_t b)
-{
-    a = dep_find(root, a), b = dep_find(root, b);
-    if (a == b) return;
-    if (a < b) root[b] = a;
-    else root[a] = b;
-}
-
+/* Departed material (dem.h).  Union-find (unionfind.h) over the active
+ * contacts, the wall node n standing for the chondrule; roots are visited in
+ * grain order, so the result does not depend on threads. */
 enum { DEP_M, DEP_MX, DEP_MY, DEP_MZ, DEP_PX, DEP_PY, DEP_PZ, DEP_NSUM };
 enum { DEP_WALL = 1, DEP_NEAR = 2, DEP_AWAY = 4 };
 
@@ -1484,13 +1468,15 @@ int dem_departed(dem_t *d, double *ekin_away, size_t *n_away, err_t *e)
                            n);
     }
     int32_t *root = d->dep_root;
-    for (size_t p = 0; p <= n; p++) root[p] = (int32_t)p;
+    unionfind_t uf;
+    ERR_TRY(unionfind_init(&uf, n + 1, "the departure analysis", e));
     for (size_t k = 0; k < d->nl.np; k++)
-        if (d->pact[k]) dep_union(root, d->nl.pi[k], d->nl.pj[k]);
+        if (d->pact[k]) unionfind_union(&uf, (size_t)d->nl.pi[k], (size_t)d->nl.pj[k]);
     if (d->par.wall)
         for (size_t p = 0; p < n; p++)
-            if (d->wact[p] & 1) dep_union(root, (int32_t)p, (int32_t)n);
-    for (size_t p = 0; p <= n; p++) root[p] = dep_find(root, (int32_t)p); /* flat: root[p] is p's root */
+            if (d->wact[p] & 1) unionfind_union(&uf, p, n);
+    for (size_t p = 0; p <= n; p++) root[p] = (int32_t)unionfind_find(&uf, p); /* flat */
+    unionfind_free(&uf);
     memset(d->dep_sum, 0, (n + 1) * DEP_NSUM * sizeof *d->dep_sum);
     memset(d->dep_flag, 0, n + 1);
     for (size_t p = 0; p < n; p++) {
