@@ -1,3 +1,4 @@
+#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <stdio.h>
@@ -97,6 +98,34 @@ static void ofile_unlock(ofile_t *o)
     o->lock_fd = -1;
 }
 
+/* Remove "<name>.tmp-XXXXXX" files beside path: what killed writers of
+ * this output left.  Called with the lock held, so no live writer of path
+ * owns one (a writer makes its temporary only while holding the lock and
+ * renames or removes it before letting go).  Best effort: a folder that
+ * cannot be listed leaves them. */
+static void ofile_sweep(const ofile_t *o)
+{
+    const char *slash = strrchr(o->path, '/');
+    const char *name = slash ? slash + 1 : o->path;
+    char dir[OFILE_PATH_MAX];  /* the folder, with its trailing '/' */
+    if (slash) snprintf(dir, sizeof dir, "%.*s", (int)(slash - o->path) + 1, o->path);
+    else snprintf(dir, sizeof dir, "./");
+    size_t nlen = strlen(name), slen = strlen(OFILE_SUFFIX), xlen = strlen("XXXXXX");
+    DIR *d = opendir(dir);
+    if (d == NULL) return;
+    struct dirent *de;
+    while ((de = readdir(d)) != NULL) {
+        if (strlen(de->d_name) != nlen + slen || strncmp(de->d_name, name, nlen) != 0 ||
+            strncmp(de->d_name + nlen, OFILE_SUFFIX, slen - xlen) != 0)
+            continue;
+        char stale[2 * OFILE_PATH_MAX];
+        snprintf(stale, sizeof stale, "%s%s", dir, de->d_name);
+        struct stat sb;
+        if (lstat(stale, &sb) == 0 && S_ISREG(sb.st_mode)) unlink(stale);
+    }
+    closedir(d);
+}
+
 int ofile_open(ofile_t *o, const char *path, err_t *e)
 {
     memset(o, 0, sizeof *o);
@@ -107,6 +136,7 @@ int ofile_open(ofile_t *o, const char *path, err_t *e)
     if (stat(path, &sb) == 0 && S_ISDIR(sb.st_mode))
         return err_set(e, ERR_INPUT, "%s: is a folder, expected an output file name", path);
     ERR_TRY(ofile_lock(o, e));
+    ofile_sweep(o);
     snprintf(o->tmp, sizeof o->tmp, "%s%s", path, OFILE_SUFFIX);
     int fd = mkstemp(o->tmp);
     if (fd < 0) {

@@ -10,7 +10,9 @@
  * path (atomic within a filesystem), then removes the lock file and releases
  * the lock; ofile_abort removes the temporary and releases the lock.  A
  * killed writer leaves at most its own "<path>.tmp-XXXXXX" (and possibly a
- * stale, unlocked .lock file, which the next writer reuses).
+ * stale, unlocked .lock file, which the next writer reuses); the next
+ * writer of path removes such temporaries once it holds the lock (no live
+ * writer of path can own one then).
  *
  * The lock file is removed while the lock is held; a writer that waited on
  * a lock file that has since been removed sees that its descriptor no

@@ -133,6 +133,25 @@ int main(void)
           "another open makes another temporary name (%s, %s)", t1, o.tmp);
     ofile_abort(&o);
 
+    /* A killed writer's temporary (and only this output's) is removed by
+     * the next writer of the output, which holds the lock. */
+    char tstale[300], tother[300], tnear[300];
+    snprintf(tstale, sizeof tstale, "%s/out.txt.tmp-Ab12Cd", dir);
+    snprintf(tother, sizeof tother, "%s/other.txt.tmp-Ab12Cd", dir);
+    snprintf(tnear, sizeof tnear, "%s/out.txt.tmp-Ab12Cde", dir);
+    FILE *f1 = fopen(tstale, "w"), *f2 = fopen(tother, "w"), *f3 = fopen(tnear, "w");
+    if (f1) fclose(f1);
+    if (f2) fclose(f2);
+    if (f3) fclose(f3);
+    CHECK(ofile_open(&o, out, &e) == ERR_OK && access(tstale, F_OK) != 0,
+          "a killed writer's temporary %s is removed by the next writer", tstale);
+    CHECK(access(tother, F_OK) == 0 && access(tnear, F_OK) == 0,
+          "another output's temporary and a longer name are kept");
+    ofile_abort(&o);
+    unlink(tother);
+    unlink(tnear);
+    CHECK(dir_entries(dir) == 1, "after the sweep: the output alone");
+
     /* A second writer waits for the first to commit, then writes its own. */
     CHECK(ofile_open(&o, out, &e) == ERR_OK, "parent takes the output");
     double t0 = now();
