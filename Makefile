@@ -50,6 +50,11 @@ $(CHECK_STAMP): pipeline/deps.sh
 # prerequisites changed in time stamp but not in content.
 STAGE := pipeline/stage.sh
 
+# gnuplot exits 0 on a full disk and leaves a truncated figure; every figure
+# rule checks what it wrote with pipeline/figcheck.sh (a whole PNG ends with
+# IEND, a whole PDF with %%EOF), which removes an incomplete one and exits 2.
+FIGCHECK := pipeline/figcheck.sh
+
 # ---------------------------------------------------------------------------
 # Compiler flags.  Library flags come from pkg-config and are expanded only
 # when a recipe runs (after the dependency check).  HDF5's high-level library

@@ -22,3 +22,4 @@ $(FIG)/projectile-library.png $(FIG)/projectile-library.pdf &: figures/projectil
 	@mkdir -p $(FIG)
 	gnuplot -e "out='$(FIG)/projectile-library'; fmt='png'; table='$(DATA)/tables/projectiles.dat'" figures/projectile-library.gp
 	gnuplot -e "out='$(FIG)/projectile-library'; fmt='pdf'; table='$(DATA)/tables/projectiles.dat'" figures/projectile-library.gp
+	$(FIGCHECK) $(FIG)/projectile-library.png $(FIG)/projectile-library.pdf

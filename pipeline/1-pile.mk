@@ -41,3 +41,4 @@ $(FIG)/pile-library.png $(FIG)/pile-library.pdf &: figures/pile-library.gp figur
 	@mkdir -p $(FIG)
 	gnuplot -e "out='$(FIG)/pile-library'; fmt='png'; table='$(DATA)/tables/piles.dat'" figures/pile-library.gp
 	gnuplot -e "out='$(FIG)/pile-library'; fmt='pdf'; table='$(DATA)/tables/piles.dat'" figures/pile-library.gp
+	$(FIGCHECK) $(FIG)/pile-library.png $(FIG)/pile-library.pdf

@@ -32,6 +32,7 @@ $(FIG)/learning-curve.png $(FIG)/learning-curve.pdf &: $(DATA)/tables/forest-lea
 	@mkdir -p $(FIG)
 	for fmt in png pdf; do gnuplot -e "in='$<'; out='$(FIG)/learning-curve'; fmt='$$fmt'" \
 	  figures/learning-curve.gp || exit 1; done
+	$(FIGCHECK) $(FIG)/learning-curve.png $(FIG)/learning-curve.pdf
 
 # Input.  outcomes.h5 is made by the stats stage (pipeline/3-stats.mk, read
 # before this file; it defines STATS_OUT).  On a checkout without that

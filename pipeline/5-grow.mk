@@ -35,18 +35,21 @@ $(FIG)/growth-collisions.png $(FIG)/growth-collisions.pdf &: $(DATA)/tables/grow
 	@mkdir -p $(FIG)
 	for fmt in png pdf; do gnuplot -e "in='$<'; out='$(FIG)/growth-collisions'; fmt='$$fmt'" \
 	  figures/growth-collisions.gp || exit 1; done
+	$(FIGCHECK) $(FIG)/growth-collisions.png $(FIG)/growth-collisions.pdf
 
 $(FIG)/growth-rate.png $(FIG)/growth-rate.pdf &: $(DATA)/tables/growth-rate.dat \
     figures/growth-rate.gp figures/style.gp
 	@mkdir -p $(FIG)
 	for fmt in png pdf; do gnuplot -e "in='$<'; out='$(FIG)/growth-rate'; fmt='$$fmt'" \
 	  figures/growth-rate.gp || exit 1; done
+	$(FIGCHECK) $(FIG)/growth-rate.png $(FIG)/growth-rate.pdf
 
 $(FIG)/relative-velocity.png $(FIG)/relative-velocity.pdf &: $(DATA)/tables/growth-velocity.dat \
     figures/relative-velocity.gp figures/style.gp
 	@mkdir -p $(FIG)
 	for fmt in png pdf; do gnuplot -e "in='$<'; out='$(FIG)/relative-velocity'; fmt='$$fmt'" \
 	  figures/relative-velocity.gp || exit 1; done
+	$(FIGCHECK) $(FIG)/relative-velocity.png $(FIG)/relative-velocity.pdf
 
 PIPELINE_OUT += $(DATA)/growth.h5 \
   $(foreach f,growth-collisions growth-rate relative-velocity,$(FIG)/$(f).png $(FIG)/$(f).pdf)

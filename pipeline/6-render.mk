@@ -84,6 +84,7 @@ $(FIG)/snapshot-collision.png $(FIG)/snapshot-collision.pdf &: figures/snapshots
 	@mkdir -p $(FIG)
 	gnuplot -e "dir='$(RENDER_DIR)/panels'; out='$(FIG)/snapshot-collision'; fmt='png'" figures/snapshots.gp
 	gnuplot -e "dir='$(RENDER_DIR)/panels'; out='$(FIG)/snapshot-collision'; fmt='pdf'" figures/snapshots.gp
+	$(FIGCHECK) $(FIG)/snapshot-collision.png $(FIG)/snapshot-collision.pdf
 
 # Fig. 2: the fate panels side by side with a legend of the grain counts.
 $(FIG)/snapshot-fates.png $(FIG)/snapshot-fates.pdf &: figures/fates.gp figures/style.gp \
@@ -91,6 +92,7 @@ $(FIG)/snapshot-fates.png $(FIG)/snapshot-fates.pdf &: figures/fates.gp figures/
 	@mkdir -p $(FIG)
 	gnuplot -e "dir='$(RENDER_DIR)/panels'; out='$(FIG)/snapshot-fates'; fmt='png'" figures/fates.gp
 	gnuplot -e "dir='$(RENDER_DIR)/panels'; out='$(FIG)/snapshot-fates'; fmt='pdf'" figures/fates.gp
+	$(FIGCHECK) $(FIG)/snapshot-fates.png $(FIG)/snapshot-fates.pdf
 
 # The animation: one side-view PNG per stored frame whose name starts with
 # frames.sequence_prefix, in time order (frame-0000.png ...); frames.txt,

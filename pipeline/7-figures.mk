@@ -31,11 +31,13 @@ $(FIG)/incidence-angle.png $(FIG)/incidence-angle.pdf: $(S3_TAB)/incidence-angle
 $(SECTION3_PNG): $(FIG)/%.png: figures/%.gp figures/style.gp
 	@mkdir -p $(@D)
 	gnuplot -e "out='$(FIG)/$*'; fmt='png'; $(FIG_GNUPLOT_VARS)" figures/$*.gp
+	$(FIGCHECK) $@
 
 # The PDF of a figure, from the same script.
 $(SECTION3_PDF): $(FIG)/%.pdf: figures/%.gp figures/style.gp
 	@mkdir -p $(@D)
 	gnuplot -e "out='$(FIG)/$*'; fmt='pdf'; $(FIG_GNUPLOT_VARS)" figures/$*.gp
+	$(FIGCHECK) $@
 
 .PHONY: figures-section3
 ## figures-section3: the paper's Figs. 3-12 (PNG and PDF) from the stats tables

@@ -46,6 +46,7 @@ $(FIG)/tradeoff.png $(FIG)/tradeoff.pdf: $(FIG)/tradeoff.%: figures/tradeoff.gp 
 	@mkdir -p $(@D)
 	gnuplot -e "out='$(FIG)/tradeoff'; fmt='$*'; table='$(DATA)/tables/tradeoff.dat'" \
 	  figures/tradeoff.gp
+	$(FIGCHECK) $@
 
 .PHONY: tradeoff
 ## tradeoff: measure speed against accuracy (tradeoff.h5, table, macros, figure)

@@ -89,8 +89,13 @@ int image_write_png(const image_t *im, const char *path, err_t *e)
     if (j.png) j.info = png_create_info_struct(j.png);
     if (!j.png || !j.info) err_set(e, ERR_RUNTIME, "libpng: cannot allocate a writer");
     else if ((st = write_rows(&j, im, e)) != ERR_OK) err_prefix(e, "%s: ", path);
+    int en = errno; /* a failed fwrite in libpng's writer ("Write Error") set it */
     png_destroy_write_struct(&j.png, &j.info);
     free(j.row);
+    if (st != ERR_OK && ferror(out.fp)) { /* a full disk: say so (exit 2), not "Write Error" */
+        err_clear(e);
+        return ofile_write_error(&out, en, e);
+    }
     if (st != ERR_OK) {
         ofile_abort(&out);
         return st;

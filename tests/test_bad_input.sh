@@ -287,11 +287,12 @@ FULL=$T/full RO=$T/ro
 mkdir -p "$FULL" "$RO"
 if mount -t tmpfs -o size=16k tmpfs "$FULL" 2> /dev/null; then
   MOUNTS+=("$FULL")
-  full() {  # NAME REGEX -- COMMAND (writes into $FULL)
+  full() {  # NAME REGEX -- COMMAND (writes into $FULL; FILL=1: the disk filled to the last byte first)
     local name=$1 re=$2; shift 2; [ "$1" = -- ] && shift
     rm -rf "${FULL:?}"/* "$FULL"/.[!.]* 2> /dev/null
+    [ "${FILL:-0}" = 1 ] && head -c 1M /dev/zero > "$FULL/.fill" 2> /dev/null
     "$@" > /dev/null 2> "$T/stderr"; local rc=$?
-    local last; last=$(tail -n 1 "$T/stderr"); local left; left=$(find "$FULL" -mindepth 1 ! -type d)
+    local last; last=$(tail -n 1 "$T/stderr"); local left; left=$(find "$FULL" -mindepth 1 ! -type d ! -name .fill)
     if [ $rc = 2 ] && grep -qE -- "$re" <<< "$last" && [ -z "$left" ]; then ok "full disk, $name: ${last:0:150}"
     else bad "full disk, $name: exit $rc, '$last', left '$left'"; fi
   }
@@ -323,8 +324,51 @@ if mount -t tmpfs -o size=16k tmpfs "$FULL" 2> /dev/null; then
     ok "full disk, campaign: exit 2, named, no shard or temporary (the checkpoint stays to resume)"
   else bad "full disk, campaign: exit $rc, $(tail -1 "$T/stderr")"; fi
   full "synth-outcomes" "o\.h5: write failed: $NOSPC" -- $B/dustrim-synth-outcomes -o "$FULL/o.h5"
+  full "collide" "c\.h5: write failed: $NOSPC" -- $B/dustrim-collide --piles "$IN/piles.h5" --pile 0 \
+    --projectiles "$IN/proj.h5" --projectile 0 --speed 1 --angle 0 --seed 1 -o "$FULL/c.h5"
+  full "forest" "f\.h5: write failed: $NOSPC" -- $B/dustrim-forest --config $SM/forest.conf \
+    --outcomes "$IN/stats/outcomes.h5" -o "$FULL/f.h5" --metrics "$FULL/f.dat" --macros "$FULL/f.tex"
+  # the tradeoff's reference cache elsewhere, so that its own output meets the full disk
+  full "tradeoff" "t\.h5: write failed: $NOSPC" -- $B/dustrim-tradeoff --config $SM/tradeoff.conf \
+    --collide $SM/collide.conf --campaign $SM/campaign.conf --piles "$IN/piles.h5" --projectiles "$IN/proj.h5" \
+    --set max_pile_grains=5000 -o "$FULL/t.h5" --table "$FULL/t.dat" --macros "$FULL/t.tex" --cache "$IN/tcache.h5"
+  full "tradeoff, its reference cache" "tc\.h5: write failed: $NOSPC" -- $B/dustrim-tradeoff --config $SM/tradeoff.conf \
+    --collide $SM/collide.conf --campaign $SM/campaign.conf --piles "$IN/piles.h5" --projectiles "$IN/proj.h5" \
+    --set max_pile_grains=5000 -o "$IN/t-ok.h5" --cache "$FULL/tc.h5"
+  [ ! -e "$IN/t-ok.h5" ] && ok "full disk, tradeoff: no output after its cache failed" ||
+    bad "full disk, tradeoff: output left after its cache failed"
+  # libpng's own "Write Error" (exit 1) was all a full disk gave
+  full "render (was 'libpng: Write Error', exit 1)" "panel-a\.png: write failed: $NOSPC" -- \
+    $B/dustrim-render --config $SM/render.conf -o "$FULL" "$IN/c.h5"
+  full "render --sequence" "frame-0000\.png: write failed: $NOSPC" -- \
+    $B/dustrim-render --sequence --config $SM/render.conf -o "$FULL" "$IN/c.h5"
+  FILL=1 full "summary (a disk filled to the last byte)" "m\.tex: write failed: $NOSPC" -- \
+    $B/dustrim-summary --run smoke --piles "$IN/piles.h5" --projectiles "$IN/proj.h5" \
+      --outcomes "$IN/stats/outcomes.h5" --config $SM/collide.conf --campaign $SM/campaign.conf --stats $SM/stats.conf -o "$FULL/m.tex"
+  FILL=1 full "benchscene (a disk filled to the last byte)" "p\.h5: write failed: $NOSPC" -- \
+    $B/dustrim-benchscene --set n=50 -o "$FULL/p.h5" --projectiles-out "$FULL/q.h5"
+  # figures: gnuplot exits 0 on a full disk and left a truncated PNG that make
+  # called up to date; every figure rule runs pipeline/figcheck.sh after it
+  rm -rf "${FULL:?}"/* "$FULL"/.[!.]*
+  gnuplot -e "out='$FULL/pile-library'; fmt='png'; table='$IN/piles.dat'" figures/pile-library.gp 2> /dev/null
+  grc=$?
+  pipeline/figcheck.sh "$FULL/pile-library.png" 2> "$T/stderr"; rc=$?
+  if [ $grc = 0 ] && [ $rc = 2 ] && [ ! -e "$FULL/pile-library.png" ] &&
+     tail -1 "$T/stderr" | grep -q 'pile-library\.png: truncated (no IEND chunk at its end); is the disk full'; then
+    ok "full disk, figures: gnuplot exits $grc, figcheck.sh: exit 2, named, the truncated PNG removed"
+  else bad "full disk, figures: gnuplot exit $grc, figcheck exit $rc, $(tail -1 "$T/stderr")"; fi
+  gnuplot -e "out='$T/fig-ok'; fmt='png'; table='$IN/piles.dat'" figures/pile-library.gp 2> /dev/null
+  gnuplot -e "out='$T/fig-ok'; fmt='pdf'; table='$IN/piles.dat'" figures/pile-library.gp 2> /dev/null
+  head -c 3000 "$T/fig-ok.pdf" > "$T/fig-cut.pdf"
+  pipeline/figcheck.sh "$T/fig-ok.png" "$T/fig-ok.pdf" 2> /dev/null && [ -e "$T/fig-ok.png" ] &&
+    ! pipeline/figcheck.sh "$T/fig-cut.pdf" 2> /dev/null &&
+    ok "figcheck.sh keeps whole figures (PNG, PDF) and refuses a truncated PDF" ||
+    bad "figcheck.sh: whole figures refused or a truncated PDF kept"
 else
-  for c in pile agg stats stats-later synth-shards testscene grow export campaign synth-outcomes; do skip "full disk, $c: needs root for a tmpfs"; done
+  for c in pile agg stats stats-later synth-shards testscene grow export campaign synth-outcomes collide forest \
+           tradeoff tradeoff-cache tradeoff-cache-output render render-sequence summary benchscene figures figcheck; do
+    skip "full disk, $c: needs root for a tmpfs"
+  done
 fi
 if mount -t tmpfs -o ro,size=64k tmpfs "$RO" 2> /dev/null; then
   MOUNTS+=("$RO")
