@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "outcome.h"
+#include "valid.h"
 
 #define P(field) offsetof(outcome_params, field)
 const conf_key outcome_keys[] = {
@@ -328,15 +329,40 @@ void outcome_loaded_free(outcome_loaded *s)
     memset(s, 0, sizeof *s);
 }
 
+/* An n x 3 array of positions: its shape and every value finite (issue 16). */
 static int outcome_read_vec(h5io_file *f, const char *path, size_t n, double **out, err_t *e)
 {
     size_t d[2];
     void *buf = NULL;
     ERR_TRY(h5io_read(f, path, H5IO_F64, 2, d, &buf, "m", e));
     *out = buf;
-    if (d[0] != n || d[1] != 3)
-        return err_set(e, ERR_INPUT, "%s: %s is %zux%zu, expected %zux3", f->path, path, d[0], d[1],
-                       n);
+    ERR_TRY(valid_shape(f->path, path, 2, d, n, 3, e));
+    return valid_reals(f->path, path, *out, n, 3, -INFINITY, 0, INFINITY, e);
+}
+
+/* The values of what outcome_load_collision read (issue 16, "values not
+ * checked"): every grain's radius and mass finite and > 0, its origin a pile
+ * (0) or projectile (1) grain, the scene's radii finite and > 0, the first
+ * contact point finite, or NaN in all three coordinates (no contact). */
+static int outcome_check_collision(const char *path, const outcome_loaded *L, size_t n,
+                                   const double fc[3], err_t *e)
+{
+    ERR_TRY(valid_reals(path, "/grains/radius", L->radius, n, 1, 0, 1, INFINITY, e));
+    ERR_TRY(valid_reals(path, "/grains/mass", L->mass, n, 1, 0, 1, INFINITY, e));
+    for (size_t i = 0; i < n; i++)
+        if (L->origin[i] != OUTCOME_PILE && L->origin[i] != OUTCOME_PROJECTILE)
+            return err_set(e, ERR_INPUT, "%s: /grains/origin row %zu: %u is not %d (pile) or %d "
+                                         "(projectile)", path, i, (unsigned)L->origin[i],
+                           OUTCOME_PILE, OUTCOME_PROJECTILE);
+    ERR_TRY(valid_positive(path, "chondrule_radius", L->scene.chondrule_radius, e));
+    ERR_TRY(valid_positive(path, "pile_radius", L->scene.pile_radius, e));
+    int nans = isnan(fc[0]) + isnan(fc[1]) + isnan(fc[2]);
+    if (nans == 3) return ERR_OK;
+    for (int k = 0; k < 3; k++)
+        if (!isfinite(fc[k]))
+            return err_set(e, ERR_INPUT, "%s: attribute first_contact_%c: %g is not a finite "
+                                         "number (all three NaN: no contact)", path, "xyz"[k],
+                           fc[k]);
     return ERR_OK;
 }
 
@@ -354,9 +380,8 @@ int outcome_load_collision(const char *path, outcome_loaded *out, err_t *e)
     if (st == ERR_OK) st = h5io_read(&f, "/grains/origin", H5IO_U8, 1, dorg, &o, "1", e);
     out->origin = o;
     size_t n = d[0];
-    if (st == ERR_OK && (dm[0] != n || dorg[0] != n))
-        st = err_set(e, ERR_INPUT, "%s: /grains/mass, /grains/origin and /grains/radius differ in "
-                                   "length", path);
+    if (st == ERR_OK) st = valid_shape(path, "/grains/mass", 1, dm, n, 1, e);
+    if (st == ERR_OK) st = valid_shape(path, "/grains/origin", 1, dorg, n, 1, e);
     out->reference_is_first_contact = h5io_exists(&f, "/frames/first_contact/position");
     if (st == ERR_OK)
         st = outcome_read_vec(&f, out->reference_is_first_contact ? "/frames/first_contact/position"
@@ -370,6 +395,7 @@ int outcome_load_collision(const char *path, outcome_loaded *out, err_t *e)
     if (st == ERR_OK) st = h5io_get_attr_f64(&f, "/", "first_contact_y", &s->first_contact[1], e);
     if (st == ERR_OK) st = h5io_get_attr_f64(&f, "/", "first_contact_z", &s->first_contact[2], e);
     h5io_close(&f);
+    if (st == ERR_OK) st = outcome_check_collision(path, out, n, s->first_contact, e);
     if (st != ERR_OK) {
         outcome_loaded_free(out);
         return st;

@@ -7,6 +7,7 @@
  *   h5edit cols FILE DATASET K            rewrite a rank-2 dataset keeping
  *                                         its first K columns
  *   h5edit attr FILE OBJECT NAME TEXT     set a text attribute
+ *   h5edit num FILE OBJECT NAME VALUE     set a scalar double attribute
  * Exit 0 on success, 1 otherwise. */
 #include <stdio.h>
 #include <stdlib.h>
@@ -65,7 +66,7 @@ static int keep_cols(hid_t f, const char *dset, hsize_t k)
 int main(int argc, char **argv)
 {
     if (argc < 4) {
-        fprintf(stderr, "usage: h5edit set|del|cols|attr FILE ARGS...\n");
+        fprintf(stderr, "usage: h5edit set|del|cols|attr|num FILE ARGS...\n");
         return 1;
     }
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
@@ -83,6 +84,10 @@ int main(int argc, char **argv)
         bad = keep_cols(f, argv[3], (hsize_t)atoll(argv[4]));
     else if (!strcmp(argv[1], "attr") && argc == 6)
         bad = H5LTset_attribute_string(f, argv[3], argv[4], argv[5]) < 0;
+    else if (!strcmp(argv[1], "num") && argc == 6) {
+        double v = strtod(argv[5], NULL);
+        bad = H5LTset_attribute_double(f, argv[3], argv[4], &v, 1) < 0;
+    }
     bad |= H5Fclose(f) < 0;
     if (bad) fprintf(stderr, "h5edit: %s %s: failed\n", argv[1], argv[2]);
     return bad;

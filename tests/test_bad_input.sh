@@ -257,6 +257,38 @@ expect 2 'c-nanr\.h5: /grains/radius row 2: nan is not a finite number' "render:
   $B/dustrim-render --config $SM/render.conf -o "$OUT" "$IN/c-nanr.h5"
 expect 2 'c-pos2\.h5: /grains/initial_position has shape \([0-9]+, 2\), expected' \
   "render: an (n,2) position array" -- $B/dustrim-render --config $SM/render.conf -o "$OUT" "$IN/c-pos2.h5"
+# the outcome analysis's reader of collision files (outcome_load_collision:
+# render's fate panels, export's fate column) checks its values too
+dmg c-nanmass.h5 c.h5 set /grains/mass 4 nan
+dmg c-origin.h5 c.h5 set /grains/origin 3 7
+dmg c-nanfinal.h5 c.h5 set /final/position 5 nan
+dmg c-fc.h5 c.h5 num / first_contact_y inf
+dmg c-final2.h5 c.h5 cols /final/position 2
+expect 2 'c-nanmass\.h5: /grains/mass row 4: nan is not a finite number' \
+  "render: a NaN grain mass in a collision file (was drawn, exit 0; no panel is left)" -- \
+  $B/dustrim-render --config $SM/render.conf -o "$OUT" "$IN/c-nanmass.h5"
+expect 2 'c-origin\.h5: /grains/origin:? row 3:? (is )?7' "render: a grain origin of 7" -- \
+  $B/dustrim-render --config $SM/render.conf -o "$OUT" "$IN/c-origin.h5"
+expect 2 'c-nanfinal\.h5: /final/position row 1 column 2: nan is not a finite number' \
+  "export: a NaN end position (was classified, exit 0)" -- $B/dustrim-export -o "$OUT/e" "$IN/c-nanfinal.h5"
+expect 2 'c-fc\.h5: attribute first_contact_y: inf is not a finite number' \
+  "render: an infinite first contact point" -- \
+  $B/dustrim-render --config $SM/render.conf -o "$OUT" "$IN/c-fc.h5"
+expect 2 'c-final2\.h5: /final/position has shape \([0-9]+, 2\), expected \([0-9]+, 3\)' \
+  "render: an (n,2) end position array" -- $B/dustrim-render --config $SM/render.conf -o "$OUT" "$IN/c-final2.h5"
+# render --select reads the outcome table: its values are checked (a NaN KE
+# was skipped and another collision chosen, exit 0)
+expect 2 'nanke-out\.h5: /collisions/ke row 4 .*nan is not a finite number' \
+  "render --select: a NaN KE in the outcome table (was skipped, exit 0)" -- \
+  $B/dustrim-render --select "$IN/nanke-out.h5" --config $SM/render.conf
+cp "$IN/stats/outcomes.h5" "$IN/negke-out.h5"; $ED set "$IN/negke-out.h5" /collisions/ke 2 -1e-12
+expect 2 'negke-out\.h5: /collisions/ke row 2 .*-1e-12 is outside \[0, inf\]' \
+  "render --select: a negative KE (was skipped, exit 0)" -- \
+  $B/dustrim-render --select "$IN/negke-out.h5" --config $SM/render.conf
+cp "$IN/stats/outcomes.h5" "$IN/dupidx-out.h5"; $ED set "$IN/dupidx-out.h5" /collisions/index 1 0
+expect 2 'dupidx-out\.h5: /collisions/index rows 0 and 1 both hold collision 0 \(select\.index\)' \
+  "render --select: two rows of one collision index (the last was taken, exit 0)" -- \
+  $B/dustrim-render --select "$IN/dupidx-out.h5" --config $SM/render.conf --set select.by=index --set select.index=0
 expect 2 'c-nanr\.h5: /grains/radius row 2' "export: a NaN radius in a collision file" -- \
   $B/dustrim-export -o "$OUT/e" "$IN/c-nanr.h5"
 expect 2 'text\.h5: not an HDF5 file' "export: a text file as the collision" -- \

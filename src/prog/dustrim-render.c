@@ -451,10 +451,12 @@ static int select_collision(const job *j, const char *path, err_t *e)
     h5io_file f;
     err_t first = {0};
     int opened = 0;
+    size_t which = 0;
     for (size_t k = 0; k < sizeof schemas / sizeof schemas[0] && !opened; k++) {
         err_t tmp = {0};
         opened = h5io_open(&f, path, schemas[k], 1, &tmp) == ERR_OK;
         if (!opened && k == 0) first = tmp;
+        if (opened) which = k;
     }
     if (!opened) return err_set(e, first.code, "%s", first.msg);
     record_t *rows = NULL;
@@ -462,11 +464,26 @@ static int select_collision(const job *j, const char *path, err_t *e)
     int st = record_read(&f, &rows, &n, e);
     h5io_close(&f);
     if (st) return st;
+    /* the campaign table's values (issue 16): a NaN or negative KE was
+     * skipped silently and another collision chosen.  (A one-collision file's
+     * record is the collision's own; the synthetic test scene's has no
+     * r_sigma, NaN.) */
+    if (which < 2 && record_check(path, rows, n, e) != ERR_OK) {
+        free(rows);
+        return e->code;
+    }
     long best = -1;
     double bestd = INFINITY;
     for (size_t i = 0; i < n; i++) {
         if (!strcmp(j->c.select_by, "index")) {
-            if (rows[i].index == j->c.select_index) best = (long)i;
+            if (rows[i].index != j->c.select_index) continue;
+            if (best >= 0) {
+                err_set(e, ERR_INPUT, "%s: /collisions/index rows %ld and %zu both hold collision "
+                                      "%ld (select.index)", path, best, i, j->c.select_index);
+                free(rows);
+                return e->code;
+            }
+            best = (long)i;
         } else if (rows[i].ke > 0 && rows[i].status == 0) {
             double d = fabs(log(rows[i].ke / j->c.select_ke));
             if (d < bestd) bestd = d, best = (long)i;
@@ -551,6 +568,15 @@ int main(int argc, char **argv)
     }
     snap_t s;
     if (snap_open(&s, input, &e)) return cli_fail(PROG, &e);
+    if (!seq) { /* the fate panels' inputs, checked before the first panel is drawn, so that a
+                 * damaged file leaves no panels behind (issue 16) */
+        outcome_loaded L;
+        if (outcome_load_collision(input, &L, &e)) {
+            snap_close(&s);
+            return cli_fail(PROG, &e);
+        }
+        outcome_loaded_free(&L);
+    }
     render_t *r = NULL;
     int st = render_open(&r, &j.c.r, &e);
     if (st && st == ERR_INPUT) err_prefix(&e, "%s: ", where(&j));
