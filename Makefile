@@ -169,6 +169,33 @@ tests: $(TESTS)
 CONF := pipeline/config/$(RUN)
 DATA := data/$(RUN)
 FIG := figures/$(RUN)
+
+# Two makes on one run (two terminals) take turns: a goal that builds a
+# run's products holds the run folder's lock ($(DATA)/.make.lock) from
+# before make reads a time stamp until it exits (pipeline/runlock.sh); a
+# second make waits for it, with a note, and then finds the outputs up to
+# date.  Not for goals that build no run product (they recurse, like all and
+# smoke, or touch no run folder), nor for make -n and make -q (they write
+# nothing), nor when make restarts after remaking collide.mk (it holds the
+# lock already), nor in a make below one that holds this folder's lock
+# (DUSTRIM_RUN_LOCK names the folder held).  A make of campaign shards only
+# takes it shared: the Slurm job array runs one make per shard on one run
+# folder at once.
+RUN_LOCK_FREE_GOALS := all smoke check check-unit check-fresh check-cluster fuzz programs tests clean \
+                       distclean help docs bench stress install uninstall
+ifneq ($(filter-out $(RUN_LOCK_FREE_GOALS) $(BUILD)/%,$(or $(MAKECMDGOALS),all)),)
+ifeq ($(findstring n,$(firstword -$(MAKEFLAGS)))$(findstring q,$(firstword -$(MAKEFLAGS)))$(MAKE_RESTARTS),)
+ifneq ($(DUSTRIM_RUN_LOCK),$(abspath $(DATA)))
+$(shell pipeline/runlock.sh $(DATA) $$PPID \
+  $(if $(filter-out $(DATA)/collisions/shard-%.h5,$(MAKECMDGOALS)),exclusive,shared) >&2)
+ifneq ($(.SHELLSTATUS),0)
+$(error cannot take the run folder's lock $(DATA)/.make.lock)
+endif
+export DUSTRIM_RUN_LOCK := $(abspath $(DATA))
+endif
+endif
+endif
+
 include $(sort $(wildcard pipeline/[0-9]*.mk))
 include pipeline/cluster.mk
 

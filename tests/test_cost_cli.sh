@@ -75,6 +75,11 @@ cp -r $c "$T/mk"; sed -i 's/^shards = .*/shards = 010/' "$T/mk/campaign.conf"
 MKV=(env -u MAKEFLAGS -u MFLAGS -u MAKELEVEL make -s --no-print-directory RUN=smoke CONF="$T/mk" DATA="$T/mkdata" --eval 'pt-shards: ; @echo $(words $(SHARDS)) $(STATS_SYNTHETIC)')
 got=$("${MKV[@]}" pt-shards 2>&1)
 check "make: shards = 010 gives 10 shard targets, real (not synthetic) input ($got)" '[ "$got" = "10 0" ]'
+# 08 is no octal number at all: bash arithmetic failed on it, and the sed
+# reading switched quietly to synthetic shards
+sed -i 's/^shards = .*/shards = 08/' "$T/mk/campaign.conf"
+got=$("${MKV[@]}" pt-shards 2>&1)
+check "make: shards = 08 gives 8 shard targets, real (not synthetic) input ($got)" '[ "$got" = "8 0" ]'
 sed -i '/^shards = /d' "$T/mk/campaign.conf"
 got=$("${MKV[@]}" pt-shards 2>&1)
 check "make: no shards line gives the documented default, 2 ($got)" '[ "$got" = "2 0" ]'

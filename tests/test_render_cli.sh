@@ -46,6 +46,15 @@ for f in "$tmp"/a/*.png; do
 done
 check "PNGs byte-identical between runs and for LP_NUM_THREADS 1, 3, default" "[ $same = 1 ]"
 check "side and top views differ" "! cmp -s $tmp/a/panel-a.png $tmp/a/panel-d.png"
+# A colour set in a config file (issue 16: '#' started a comment, so no
+# colour could be set in a file at all): quoted, it is applied.
+mkdir -p "$tmp/col1" "$tmp/col2"
+printf '[colours]\npile = "#c9b48f"  # the documented format, quoted\n' > "$tmp/col1.conf"
+printf '[colours]\npile = "#ff0000"\n' > "$tmp/col2.conf"
+$bin/dustrim-render --config "$tmp/col1.conf" "${small[@]}" -o "$tmp/col1" "$tmp/c.h5" 2> /dev/null
+$bin/dustrim-render --config "$tmp/col2.conf" "${small[@]}" -o "$tmp/col2" "$tmp/c.h5" 2> /dev/null
+check "a quoted colour in a config file is applied (two pile colours, two panels)" \
+  "[ -s $tmp/col1/panel-a.png ] && [ -s $tmp/col2/panel-a.png ] && ! cmp -s $tmp/col1/panel-a.png $tmp/col2/panel-a.png"
 check "first contact and end differ" "! cmp -s $tmp/a/panel-a.png $tmp/a/panel-c.png"
 
 $bin/dustrim-render "${small[@]}" --sequence --set frames.sequence_prefix=seq_ -o "$tmp/e" "$tmp/c.h5" 2> /dev/null

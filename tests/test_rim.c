@@ -32,6 +32,20 @@ int main(void)
     for (int i = 0; i < 100; i++) t -= (t * t * (3 - 2 * t) - 0.95) / (6 * t * (1 - t));
     CHECK_CLOSE(s.thickness, 2 * r * t, 1e-9, 0, "95 % thickness of one grain = 2 r t");
     CHECK(s.count == 1 && s.mass == 1.0, "mass and count");
+    /* A grain without a radius is refused, naming its height: the height was
+     * read after its buffer was freed (issue 16, ASan under make check-unit
+     * SANITIZE=1: use after free at rim.c). */
+    {
+        double p2[6] = {0, 0, r, 0, 0, 7e-6}, r2[2] = {r, 0}, m2[2] = {1, 1};
+        char want_msg[128];
+        snprintf(want_msg, sizeof want_msg, "rim: grain 1 has radius 0 and height %g",
+                 rim_height(&g, p2 + 3));
+        err_clear(&e);
+        CHECK(rim_measure(&g, p2, r2, m2, NULL, 2, &s, &e) == ERR_RUNTIME &&
+                  strcmp(e.msg, want_msg) == 0, "a grain of radius 0: '%s' (want '%s')", e.msg,
+              want_msg);
+        err_clear(&e);
+    }
 
     /* Porosity of the region with one sphere fully inside it. */
     double T = 20e-6, rb = 6e-6, pb[3] = {3e-6, -2e-6, 9e-6}, por;
