@@ -143,6 +143,10 @@ $(BUILD)/tests/%: $(OBJ)/tests/%.o $(LIB)
 # tests/fuzz/corpus/NAME; new inputs go to build/fuzz/corpus-NAME, a crash to
 # build/fuzz/crash-*.  make check replays the committed corpus through the
 # same harnesses built by $(CC) (tests/test_fuzz_corpus.sh).
+# tests/fuzz/asan.supp silences reports inside third-party libraries only
+# (HDF5's header decoder on damaged files: tests/fuzz/known/), and a malloc
+# too large for ASan returns NULL, as it does without it (HDF5 asks for one
+# of 2^62 bytes on a damaged header, and copes with the NULL).
 FUZZ_NAMES := conf h5
 FUZZ_SECONDS ?= 60
 FUZZ_CC ?= clang
@@ -239,7 +243,8 @@ check-cluster: $(PROGS)
 fuzz: $(patsubst %,$(BUILD)/fuzz/fuzz-%,$(FUZZ_NAMES))
 	@for h in $(FUZZ_NAMES); do mkdir -p $(BUILD)/fuzz/corpus-$$h; \
 	  echo "== fuzz $$h ($(FUZZ_SECONDS) s)"; \
-	  ASAN_OPTIONS=detect_leaks=0 $(BUILD)/fuzz/fuzz-$$h -max_total_time=$(FUZZ_SECONDS) -max_len=65536 \
+	  ASAN_OPTIONS=detect_leaks=0:allocator_may_return_null=1:suppressions=$(CURDIR)/tests/fuzz/asan.supp \
+	    $(BUILD)/fuzz/fuzz-$$h -max_total_time=$(FUZZ_SECONDS) -max_len=65536 \
 	    -artifact_prefix=$(BUILD)/fuzz/crash-$$h- -print_final_stats=1 \
 	    $(BUILD)/fuzz/corpus-$$h tests/fuzz/corpus/$$h 2>&1 | grep -E '^(#[0-9]+.*DONE|stat::number_of_executed_units|==[0-9]+==ERROR|SUMMARY)' \
 	    || true; \

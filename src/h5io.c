@@ -1,6 +1,7 @@
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -470,10 +471,20 @@ int h5io_read(h5io_file *f, const char *path, h5io_type t, int rank, size_t *dim
             return err_set(e, ERR_INPUT, "%s: %s: units '%s', expected '%s'", f->path, path, got,
                            units);
     }
-    size_t n = 1;
-    for (int i = 0; i < r; i++) n *= dims[i];
-    void *buf = err_malloc(e, n, h5io_size(t), path);
-    if (buf == NULL) return e->code;
+    /* A damaged header can declare any shape: a product that overflows, or
+     * more than memory holds, is the file's fault (make fuzz: "out of memory
+     * allocating 837814975464333 x 8 bytes", exit 1). */
+    size_t n = 1, esz = h5io_size(t);
+    for (int i = 0; i < r; i++) {
+        if (dims[i] != 0 && n > SIZE_MAX / esz / dims[i])
+            return err_set(e, ERR_INPUT, "%s: %s: a shape of more than %zu bytes (damaged file?)",
+                           f->path, path, SIZE_MAX);
+        n *= dims[i];
+    }
+    void *buf = calloc(n ? n : 1, esz);
+    if (buf == NULL)
+        return err_set(e, ERR_INPUT, "%s: %s: %zu values of %zu bytes do not fit in memory "
+                                     "(damaged file?)", f->path, path, n, esz);
     hid_t d = H5Dopen2(f->file, path, H5P_DEFAULT);
     herr_t ok = (d >= 0 && n > 0) ? H5Dread(d, h5io_native(t), H5S_ALL, H5S_ALL, H5P_DEFAULT, buf)
                                   : (d >= 0 ? 0 : -1);

@@ -68,8 +68,12 @@ int valid_positive(const char *file, const char *name, double v, err_t *e)
     return ERR_OK;
 }
 
-/* Cells per axis are capped so that a sparse set cannot ask for a huge grid. */
+/* Cells per axis are capped, and so is their number per sphere (the cells
+ * grow, by doubling, until it holds): a sparse set cannot ask for a huge
+ * grid (make fuzz found a pile file whose spread asked for 1024^3 cells,
+ * an 8 GiB calloc).  Cells larger than a diameter find every overlap. */
 #define VALID_MAX_CELLS_AXIS 1024
+#define VALID_CELLS_PER_SPHERE 8
 
 int valid_no_overlap(const char *file, const char *dset, const char *what, const double *pos,
                      const double *r, size_t n, size_t offset, double rel_tol, err_t *e)
@@ -85,11 +89,21 @@ int valid_no_overlap(const char *file, const char *dset, const char *what, const
         rmax = fmax(rmax, r[i]);
     }
     double cell = 2 * rmax;
-    size_t nc[3], ncell = 1;
-    for (int a = 0; a < 3; a++) {
-        double span = (hi[a] - lo[a]) / cell;
-        nc[a] = span >= VALID_MAX_CELLS_AXIS ? VALID_MAX_CELLS_AXIS : (size_t)span + 1;
-        ncell *= nc[a];
+    for (int a = 0; a < 3; a++)
+        if (!isfinite(hi[a] - lo[a]))
+            return err_set(e, ERR_INPUT, "%s: %s (%s): positions not finite", file, dset, what);
+    if (!(cell > 0) || !isfinite(cell))
+        return err_set(e, ERR_INPUT, "%s: %s (%s): radii not finite and > 0", file, dset, what);
+    size_t nc[3], ncell;
+    for (;;) {
+        ncell = 1;
+        for (int a = 0; a < 3; a++) {
+            double span = (hi[a] - lo[a]) / cell;
+            nc[a] = span >= VALID_MAX_CELLS_AXIS ? VALID_MAX_CELLS_AXIS : (size_t)span + 1;
+            ncell *= nc[a];
+        }
+        if (ncell <= VALID_CELLS_PER_SPHERE * n) break;
+        cell *= 2;
     }
     double inv[3];
     for (int a = 0; a < 3; a++) inv[a] = nc[a] / fmax(hi[a] - lo[a] + cell, cell);

@@ -91,5 +91,25 @@ int main(void)
     }
     CHECK(agree && found > 20 && found < NS - 20,
           "grid search agrees with brute force on %d random sets (%d with an overlap)", NS, found);
+
+    /* A sparse set spread over all three axes (make fuzz: a damaged pile
+     * file asked for 1024^3 cells, an 8 GiB calloc, and failed as "out of
+     * memory" or was killed): the grid stays small, the answer right. */
+    {
+        double sp[15] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 1 + 1.5e-6, 0, 0};
+        double sr[5] = {1e-6, 1e-6, 1e-6, 1e-6, 1e-6};
+        err_clear(&e);
+        CHECK(valid_no_overlap("f.h5", "/p", "sparse", sp, sr, 4, 0, 1e-9, &e) == ERR_OK,
+              "a sparse set 1 m wide of 1 um spheres: no overlap (%s)", e.msg);
+        err_clear(&e);
+        CHECK(valid_no_overlap("f.h5", "/p", "sparse", sp, sr, 5, 0, 1e-9, &e) == ERR_INPUT &&
+                  strstr(e.msg, "rows 1 and 4 (sparse): grains overlap"),
+              "the same with an overlapping pair far from the others: %s", e.msg);
+        err_clear(&e);
+        double inf_p[6] = {0, 0, 0, INFINITY, 0, 0};
+        CHECK(valid_no_overlap("f.h5", "/p", "bad", inf_p, sr, 2, 0, 1e-9, &e) == ERR_INPUT,
+              "an infinite position is refused, not searched: %s", e.msg);
+        err_clear(&e);
+    }
     CHECK_DONE();
 }

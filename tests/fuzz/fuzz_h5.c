@@ -1,6 +1,7 @@
 /* Fuzz harness: every HDF5 reader of dustrim (piles_read, projectiles_read,
- * the outcomes reader with its record checks, snap_open of a collision
- * file) on arbitrary bytes.  Any input must give ERR_OK or an ERR_INPUT
+ * the outcomes reader with its record checks, snap_open and the outcome
+ * analysis's reader of a collision file, forest_load of two models) on
+ * arbitrary bytes.  Any input must give ERR_OK or an ERR_INPUT
  * with a one-line message, never a crash or a sanitizer report in dustrim's
  * code.  Built with libFuzzer by make fuzz; replayed over
  * tests/fuzz/corpus/h5 by make check (tests/fuzz/replay.c). */
@@ -10,6 +11,8 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "forest.h"
+#include "outcome.h"
 #include "piles.h"
 #include "projectiles.h"
 #include "snap.h"
@@ -54,6 +57,19 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     st = snap_open(&s, path, &e);
     fuzz_h5_expect(st, &e);
     if (st == ERR_OK) snap_close(&s);
+    err_clear(&e);
+    outcome_loaded L;
+    st = outcome_load_collision(path, &L, &e);
+    fuzz_h5_expect(st, &e);
+    if (st == ERR_OK) outcome_loaded_free(&L);
+    const char *models[] = {"gain_loss", "dmass_gain"};
+    for (size_t k = 0; k < sizeof models / sizeof models[0]; k++) {
+        err_clear(&e);
+        forest_model m;
+        st = forest_load(path, models[k], &m, &e);
+        fuzz_h5_expect(st, &e);
+        if (st == ERR_OK) forest_free(&m);
+    }
     unlink(path);
     return 0;
 }
