@@ -143,7 +143,9 @@ $(BUILD)/tests/%: $(OBJ)/tests/%.o $(LIB)
 # tests/fuzz/corpus/NAME; new inputs go to build/fuzz/corpus-NAME, a crash to
 # build/fuzz/crash-*.  make check replays the committed corpus through the
 # same harnesses built by $(CC) (tests/test_fuzz_corpus.sh).
-# tests/fuzz/asan.supp silences reports inside third-party libraries only
+# UBSan stops the run at its first report (-fno-sanitize-recover: a report
+# that only printed, a signed overflow in projectiles_read, left no crash
+# file).  tests/fuzz/asan.supp silences reports inside third-party libraries only
 # (HDF5's header decoder on damaged files: tests/fuzz/known/), and a malloc
 # too large for ASan returns NULL, as it does without it (HDF5 asks for one
 # of 2^62 bytes on a damaged header, and copes with the NULL).
@@ -157,7 +159,7 @@ $(BUILD)/fuzz/replay-%: tests/fuzz/fuzz_%.c tests/fuzz/replay.c $(LIB)
 $(BUILD)/fuzz/fuzz-%: tests/fuzz/fuzz_%.c $(LIB_SRC) VERSION | $(DEPS_STAMP)
 	@mkdir -p $(@D)
 	$(FUZZ_CC) -std=c11 -D_XOPEN_SOURCE=700 -DDUSTRIM_VERSION='"$(VERSION)"' -g -O1 -fopenmp \
-	  -fsanitize=fuzzer,address,undefined -Isrc $(shell pkg-config --cflags $(PKGS)) \
+	  -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -Isrc $(shell pkg-config --cflags $(PKGS)) \
 	  $< $(LIB_SRC) $(LDLIBS) -o $@
 
 -include $(shell find $(BUILD) -name '*.d' -type f 2>/dev/null)

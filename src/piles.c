@@ -1,5 +1,6 @@
 #include <math.h>
 #include <stdio.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -187,7 +188,8 @@ int piles_read(piles_t *p, const char *path, err_t *e)
                                        sizeof p->method_codes, e), fail);
     for (size_t k = 0; k < p->npiles; k++)
         if (p->offset[k] < 0 || p->count[k] < 0 ||
-            (size_t)(p->offset[k] + p->count[k]) > p->ngrains) {
+            (uint64_t)p->offset[k] > p->ngrains ||
+            (uint64_t)p->count[k] > p->ngrains - (uint64_t)p->offset[k]) { /* no int64 overflow */
             st = err_set(e, ERR_INPUT, "%s: pile %zu: rows %lld+%lld outside /grains", path, k,
                          (long long)p->offset[k], (long long)p->count[k]);
             goto fail;

@@ -1,5 +1,6 @@
 #include <math.h>
 #include <stdio.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -180,7 +181,8 @@ int projectiles_read(projectiles_t *p, const char *path, err_t *e)
     }
     for (size_t k = 0; k < p->nproj; k++)
         if (p->offset[k] < 0 || p->count[k] < 1 ||
-            (size_t)(p->offset[k] + p->count[k]) > p->nmono) {
+            (uint64_t)p->offset[k] > p->nmono ||
+            (uint64_t)p->count[k] > p->nmono - (uint64_t)p->offset[k]) { /* no int64 overflow */
             st = err_set(e, ERR_INPUT, "%s: projectile %zu: rows outside /monomers", path, k);
             goto fail;
         }

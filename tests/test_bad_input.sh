@@ -153,6 +153,10 @@ dmg kind.h5 proj.h5 set /projectiles/kind 1 7
 dmg por.h5 piles.h5 set /piles/porosity 0 1.5
 dmg zerorad.h5 proj.h5 set /monomers/radius 0 0
 dmg owner.h5 piles.h5 set /grains/pile 3 2
+# offset + count past INT64_MAX (make fuzz, UBSan: signed overflow at the
+# range check; fails without the fix under SANITIZE=1)
+dmg ovf-proj.h5 proj.h5 set /projectiles/offset 0 9e18; $ED set "$IN/ovf-proj.h5" /projectiles/count 0 9e18
+dmg ovf-pile.h5 piles.h5 set /piles/offset 0 9e18; $ED set "$IN/ovf-pile.h5" /piles/count 0 9e18
 # overlap: grain 1 moved onto grain 0
 cp "$IN/piles.h5" "$IN/overlap.h5"
 for c in 0 1 2; do
@@ -185,6 +189,10 @@ expect 2 'zerorad\.h5: /monomers/radius row 0: 0 must be > 0' "campaign: a zero 
   camp "$IN/piles.h5" "$IN/zerorad.h5"
 expect 2 'owner\.h5: /grains/pile row 3: 2, but the row lies in pile 0' "campaign: a grain owned by another pile" -- \
   camp "$IN/owner.h5" "$IN/proj.h5"
+expect 2 'ovf-proj\.h5: projectile 0: rows outside /monomers' \
+  "campaign: a projectile's offset + count past INT64_MAX (was a signed overflow)" -- camp "$IN/piles.h5" "$IN/ovf-proj.h5"
+expect 2 'ovf-pile\.h5: pile 0: rows 9000000000000000000\+9000000000000000000 outside /grains' \
+  "campaign: a pile's offset + count past INT64_MAX (was a signed overflow)" -- camp "$IN/ovf-pile.h5" "$IN/proj.h5"
 expect 2 'overlap\.h5: /grains/position rows 0 and 1 \(pile 0\): grains overlap' \
   "campaign: overlapping pile grains (were accepted)" -- camp "$IN/overlap.h5" "$IN/proj.h5"
 expect 2 'nanmass\.h5: /projectiles/mass row 2' "collide: a NaN projectile mass" -- \
