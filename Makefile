@@ -50,6 +50,11 @@ $(CHECK_STAMP): pipeline/deps.sh
 # prerequisites changed in time stamp but not in content.
 STAGE := pipeline/stage.sh
 
+# gnuplot exits 0 on a full disk and leaves a truncated figure; every figure
+# rule checks what it wrote with pipeline/figcheck.sh (a whole PNG ends with
+# IEND, a whole PDF with %%EOF), which removes an incomplete one and exits 2.
+FIGCHECK := pipeline/figcheck.sh
+
 # ---------------------------------------------------------------------------
 # Compiler flags.  Library flags come from pkg-config and are expanded only
 # when a recipe runs (after the dependency check).  HDF5's high-level library
@@ -156,6 +161,12 @@ $(BUILD)/tests/%: $(OBJ)/tests/%.o $(LIB)
 # tests/fuzz/corpus/NAME; new inputs go to build/fuzz/corpus-NAME, a crash to
 # build/fuzz/crash-*.  make check replays the committed corpus through the
 # same harnesses built by $(CC) (tests/test_fuzz_corpus.sh).
+# UBSan stops the run at its first report (-fno-sanitize-recover: a report
+# that only printed, a signed overflow in projectiles_read, left no crash
+# file).  tests/fuzz/asan.supp silences reports inside third-party libraries only
+# (HDF5's header decoder on damaged files: tests/fuzz/known/), and a malloc
+# too large for ASan returns NULL, as it does without it (HDF5 asks for one
+# of 2^62 bytes on a damaged header, and copes with the NULL).
 FUZZ_NAMES := conf h5
 FUZZ_SECONDS ?= 60
 FUZZ_CC ?= clang
@@ -166,7 +177,7 @@ $(BUILD)/fuzz/replay-%: tests/fuzz/fuzz_%.c tests/fuzz/replay.c $(LIB)
 $(BUILD)/fuzz/fuzz-%: tests/fuzz/fuzz_%.c $(LIB_SRC) VERSION | $(DEPS_STAMP)
 	@mkdir -p $(@D)
 	$(FUZZ_CC) -std=c11 -D_XOPEN_SOURCE=700 -DDUSTRIM_VERSION='"$(VERSION)"' -g -O1 -fopenmp \
-	  -fsanitize=fuzzer,address,undefined $(LAYER_INC) $(shell pkg-config --cflags $(PKGS)) \
+	  -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined $(LAYER_INC) $(shell pkg-config --cflags $(PKGS)) \
 	  $< $(LIB_SRC) $(LDLIBS) -o $@
 
 -include $(shell find $(BUILD) -name '*.d' -type f 2>/dev/null)
@@ -187,6 +198,33 @@ FIG := figures/$(RUN)
 # they set the stats stage's input before pipeline/3-stats.mk reads it.
 include tests/synthetic.mk
 STAGES :=
+
+# Two makes on one run (two terminals) take turns: a goal that builds a
+# run's products holds the run folder's lock ($(DATA)/.make.lock) from
+# before make reads a time stamp until it exits (pipeline/runlock.sh); a
+# second make waits for it, with a note, and then finds the outputs up to
+# date.  Not for goals that build no run product (they recurse, like all and
+# smoke, or touch no run folder), nor for make -n and make -q (they write
+# nothing), nor when make restarts after remaking collide.mk (it holds the
+# lock already), nor in a make below one that holds this folder's lock
+# (DUSTRIM_RUN_LOCK names the folder held).  A make of campaign shards only
+# takes it shared: the Slurm job array runs one make per shard on one run
+# folder at once.
+RUN_LOCK_FREE_GOALS := all smoke check check-unit check-fresh check-cluster fuzz programs tests clean \
+                       distclean help docs bench stress install uninstall
+ifneq ($(filter-out $(RUN_LOCK_FREE_GOALS) $(BUILD)/%,$(or $(MAKECMDGOALS),all)),)
+ifeq ($(findstring n,$(firstword -$(MAKEFLAGS)))$(findstring q,$(firstword -$(MAKEFLAGS)))$(MAKE_RESTARTS),)
+ifneq ($(DUSTRIM_RUN_LOCK),$(abspath $(DATA)))
+$(shell pipeline/runlock.sh $(DATA) $$PPID \
+  $(if $(filter-out $(DATA)/collisions/shard-%.h5,$(MAKECMDGOALS)),exclusive,shared) >&2)
+ifneq ($(.SHELLSTATUS),0)
+$(error cannot take the run folder's lock $(DATA)/.make.lock)
+endif
+export DUSTRIM_RUN_LOCK := $(abspath $(DATA))
+endif
+endif
+endif
+
 include $(sort $(wildcard pipeline/[0-9]*.mk))
 include pipeline/cluster.mk
 
@@ -238,7 +276,8 @@ check-cluster: $(PROGS)
 fuzz: $(patsubst %,$(BUILD)/fuzz/fuzz-%,$(FUZZ_NAMES))
 	@for h in $(FUZZ_NAMES); do mkdir -p $(BUILD)/fuzz/corpus-$$h; \
 	  echo "== fuzz $$h ($(FUZZ_SECONDS) s)"; \
-	  ASAN_OPTIONS=detect_leaks=0 $(BUILD)/fuzz/fuzz-$$h -max_total_time=$(FUZZ_SECONDS) -max_len=65536 \
+	  ASAN_OPTIONS=detect_leaks=0:allocator_may_return_null=1:suppressions=$(CURDIR)/tests/fuzz/asan.supp \
+	    $(BUILD)/fuzz/fuzz-$$h -max_total_time=$(FUZZ_SECONDS) -max_len=65536 \
 	    -artifact_prefix=$(BUILD)/fuzz/crash-$$h- -print_final_stats=1 \
 	    $(BUILD)/fuzz/corpus-$$h tests/fuzz/corpus/$$h 2>&1 | grep -E '^(#[0-9]+.*DONE|stat::number_of_executed_units|==[0-9]+==ERROR|SUMMARY)' \
 	    || true; \

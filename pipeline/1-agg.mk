@@ -22,6 +22,7 @@ $(FIG)/projectile-library.png $(FIG)/projectile-library.pdf &: figures/projectil
 	@mkdir -p $(FIG)
 	gnuplot -e "out='$(FIG)/projectile-library'; fmt='png'; table='$(DATA)/tables/projectiles.dat'" figures/projectile-library.gp
 	gnuplot -e "out='$(FIG)/projectile-library'; fmt='pdf'; table='$(DATA)/tables/projectiles.dat'" figures/projectile-library.gp
+	$(FIGCHECK) $(FIG)/projectile-library.png $(FIG)/projectile-library.pdf
 
 # ---------------------------------------------------------------------------
 # The stage table's row of this file: the one description of what the stage reads

@@ -41,6 +41,7 @@ $(FIG)/pile-library.png $(FIG)/pile-library.pdf &: figures/pile-library.gp figur
 	@mkdir -p $(FIG)
 	gnuplot -e "out='$(FIG)/pile-library'; fmt='png'; table='$(DATA)/tables/piles.dat'" figures/pile-library.gp
 	gnuplot -e "out='$(FIG)/pile-library'; fmt='pdf'; table='$(DATA)/tables/piles.dat'" figures/pile-library.gp
+	$(FIGCHECK) $(FIG)/pile-library.png $(FIG)/pile-library.pdf
 
 # ---------------------------------------------------------------------------
 # The stage table's row of this file: the one description of what the stage reads

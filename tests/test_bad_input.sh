@@ -153,6 +153,10 @@ dmg kind.h5 proj.h5 set /projectiles/kind 1 7
 dmg por.h5 piles.h5 set /piles/porosity 0 1.5
 dmg zerorad.h5 proj.h5 set /monomers/radius 0 0
 dmg owner.h5 piles.h5 set /grains/pile 3 2
+# offset + count past INT64_MAX (make fuzz, UBSan: signed overflow at the
+# range check; fails without the fix under SANITIZE=1)
+dmg ovf-proj.h5 proj.h5 set /projectiles/offset 0 9e18; $ED set "$IN/ovf-proj.h5" /projectiles/count 0 9e18
+dmg ovf-pile.h5 piles.h5 set /piles/offset 0 9e18; $ED set "$IN/ovf-pile.h5" /piles/count 0 9e18
 # overlap: grain 1 moved onto grain 0
 cp "$IN/piles.h5" "$IN/overlap.h5"
 for c in 0 1 2; do
@@ -185,6 +189,10 @@ expect 2 'zerorad\.h5: /monomers/radius row 0: 0 must be > 0' "campaign: a zero 
   camp "$IN/piles.h5" "$IN/zerorad.h5"
 expect 2 'owner\.h5: /grains/pile row 3: 2, but the row lies in pile 0' "campaign: a grain owned by another pile" -- \
   camp "$IN/owner.h5" "$IN/proj.h5"
+expect 2 'ovf-proj\.h5: projectile 0: rows outside /monomers' \
+  "campaign: a projectile's offset + count past INT64_MAX (was a signed overflow)" -- camp "$IN/piles.h5" "$IN/ovf-proj.h5"
+expect 2 'ovf-pile\.h5: pile 0: rows 9000000000000000000\+9000000000000000000 outside /grains' \
+  "campaign: a pile's offset + count past INT64_MAX (was a signed overflow)" -- camp "$IN/ovf-pile.h5" "$IN/proj.h5"
 expect 2 'overlap\.h5: /grains/position rows 0 and 1 \(pile 0\): grains overlap' \
   "campaign: overlapping pile grains (were accepted)" -- camp "$IN/overlap.h5" "$IN/proj.h5"
 expect 2 'nanmass\.h5: /projectiles/mass row 2' "collide: a NaN projectile mass" -- \
@@ -257,6 +265,38 @@ expect 2 'c-nanr\.h5: /grains/radius row 2: nan is not a finite number' "render:
   $B/dustrim-render --config $SM/render.conf -o "$OUT" "$IN/c-nanr.h5"
 expect 2 'c-pos2\.h5: /grains/initial_position has shape \([0-9]+, 2\), expected' \
   "render: an (n,2) position array" -- $B/dustrim-render --config $SM/render.conf -o "$OUT" "$IN/c-pos2.h5"
+# the outcome analysis's reader of collision files (outcome_load_collision:
+# render's fate panels, export's fate column) checks its values too
+dmg c-nanmass.h5 c.h5 set /grains/mass 4 nan
+dmg c-origin.h5 c.h5 set /grains/origin 3 7
+dmg c-nanfinal.h5 c.h5 set /final/position 5 nan
+dmg c-fc.h5 c.h5 num / first_contact_y inf
+dmg c-final2.h5 c.h5 cols /final/position 2
+expect 2 'c-nanmass\.h5: /grains/mass row 4: nan is not a finite number' \
+  "render: a NaN grain mass in a collision file (was drawn, exit 0; no panel is left)" -- \
+  $B/dustrim-render --config $SM/render.conf -o "$OUT" "$IN/c-nanmass.h5"
+expect 2 'c-origin\.h5: /grains/origin:? row 3:? (is )?7' "render: a grain origin of 7" -- \
+  $B/dustrim-render --config $SM/render.conf -o "$OUT" "$IN/c-origin.h5"
+expect 2 'c-nanfinal\.h5: /final/position row 1 column 2: nan is not a finite number' \
+  "export: a NaN end position (was classified, exit 0)" -- $B/dustrim-export -o "$OUT/e" "$IN/c-nanfinal.h5"
+expect 2 'c-fc\.h5: attribute first_contact_y: inf is not a finite number' \
+  "render: an infinite first contact point" -- \
+  $B/dustrim-render --config $SM/render.conf -o "$OUT" "$IN/c-fc.h5"
+expect 2 'c-final2\.h5: /final/position has shape \([0-9]+, 2\), expected \([0-9]+, 3\)' \
+  "render: an (n,2) end position array" -- $B/dustrim-render --config $SM/render.conf -o "$OUT" "$IN/c-final2.h5"
+# render --select reads the outcome table: its values are checked (a NaN KE
+# was skipped and another collision chosen, exit 0)
+expect 2 'nanke-out\.h5: /collisions/ke row 4 .*nan is not a finite number' \
+  "render --select: a NaN KE in the outcome table (was skipped, exit 0)" -- \
+  $B/dustrim-render --select "$IN/nanke-out.h5" --config $SM/render.conf
+cp "$IN/stats/outcomes.h5" "$IN/negke-out.h5"; $ED set "$IN/negke-out.h5" /collisions/ke 2 -1e-12
+expect 2 'negke-out\.h5: /collisions/ke row 2 .*-1e-12 is outside \[0, inf\]' \
+  "render --select: a negative KE (was skipped, exit 0)" -- \
+  $B/dustrim-render --select "$IN/negke-out.h5" --config $SM/render.conf
+cp "$IN/stats/outcomes.h5" "$IN/dupidx-out.h5"; $ED set "$IN/dupidx-out.h5" /collisions/index 1 0
+expect 2 'dupidx-out\.h5: /collisions/index rows 0 and 1 both hold collision 0 \(select\.index\)' \
+  "render --select: two rows of one collision index (the last was taken, exit 0)" -- \
+  $B/dustrim-render --select "$IN/dupidx-out.h5" --config $SM/render.conf --set select.by=index --set select.index=0
 expect 2 'c-nanr\.h5: /grains/radius row 2' "export: a NaN radius in a collision file" -- \
   $B/dustrim-export -o "$OUT/e" "$IN/c-nanr.h5"
 expect 2 'text\.h5: not an HDF5 file' "export: a text file as the collision" -- \
@@ -287,11 +327,12 @@ FULL=$T/full RO=$T/ro
 mkdir -p "$FULL" "$RO"
 if mount -t tmpfs -o size=16k tmpfs "$FULL" 2> /dev/null; then
   MOUNTS+=("$FULL")
-  full() {  # NAME REGEX -- COMMAND (writes into $FULL)
+  full() {  # NAME REGEX -- COMMAND (writes into $FULL; FILL=1: the disk filled to the last byte first)
     local name=$1 re=$2; shift 2; [ "$1" = -- ] && shift
     rm -rf "${FULL:?}"/* "$FULL"/.[!.]* 2> /dev/null
+    [ "${FILL:-0}" = 1 ] && head -c 1M /dev/zero > "$FULL/.fill" 2> /dev/null
     "$@" > /dev/null 2> "$T/stderr"; local rc=$?
-    local last; last=$(tail -n 1 "$T/stderr"); local left; left=$(find "$FULL" -mindepth 1 ! -type d)
+    local last; last=$(tail -n 1 "$T/stderr"); local left; left=$(find "$FULL" -mindepth 1 ! -type d ! -name .fill)
     if [ $rc = 2 ] && grep -qE -- "$re" <<< "$last" && [ -z "$left" ]; then ok "full disk, $name: ${last:0:150}"
     else bad "full disk, $name: exit $rc, '$last', left '$left'"; fi
   }
@@ -323,8 +364,51 @@ if mount -t tmpfs -o size=16k tmpfs "$FULL" 2> /dev/null; then
     ok "full disk, campaign: exit 2, named, no shard or temporary (the checkpoint stays to resume)"
   else bad "full disk, campaign: exit $rc, $(tail -1 "$T/stderr")"; fi
   full "synth-outcomes" "o\.h5: write failed: $NOSPC" -- $B/dustrim-synth-outcomes -o "$FULL/o.h5"
+  full "collide" "c\.h5: write failed: $NOSPC" -- $B/dustrim-collide --piles "$IN/piles.h5" --pile 0 \
+    --projectiles "$IN/proj.h5" --projectile 0 --speed 1 --angle 0 --seed 1 -o "$FULL/c.h5"
+  full "forest" "f\.h5: write failed: $NOSPC" -- $B/dustrim-forest --config $SM/forest.conf \
+    --outcomes "$IN/stats/outcomes.h5" -o "$FULL/f.h5" --metrics "$FULL/f.dat" --macros "$FULL/f.tex"
+  # the tradeoff's reference cache elsewhere, so that its own output meets the full disk
+  full "tradeoff" "t\.h5: write failed: $NOSPC" -- $B/dustrim-tradeoff --config $SM/tradeoff.conf \
+    --collide $SM/collide.conf --campaign $SM/campaign.conf --piles "$IN/piles.h5" --projectiles "$IN/proj.h5" \
+    --set max_pile_grains=5000 -o "$FULL/t.h5" --table "$FULL/t.dat" --macros "$FULL/t.tex" --cache "$IN/tcache.h5"
+  full "tradeoff, its reference cache" "tc\.h5: write failed: $NOSPC" -- $B/dustrim-tradeoff --config $SM/tradeoff.conf \
+    --collide $SM/collide.conf --campaign $SM/campaign.conf --piles "$IN/piles.h5" --projectiles "$IN/proj.h5" \
+    --set max_pile_grains=5000 -o "$IN/t-ok.h5" --cache "$FULL/tc.h5"
+  [ ! -e "$IN/t-ok.h5" ] && ok "full disk, tradeoff: no output after its cache failed" ||
+    bad "full disk, tradeoff: output left after its cache failed"
+  # libpng's own "Write Error" (exit 1) was all a full disk gave
+  full "render (was 'libpng: Write Error', exit 1)" "panel-a\.png: write failed: $NOSPC" -- \
+    $B/dustrim-render --config $SM/render.conf -o "$FULL" "$IN/c.h5"
+  full "render --sequence" "frame-0000\.png: write failed: $NOSPC" -- \
+    $B/dustrim-render --sequence --config $SM/render.conf -o "$FULL" "$IN/c.h5"
+  FILL=1 full "summary (a disk filled to the last byte)" "m\.tex: write failed: $NOSPC" -- \
+    $B/dustrim-summary --run smoke --piles "$IN/piles.h5" --projectiles "$IN/proj.h5" \
+      --outcomes "$IN/stats/outcomes.h5" --config $SM/collide.conf --campaign $SM/campaign.conf --stats $SM/stats.conf -o "$FULL/m.tex"
+  FILL=1 full "benchscene (a disk filled to the last byte)" "p\.h5: write failed: $NOSPC" -- \
+    $B/dustrim-benchscene --set n=50 -o "$FULL/p.h5" --projectiles-out "$FULL/q.h5"
+  # figures: gnuplot exits 0 on a full disk and left a truncated PNG that make
+  # called up to date; every figure rule runs pipeline/figcheck.sh after it
+  rm -rf "${FULL:?}"/* "$FULL"/.[!.]*
+  gnuplot -e "out='$FULL/pile-library'; fmt='png'; table='$IN/piles.dat'" figures/pile-library.gp 2> /dev/null
+  grc=$?
+  pipeline/figcheck.sh "$FULL/pile-library.png" 2> "$T/stderr"; rc=$?
+  if [ $grc = 0 ] && [ $rc = 2 ] && [ ! -e "$FULL/pile-library.png" ] &&
+     tail -1 "$T/stderr" | grep -q 'pile-library\.png: truncated (no IEND chunk at its end); is the disk full'; then
+    ok "full disk, figures: gnuplot exits $grc, figcheck.sh: exit 2, named, the truncated PNG removed"
+  else bad "full disk, figures: gnuplot exit $grc, figcheck exit $rc, $(tail -1 "$T/stderr")"; fi
+  gnuplot -e "out='$T/fig-ok'; fmt='png'; table='$IN/piles.dat'" figures/pile-library.gp 2> /dev/null
+  gnuplot -e "out='$T/fig-ok'; fmt='pdf'; table='$IN/piles.dat'" figures/pile-library.gp 2> /dev/null
+  head -c 3000 "$T/fig-ok.pdf" > "$T/fig-cut.pdf"
+  pipeline/figcheck.sh "$T/fig-ok.png" "$T/fig-ok.pdf" 2> /dev/null && [ -e "$T/fig-ok.png" ] &&
+    ! pipeline/figcheck.sh "$T/fig-cut.pdf" 2> /dev/null &&
+    ok "figcheck.sh keeps whole figures (PNG, PDF) and refuses a truncated PDF" ||
+    bad "figcheck.sh: whole figures refused or a truncated PDF kept"
 else
-  for c in pile agg stats stats-later synth-shards testscene grow export campaign synth-outcomes; do skip "full disk, $c: needs root for a tmpfs"; done
+  for c in pile agg stats stats-later synth-shards testscene grow export campaign synth-outcomes collide forest \
+           tradeoff tradeoff-cache tradeoff-cache-output render render-sequence summary benchscene figures figcheck; do
+    skip "full disk, $c: needs root for a tmpfs"
+  done
 fi
 if mount -t tmpfs -o ro,size=64k tmpfs "$RO" 2> /dev/null; then
   MOUNTS+=("$RO")
