@@ -42,6 +42,16 @@ static const conf_key tradeoff_keys[] = {
        "run seed of the collisions' engine streams (orientation, azimuth)"),
     TK("select", "common", CONF_STR, "", "none", 0, 0, common,
        "--set list applied to every run, the reference and the default included (e.g. a shorter run.t_end)"),
+    TK("select", "high_aggregate_q", CONF_STR, "1", "none", 0, 0, high_aggregate_q,
+       "the high-KE part (issue 14): mass quantiles among the aggregates, each at every "
+       "high_speeds value into every pile of porosity_q x thickness_q (none = no high-KE part)"),
+    TK("select", "high_speeds", CONF_STR, "m/s", "20 45 100", 0, 0, high_speeds,
+       "impact speeds of the high-KE part (inside the campaign's speed_min..speed_max)"),
+    TK("select", "high_max_pile_grains", CONF_INT, "1", "1000000000", 1, 1e9, high_max_pile_grains,
+       "the high-KE part's pile cap: only piles of at most this many grains are candidates"),
+    TK("select", "high_settings", CONF_STR, "", "all", 0, 0, high_settings,
+       "names of the settings run on the high-KE part besides the reference and the default "
+       "(all = every setting, none = only those two)"),
     TK("reference", "sets", CONF_STR, "", "model.dt_factor=0.005", 0, 0, reference,
        "the reference: --set list on top of collide.conf (issue 7: dt_factor 4x smaller, no shortcuts)"),
     TK("stats", "ke_edges", CONF_STR, "J", "1e-16 1e-13 1e-10 1e-7", 0, 0, ke_edges,
@@ -86,6 +96,7 @@ int tradeoff_load(const char *path, const cli_sets *sets, tradeoff_params *T, er
     const struct { const char *name; const char *text; int unit; int need; } lists[] = {
         {"select.porosity_q", T->porosity_q, 1, 1}, {"select.thickness_q", T->thickness_q, 1, 1},
         {"select.monomer_q", T->monomer_q, 1, 0}, {"select.aggregate_q", T->aggregate_q, 1, 0},
+        {"select.high_aggregate_q", T->high_aggregate_q, 1, 0},
         {"stats.ke_edges", T->ke_edges, 0, 1}};
     for (size_t l = 0; l < sizeof lists / sizeof lists[0]; l++) {
         char what[128];
@@ -106,6 +117,16 @@ int tradeoff_load(const char *path, const cli_sets *sets, tradeoff_params *T, er
     ERR_TRY(tradeoff_parse_list("select", T->aggregate_q, v, TRADEOFF_MAX_LIST, &n, e));
     if (nm + n == 0)
         return err_set(e, ERR_INPUT, "%s: select.monomer_q, select.aggregate_q: both empty", where);
+    ERR_TRY(tradeoff_parse_list("select", T->high_aggregate_q, v, TRADEOFF_MAX_LIST, &n, e));
+    size_t nh = n;
+    char what[128];
+    snprintf(what, sizeof what, "%s: select.high_speeds", where);
+    ERR_TRY(tradeoff_parse_list(what, T->high_speeds, v, TRADEOFF_MAX_LIST, &n, e));
+    if (nh > 0 && n == 0)
+        return err_set(e, ERR_INPUT, "%s: empty list (select.high_aggregate_q is set)", what);
+    for (size_t i = 0; i < n; i++)
+        if (!(v[i] > 0))
+            return err_set(e, ERR_INPUT, "%s: %g is not a positive speed", what, v[i]);
     tradeoff_setting st;
     ERR_TRY(tradeoff_parse_sets("reference", T->reference, &st, e));
     ERR_TRY(tradeoff_parse_sets("common", T->common, &st, e));
@@ -124,8 +145,32 @@ int tradeoff_load(const char *path, const cli_sets *sets, tradeoff_params *T, er
                                where, k + 1, st.name, j + 1);
         }
     }
+    /* Every name of select.high_settings is a setting of a slot. */
+    char names[CONF_STR_MAX], *save = NULL;
+    snprintf(names, sizeof names, "%s", T->high_settings);
+    for (char *t = strtok_r(names, " \t", &save); t; t = strtok_r(NULL, " \t", &save)) {
+        if (!strcmp(t, TRADEOFF_ALL) || !strcmp(t, TRADEOFF_NONE) || !strcmp(t, "default"))
+            continue;
+        int found = 0;
+        for (int k = 0; k < TRADEOFF_MAX_SLOTS && !found; k++)
+            found = !tradeoff_slot_unused(T->slot[k]) &&
+                    tradeoff_parse_setting(T->slot[k], &st, e) == ERR_OK && !strcmp(st.name, t);
+        if (!found)
+            return err_set(e, ERR_INPUT, "%s: select.high_settings: '%s' is no setting of "
+                           "[settings]", where, t);
+    }
     T->angle = T->angle_deg * TRADEOFF_DEG;
     return ERR_OK;
+}
+
+int tradeoff_high_runs(const tradeoff_params *T, const char *name)
+{
+    if (!strcmp(name, "reference") || !strcmp(name, "default")) return 1;
+    char names[CONF_STR_MAX], *save = NULL;
+    snprintf(names, sizeof names, "%s", T->high_settings);
+    for (char *t = strtok_r(names, " \t", &save); t; t = strtok_r(NULL, " \t", &save))
+        if (!strcmp(t, TRADEOFF_ALL) || !strcmp(t, name)) return 1;
+    return 0;
 }
 
 int tradeoff_slot_unused(const char *slot)
@@ -225,27 +270,56 @@ static int tradeoff_has(const long *v, size_t n, long x)
     return 0;
 }
 
+/* Case i's KE bin and its engine stream seed (rng_stream(seed, "tradeoff", i)). */
+static int tradeoff_case_finish(const tradeoff_params *T, const double *edges, size_t ne,
+                                tradeoff_case *c, size_t i, err_t *e)
+{
+    c->bin = -1;
+    for (size_t q = 0; q + 1 < ne; q++)
+        if (c->ke >= edges[q] && c->ke < edges[q + 1]) c->bin = (long)q;
+    gsl_rng *r = rng_stream((uint64_t)T->seed, TRADEOFF_STAGE, (uint64_t)i, e);
+    if (r == NULL) return e->code;
+    c->seed = (gsl_rng_get(r) ^ ((uint64_t)gsl_rng_get(r) << 32)) & ((1ULL << 62) - 1);
+    gsl_rng_free(r);
+    return ERR_OK;
+}
+
+/* The piles of porosity_q x thickness_q among those of at most cap grains
+ * (duplicates dropped) -> pl[*npl]; `key` names the cap in the error. */
+static int tradeoff_piles(const piles_t *piles, const double *qp, size_t np, const double *qt,
+                          size_t nt, long cap, const char *key, long *pl, size_t *npl, err_t *e)
+{
+    *npl = 0;
+    for (size_t a = 0; a < np; a++)
+        for (size_t b = 0; b < nt; b++) {
+            long k = tradeoff_pick_pile(piles, qp[a], qt[b], cap);
+            if (k < 0)
+                return err_set(e, ERR_INPUT, "no pile with at most %ld grains (%s)", cap, key);
+            if (!tradeoff_has(pl, *npl, k)) pl[(*npl)++] = k;
+        }
+    return ERR_OK;
+}
+
 int tradeoff_cases(const tradeoff_params *T, const campaign_params *C, const piles_t *piles,
                    const projectiles_t *proj, tradeoff_case **cases, size_t *ncases, err_t *e)
 {
     double qp[TRADEOFF_MAX_LIST], qt[TRADEOFF_MAX_LIST], qm[TRADEOFF_MAX_LIST];
-    double qa[TRADEOFF_MAX_LIST], edges[TRADEOFF_MAX_LIST];
-    size_t np, nt, nm, na, ne;
+    double qa[TRADEOFF_MAX_LIST], edges[TRADEOFF_MAX_LIST], qh[TRADEOFF_MAX_LIST];
+    double vh[TRADEOFF_MAX_LIST];
+    size_t np, nt, nm, na, ne, nqh, nvh;
     ERR_TRY(tradeoff_parse_list("select.porosity_q", T->porosity_q, qp, TRADEOFF_MAX_LIST, &np, e));
     ERR_TRY(tradeoff_parse_list("select.thickness_q", T->thickness_q, qt, TRADEOFF_MAX_LIST, &nt, e));
     ERR_TRY(tradeoff_parse_list("select.monomer_q", T->monomer_q, qm, TRADEOFF_MAX_LIST, &nm, e));
     ERR_TRY(tradeoff_parse_list("select.aggregate_q", T->aggregate_q, qa, TRADEOFF_MAX_LIST, &na, e));
+    ERR_TRY(tradeoff_parse_list("select.high_aggregate_q", T->high_aggregate_q, qh,
+                                TRADEOFF_MAX_LIST, &nqh, e));
+    ERR_TRY(tradeoff_parse_list("select.high_speeds", T->high_speeds, vh, TRADEOFF_MAX_LIST, &nvh, e));
     ERR_TRY(tradeoff_parse_list("stats.ke_edges", T->ke_edges, edges, TRADEOFF_MAX_LIST, &ne, e));
     long pl[TRADEOFF_MAX_LIST * TRADEOFF_MAX_LIST], pm[TRADEOFF_MAX_LIST], pa[TRADEOFF_MAX_LIST];
-    size_t npl = 0, npm = 0, npa = 0;
-    for (size_t a = 0; a < np; a++)
-        for (size_t b = 0; b < nt; b++) {
-            long k = tradeoff_pick_pile(piles, qp[a], qt[b], T->max_pile_grains);
-            if (k < 0)
-                return err_set(e, ERR_INPUT, "no pile with at most %ld grains "
-                               "(select.max_pile_grains)", T->max_pile_grains);
-            if (!tradeoff_has(pl, npl, k)) pl[npl++] = k;
-        }
+    long plh[TRADEOFF_MAX_LIST * TRADEOFF_MAX_LIST], ph[TRADEOFF_MAX_LIST];
+    size_t npl = 0, npm = 0, npa = 0, nplh = 0, nph = 0;
+    ERR_TRY(tradeoff_piles(piles, qp, np, qt, nt, T->max_pile_grains, "select.max_pile_grains",
+                           pl, &npl, e));
     for (size_t a = 0; a < nm; a++) {
         long j = tradeoff_pick_projectile(proj, 1, qm[a]);
         if (j < 0) return err_set(e, ERR_INPUT, "select.monomer_q: the library has no monomers");
@@ -257,13 +331,39 @@ int tradeoff_cases(const tradeoff_params *T, const campaign_params *C, const pil
             return err_set(e, ERR_INPUT, "select.aggregate_q: the library has no aggregates");
         if (!tradeoff_has(pa, npa, j)) pa[npa++] = j;
     }
+    /* The high-KE part (issue 14): the aggregates of high_aggregate_q at
+     * every high_speeds value into every pile of the grid under its own cap. */
+    double vlo = INFINITY;
+    if (nqh > 0) {
+        ERR_TRY(tradeoff_piles(piles, qp, np, qt, nt, T->high_max_pile_grains,
+                               "select.high_max_pile_grains", plh, &nplh, e));
+        for (size_t a = 0; a < nqh; a++) {
+            long j = tradeoff_pick_projectile(proj, 0, qh[a]);
+            if (j < 0)
+                return err_set(e, ERR_INPUT, "select.high_aggregate_q: the library has no "
+                               "aggregates");
+            if (!tradeoff_has(ph, nph, j)) ph[nph++] = j;
+        }
+        for (size_t k = 0; k < nvh; k++) {
+            if (vh[k] < C->speed_min || vh[k] > C->speed_max)
+                return err_set(e, ERR_INPUT, "select.high_speeds: %g m/s is outside the "
+                               "campaign's speed_min..speed_max (%g..%g m/s)", vh[k],
+                               C->speed_min, C->speed_max);
+            vlo = fmin(vlo, vh[k]);
+        }
+        if (C->monomer_fraction >= 1)
+            return err_set(e, ERR_INPUT, "select.high_aggregate_q: the campaign draws no "
+                           "aggregates (campaign.monomer_fraction = 1)");
+    } else nvh = 0;
     /* The campaign's share of each class (campaign_draw: monomer with
      * probability monomer_fraction); a class not selected gives its share
      * to the other. */
     double share_m = npa == 0 ? 1.0 : npm == 0 ? 0.0 : C->monomer_fraction;
-    size_t n = npl * (npm + npa) * (size_t)T->speeds;
+    size_t nlow = npl * (npm + npa) * (size_t)T->speeds, nhigh = nplh * nph * nvh;
+    size_t n = nlow + nhigh;
     tradeoff_case *c = err_malloc(e, n, sizeof *c, "tradeoff cases");
     if (c == NULL) return e->code;
+    memset(c, 0, n * sizeof *c);
     size_t i = 0;
     for (size_t a = 0; a < npl; a++)
         for (size_t b = 0; b < npm + npa; b++) {
@@ -279,18 +379,40 @@ int tradeoff_cases(const tradeoff_params *T, const campaign_params *C, const pil
                 c[i].angle = T->angle;
                 c[i].ke = 0.5 * proj->mass[j] * c[i].speed * c[i].speed;  /* paper: KE = m v^2 / 2 */
                 c[i].weight = wclass / (double)npl / (double)T->speeds;
-                c[i].bin = -1;
-                for (size_t q = 0; q + 1 < ne; q++)
-                    if (c[i].ke >= edges[q] && c[i].ke < edges[q + 1]) c[i].bin = (long)q;
-                gsl_rng *r = rng_stream((uint64_t)T->seed, TRADEOFF_STAGE, (uint64_t)i, e);
-                if (r == NULL) {
+                if (tradeoff_case_finish(T, edges, ne, &c[i], i, e)) {
                     free(c);
                     return e->code;
                 }
-                c[i].seed = (gsl_rng_get(r) ^ ((uint64_t)gsl_rng_get(r) << 32)) & ((1ULL << 62) - 1);
-                gsl_rng_free(r);
             }
         }
+    /* A high-KE case stands for an equal part of the campaign's aggregate
+     * impacts at speeds from the lowest of high_speeds to speed_max (the
+     * log-uniform share log(speed_max / v_lo) / log(speed_max / speed_min)
+     * of (1 - monomer_fraction)); those impacts are also in the low part's
+     * top speed interval, so the summed weights exceed 1 by that share and
+     * every mean divides by the weights it sums. */
+    double whigh = nhigh ? (1 - C->monomer_fraction) *
+                               (C->speed_max > C->speed_min
+                                    ? log(C->speed_max / vlo) / log(C->speed_max / C->speed_min)
+                                    : 1.0) / (double)nhigh
+                         : 0;
+    if (nhigh && !(whigh > 0)) whigh = 1.0 / (double)nhigh;  /* vlo = speed_max: a point */
+    for (size_t a = 0; a < nplh; a++)
+        for (size_t b = 0; b < nph; b++)
+            for (size_t s = 0; s < nvh; s++, i++) {
+                c[i].pile = (size_t)plh[a];
+                c[i].projectile = (size_t)ph[b];
+                c[i].aggregate = 1;
+                c[i].speed = vh[s];
+                c[i].angle = T->angle;
+                c[i].ke = 0.5 * proj->mass[ph[b]] * vh[s] * vh[s];  /* paper: KE = m v^2 / 2 */
+                c[i].weight = whigh;
+                c[i].high = 1;
+                if (tradeoff_case_finish(T, edges, ne, &c[i], i, e)) {
+                    free(c);
+                    return e->code;
+                }
+            }
     *cases = c;
     *ncases = n;
     return ERR_OK;
@@ -389,13 +511,19 @@ void tradeoff_q(const record_t *r, double q[TRADEOFF_NQ])
     q[TRADEOFF_Q_DMASS] = r->mass0 > 0 ? r->dmass / r->mass0 : NAN;
 }
 
-void tradeoff_bins(const tradeoff_case *cases, const record_t *rows, size_t n, size_t nbins,
-                   double *value)
+/* Whether like (NULL: every case ran) ran case i. */
+static int tradeoff_ran(const record_t *like, size_t i)
+{
+    return like == NULL || like[i].status != TRADEOFF_NOT_RUN;
+}
+
+void tradeoff_bins_like(const tradeoff_case *cases, const record_t *rows, const record_t *like,
+                        size_t n, size_t nbins, double *value)
 {
     for (size_t b = 0; b < nbins; b++) {
         double w = 0, sum[TRADEOFF_NQ] = {0};
         for (size_t i = 0; i < n; i++) {
-            if (cases[i].bin != (long)b) continue;
+            if (cases[i].bin != (long)b || !tradeoff_ran(like, i)) continue;
             double q[TRADEOFF_NQ];
             tradeoff_q(&rows[i], q);
             for (int k = 0; k < TRADEOFF_NQ; k++) sum[k] += cases[i].weight * q[k];
@@ -406,13 +534,31 @@ void tradeoff_bins(const tradeoff_case *cases, const record_t *rows, size_t n, s
     }
 }
 
+void tradeoff_bins(const tradeoff_case *cases, const record_t *rows, size_t n, size_t nbins,
+                   double *value)
+{
+    tradeoff_bins_like(cases, rows, NULL, n, nbins, value);
+}
+
+void tradeoff_strata(const double *bin_error, size_t nbins, double *stratum)
+{
+    for (size_t b = 0; b < nbins; b++) {
+        stratum[b] = 0;
+        for (int k = 0; k < TRADEOFF_NQ; k++)
+            stratum[b] = tradeoff_nanmax(stratum[b], bin_error[b * TRADEOFF_NQ + k]);
+    }
+}
+
 void tradeoff_summarise(const tradeoff_case *cases, const record_t *ref, const record_t *rows,
                         size_t n, size_t nbins, double floor, tradeoff_summary *s,
                         double *bin_error)
 {
     memset(s, 0, sizeof *s);
     double w = 0, cr = 0, pr = 0;
+    size_t nran = 0;
+    for (size_t i = 0; i < n; i++) nran += tradeoff_ran(rows, i);
     for (size_t i = 0; i < n; i++) {
+        if (!tradeoff_ran(rows, i)) continue;
         w += cases[i].weight;
         s->cpu_mean += cases[i].weight * rows[i].cpu_s;
         s->ps_mean += cases[i].weight * rows[i].particle_steps;
@@ -424,7 +570,7 @@ void tradeoff_summarise(const tradeoff_case *cases, const record_t *ref, const r
         tradeoff_q(&ref[i], qr);
         for (int k = 0; k < TRADEOFF_NQ; k++) {
             double d = fabs(q[k] - qr[k]);
-            s->mean_abs[k] += d / (double)n;
+            s->mean_abs[k] += d / (double)nran;
             s->max_abs[k] = tradeoff_nanmax(s->max_abs[k], d);
         }
     }
@@ -442,13 +588,13 @@ void tradeoff_summarise(const tradeoff_case *cases, const record_t *ref, const r
     if (vr == NULL || vs == NULL) {
         s->max_bin_error = NAN;
     } else {
-        tradeoff_bins(cases, ref, n, nbins, vr);
-        tradeoff_bins(cases, rows, n, nbins, vs);
+        tradeoff_bins_like(cases, ref, rows, n, nbins, vr);
+        tradeoff_bins_like(cases, rows, rows, n, nbins, vs);
         for (size_t b = 0; b < nbins * TRADEOFF_NQ; b++) {
-            /* An empty bin (NaN in both because no case falls in it) is skipped. */
+            /* An empty bin (no case of it that this setting ran) is skipped. */
             int empty = 1;
             for (size_t i = 0; i < n; i++)
-                if (cases[i].bin == (long)(b / TRADEOFF_NQ)) empty = 0;
+                if (cases[i].bin == (long)(b / TRADEOFF_NQ) && tradeoff_ran(rows, i)) empty = 0;
             double d = fabs(vs[b] - vr[b]) / fmax(fabs(vr[b]), floor);
             if (empty) d = 0;
             if (bin_error) bin_error[b] = empty ? NAN : d;
@@ -492,10 +638,13 @@ double tradeoff_goal_ratio(const tradeoff_case *cases, const record_t *ref, cons
     double worst = 0;
     if (vr == NULL || vs == NULL) worst = NAN;
     else {
-        tradeoff_bins(cases, ref, n, nbins, vr);
-        tradeoff_bins(cases, rows, n, nbins, vs);
+        tradeoff_bins_like(cases, ref, rows, n, nbins, vr);
+        tradeoff_bins_like(cases, rows, rows, n, nbins, vs);
         for (size_t b = 0; b < nb; b++) {
-            if (isnan(vr[b]) && isnan(se[b])) continue;  /* a bin with no case */
+            int empty = 1;  /* no case of the bin that this setting ran */
+            for (size_t i = 0; i < n; i++)
+                if (cases[i].bin == (long)(b / TRADEOFF_NQ) && tradeoff_ran(rows, i)) empty = 0;
+            if (empty) continue;
             double tol = fmax(fmax(goal * fabs(vr[b]), se[b]), floor * goal);
             worst = tradeoff_nanmax(worst, fabs(vs[b] - vr[b]) / tol);
         }

@@ -39,6 +39,11 @@
 #define TRADEOFF_NAME_MAX 48      /* characters of a setting name */
 #define TRADEOFF_NQ 5             /* normalised outcomes compared */
 #define TRADEOFF_NONE "none"      /* the word for an empty list or an unused slot */
+#define TRADEOFF_ALL "all"        /* select.high_settings: every setting */
+/* record_t.status of a run a setting does not make (a high-KE case outside
+ * select.high_settings): left out of that setting's summary, with the
+ * reference's run of the same case. */
+#define TRADEOFF_NOT_RUN (-1)
 
 /* The five normalised outcomes (index into the q arrays). */
 enum { TRADEOFF_Q_DISPLACED, TRADEOFF_Q_LOST, TRADEOFF_Q_DTHICK, TRADEOFF_Q_DPOR, TRADEOFF_Q_DMASS };
@@ -56,6 +61,11 @@ typedef struct {
     double angle;                    /* rad, derived */
     long seed;                       /* 1, run seed of the collisions' engine streams */
     char common[CONF_STR_MAX];       /* text, --set list for every run ("none": empty) */
+    /* [select], the high-KE part (issue 14): large aggregates at high speeds */
+    char high_aggregate_q[CONF_STR_MAX]; /* 1, mass quantiles among the aggregates ("none": no part) */
+    char high_speeds[CONF_STR_MAX];  /* m/s, list of impact speeds of the high-KE part */
+    long high_max_pile_grains;       /* 1, pile cap of the high-KE part */
+    char high_settings[CONF_STR_MAX]; /* text, names of the settings run there ("all": every one) */
     /* [reference] */
     char reference[CONF_STR_MAX];    /* text, the reference --set list */
     /* [stats] */
@@ -100,6 +110,7 @@ typedef struct {
     double weight;                   /* 1, campaign probability the case stands for (sums to 1) */
     long bin;                        /* 1, KE bin, -1 outside every bin */
     uint64_t seed;                   /* 1, engine stream seed */
+    int high;                        /* 1, 1 for a case of the high-KE part */
 } tradeoff_case;
 
 /* The grid: selected piles x projectiles x speeds (speed k at the midpoint
@@ -108,6 +119,11 @@ typedef struct {
  * *cases is malloc'd. */
 int tradeoff_cases(const tradeoff_params *T, const campaign_params *C, const piles_t *piles,
                    const projectiles_t *proj, tradeoff_case **cases, size_t *n, err_t *e);
+
+/* Whether the setting called name runs the high-KE cases (the reference
+ * and the default always do; the others when select.high_settings lists
+ * them or is "all"). */
+int tradeoff_high_runs(const tradeoff_params *T, const char *name);
 
 /* Pile k nearest to the quantile pair (qp, qt) in rank space, among piles
  * with count <= max_grains; -1 if none. */
@@ -143,8 +159,19 @@ typedef struct {
  * an empty bin.  Failed runs count as NaN (the bin becomes NaN). */
 void tradeoff_bins(const tradeoff_case *cases, const record_t *rows, size_t n, size_t nbins,
                    double *value);
+/* The same over the cases that `like` ran (a case whose row in like has
+ * status TRADEOFF_NOT_RUN is left out; like NULL: every case), so that a
+ * setting is compared with the reference on the cases it ran. */
+void tradeoff_bins_like(const tradeoff_case *cases, const record_t *rows, const record_t *like,
+                        size_t n, size_t nbins, double *value);
 
-/* Fill a summary of rows (a setting) against ref.  bin_error receives
+/* The error of each KE stratum (bin): the largest over the outcomes of
+ * bin_error (nbins x NQ, from tradeoff_summarise) -> stratum[nbins]; NaN
+ * when a run of the stratum failed or when it holds no case. */
+void tradeoff_strata(const double *bin_error, size_t nbins, double *stratum);
+
+/* Fill a summary of rows (a setting) against ref, over the cases the
+ * setting ran (status TRADEOFF_NOT_RUN rows are left out, in both).  bin_error receives
  * |value - ref| / max(|ref|, floor) per bin and outcome (nbins x NQ). */
 void tradeoff_summarise(const tradeoff_case *cases, const record_t *ref, const record_t *rows,
                         size_t n, size_t nbins, double floor, tradeoff_summary *s,

@@ -106,8 +106,12 @@ int main(void)
         {"ke_edges=1e-10 1e-12", "increasing"},
         {"ke_edges=1e-10", "at least two edges"},
         {"s1=default: model.dt=1e-12", "reserved"},
+        {"high_aggregate_q=0.5 1.2", "select.high_aggregate_q: 1.2 is outside [0, 1]"},
+        {"high_speeds=20 -5", "select.high_speeds: -5 is not a positive speed"},
+        {"high_speeds=20 fast", "select.high_speeds"},
+        {"high_settings=nosuch", "select.high_settings: 'nosuch' is no setting"},
     };
-    for (size_t k = 0; k < 4; k++) {
+    for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
         cli_sets cs = {{bad[k][0]}, 1};
         CHECK(tradeoff_load(NULL, &cs, &T, FRESH) == ERR_INPUT && strstr(e.msg, bad[k][1]),
               "%s refused (%s)", bad[k][0], e.msg);
@@ -115,6 +119,21 @@ int main(void)
     cli_sets dup = {{"s1=x: a=1", "s3=x: b=2"}, 2};
     CHECK(tradeoff_load(NULL, &dup, &T, FRESH) == ERR_INPUT && strstr(e.msg, "already used"),
           "a duplicate setting name is refused (%s)", e.msg);
+    cli_sets noh = {{"high_aggregate_q=1", "high_speeds=none"}, 2};
+    CHECK(tradeoff_load(NULL, &noh, &T, FRESH) == ERR_INPUT &&
+              strstr(e.msg, "select.high_speeds: empty list"),
+          "a high-KE part without speeds is refused (%s)", e.msg);
+    cli_sets hs = {{"s2=fast: model.dt_factor=0.04", "s5=adapt: model.dt_adapt=true",
+                    "high_settings=adapt default"}, 3};
+    CHECK(tradeoff_load(NULL, &hs, &T, &e) == ERR_OK && tradeoff_high_runs(&T, "adapt") &&
+              !tradeoff_high_runs(&T, "fast") && tradeoff_high_runs(&T, "reference") &&
+              tradeoff_high_runs(&T, "default"),
+          "high_settings: the listed setting, the reference and the default run there (%s)", e.msg);
+    cli_sets hn = {{"s2=fast: model.dt_factor=0.04", "high_settings=none"}, 2};
+    CHECK(tradeoff_load(NULL, &hn, &T, &e) == ERR_OK && !tradeoff_high_runs(&T, "fast") &&
+              tradeoff_high_runs(&T, "default"), "high_settings = none: reference and default only");
+    CHECK(tradeoff_load(NULL, NULL, &T, &e) == ERR_OK && tradeoff_high_runs(&T, "anything"),
+          "high_settings defaults to all");
     cli_sets both = {{"monomer_q=none", "aggregate_q=none"}, 2};
     CHECK(tradeoff_load(NULL, &both, &T, FRESH) == ERR_INPUT && strstr(e.msg, "both empty"),
           "no projectile at all is refused (%s)", e.msg);
@@ -162,6 +181,102 @@ int main(void)
     CHECK(bins_ok, "KE bins assigned by the edges");
     CHECK(cases[0].seed != cases[1].seed && cases[0].seed < (1ULL << 62), "distinct 62-bit seeds");
 
+    /* The high-KE part: the largest aggregate (the library's only one,
+     * 8 m at quantile 1) at 20 and 100 m/s into the same 2 piles, under its
+     * own cap; appended after the 12 cases of the grid, whose seeds and
+     * weights do not change. */
+    tradeoff_case *hc = NULL;
+    size_t nhc = 0;
+    cli_sets hg = {{"porosity_q=0 1", "thickness_q=1", "monomer_q=0 1", "aggregate_q=0.5",
+                    "speeds=2", "ke_edges=1e-30 1e-17 1e-3", "high_aggregate_q=1",
+                    "high_speeds=20 100", "high_max_pile_grains=3"}, 9};
+    CHECK(tradeoff_load(NULL, &hg, &T, &e) == ERR_OK, "high-KE config (%s)", e.msg);
+    CHECK(tradeoff_cases(&T, &C, &pl, &pr, &hc, &nhc, &e) == ERR_OK && nhc == 16,
+          "12 + 4 cases: 2 piles x 1 aggregate x 2 speeds (%s)", e.msg);
+    int low_same = 1, high_ok = 1;
+    for (size_t i = 0; i < 12; i++)
+        low_same &= hc[i].seed == cases[i].seed && hc[i].weight == cases[i].weight &&
+                    !hc[i].high && hc[i].pile == cases[i].pile;
+    CHECK(low_same, "the low part is unchanged by the high-KE part (seeds, weights, piles)");
+    /* Piles of at most 3 grains: 0 (porosity 0.9), 1 (0.6), 2 (0.8); with
+     * thickness quantile 1: compact 1 (thickest, 9e-5), porous 2 (3e-5
+     * beats 1e-5 at porosity rank 1 of 2: pile 0 is porosity rank 2). */
+    double m1 = pr.mass[1];
+    /* The share of aggregate impacts at 20-100 m/s of a log-uniform
+     * 0.01-100 m/s: log(5)/log(1e4), times 1 - monomer_fraction (0.75),
+     * split over 4 cases. */
+    double wh = 0.75 * log(5.0) / log(1e4) / 4;
+    for (size_t i = 12; i < 16; i++) {
+        double vv = (i % 2) ? 100 : 20;
+        high_ok &= hc[i].high && hc[i].aggregate && hc[i].projectile == 1 &&
+                   hc[i].speed == vv && fabs(hc[i].ke - 0.5 * m1 * vv * vv) < 1e-12 * hc[i].ke &&
+                   fabs(hc[i].weight - wh) < 1e-15 && hc[i].bin == 1 && hc[i].seed != hc[i - 1].seed;
+    }
+    CHECK(high_ok, "high-KE cases: the aggregate at 20 and 100 m/s, KE = m v^2/2, weight %g, "
+          "top bin", wh);
+    CHECK(hc[12].pile != hc[14].pile && hc[12].pile == cases[0].pile,
+          "high-KE piles: compact and porous, picked as in the grid");
+    tradeoff_case *hc2 = NULL;
+    size_t nhc2 = 0;
+    CHECK(tradeoff_cases(&T, &C, &pl, &pr, &hc2, &nhc2, &e) == ERR_OK && nhc2 == nhc &&
+              memcmp(hc, hc2, nhc * sizeof *hc) == 0, "the selection is deterministic");
+    free(hc2);
+    cli_sets hcap = {{"high_aggregate_q=1", "high_max_pile_grains=0"}, 2};
+    CHECK(tradeoff_load(NULL, &hcap, &T, FRESH) == ERR_INPUT &&
+              strstr(e.msg, "select.high_max_pile_grains"), "a cap of 0 is refused (%s)", e.msg);
+    /* Past the key's range check: the library's piles all exceed the cap. */
+    cli_sets hq = {{"high_aggregate_q=1"}, 1};
+    CHECK(tradeoff_load(NULL, &hq, &T, &e) == ERR_OK, "high_aggregate_q alone (%s)", e.msg);
+    T.high_max_pile_grains = 0;
+    CHECK(tradeoff_cases(&T, &C, &pl, &pr, &hc2, &nhc2, FRESH) == ERR_INPUT &&
+              strstr(e.msg, "select.high_max_pile_grains"), "no pile under the high-KE cap: the "
+          "error names the key (%s)", e.msg);
+    cli_sets hfast = {{"high_aggregate_q=1", "high_speeds=20 300"}, 2};
+    tradeoff_load(NULL, &hfast, &T, &e);
+    CHECK(tradeoff_cases(&T, &C, &pl, &pr, &hc2, &nhc2, FRESH) == ERR_INPUT &&
+              strstr(e.msg, "select.high_speeds: 300 m/s is outside"),
+          "a high-KE speed outside the campaign's range is refused (%s)", e.msg);
+
+    /* Per-stratum errors and the not-run mark, known answers: 3 cases in
+     * two bins; case 2 (bin 1) is a high-KE case the setting does not run. */
+    tradeoff_case c3[3] = {{0, 0, 0, 1, 0, 1e-16, 0.5, 0, 1, 0}, {0, 0, 0, 1, 0, 1e-16, 0.5, 1, 2, 0},
+                           {0, 0, 1, 50, 0, 1e-9, 0.25, 1, 3, 1}};
+    record_t r3[3] = {rec_with(100, 20, 0, 1, 1, 0.9, 0.9, 1, 0, 4, 400),
+                      rec_with(100, 40, 10, 1, 1, 0.9, 0.9, 1, 0, 4, 400),
+                      rec_with(100, 80, 50, 1, 1, 0.9, 0.9, 1, 0, 100, 1e4)};
+    record_t s3[3] = {rec_with(100, 21, 0, 1, 1, 0.9, 0.9, 1, 0, 1, 100),
+                      rec_with(100, 40, 12, 1, 1, 0.9, 0.9, 1, 0, 1, 100),
+                      rec_with(100, 0, 0, 1, 1, 0.9, 0.9, 1, 0, 1, 1)};
+    double be3[2 * TRADEOFF_NQ], st3[2];
+    tradeoff_summary u3;
+    tradeoff_summarise(c3, r3, s3, 3, 2, 0.01, &u3, be3);
+    tradeoff_strata(be3, 2, st3);
+    /* bin 0: displaced 0.2 -> 0.21 (5 %); bin 1: weights 0.5 and 0.25, lost
+     * (0.5 x 0.1 + 0.25 x 0.5) / 0.75 = 0.2333 -> (0.5 x 0.12) / 0.75 = 0.08. */
+    CHECK_CLOSE(st3[0], 0.05, 1e-9, 0, "stratum 0: 0.01 / 0.2");
+    CHECK_CLOSE(st3[1], fabs(0.08 - 0.7 / 3) / (0.7 / 3), 1e-9, 0,
+                "stratum 1: the lost fraction, weighted");
+    s3[2].status = TRADEOFF_NOT_RUN;
+    tradeoff_summarise(c3, r3, s3, 3, 2, 0.01, &u3, be3);
+    tradeoff_strata(be3, 2, st3);
+    CHECK_CLOSE(st3[1], 0.2, 1e-9, 0, "a case not run leaves the reference too: lost 0.1 -> 0.12");
+    CHECK_CLOSE(u3.speedup_ps, 4, 1e-9, 0, "speedup over the cases run: 400 / 100");
+    CHECK(u3.failures == 0, "a case not run is no failure");
+    double se3[2 * TRADEOFF_NQ] = {0};
+    CHECK_CLOSE(tradeoff_goal_ratio(c3, r3, s3, 3, 2, 0.02, 0.01, se3), 0.02 / (0.02 * 0.1), 1e-9,
+                0, "goal ratio over the cases run: 0.02 / (0.02 x 0.1)");
+    s3[2].status = 0;
+    s3[0].status = 4;
+    tradeoff_summarise(c3, r3, s3, 3, 2, 0.01, &u3, be3);
+    tradeoff_strata(be3, 2, st3);
+    CHECK(isnan(st3[0]) && isfinite(st3[1]), "a failure in stratum 0 makes it NaN, not stratum 1");
+    s3[0].status = 0;
+    c3[0].bin = c3[1].bin = 1;
+    tradeoff_summarise(c3, r3, s3, 3, 2, 0.01, &u3, be3);
+    tradeoff_strata(be3, 2, st3);
+    CHECK(isnan(st3[0]) && isfinite(st3[1]), "a stratum with no case: NaN");
+    free(hc);
+
     /* Normalised outcomes. */
     record_t a = rec_with(100, 10, 5, 2e-5, 1.5e-5, 0.9, 0.8, 1e-12, 2e-13, 1, 100);
     double q[TRADEOFF_NQ];
@@ -174,7 +289,7 @@ int main(void)
     CHECK(isnan(q[0]) && isnan(q[4]), "a failed run has NaN outcomes");
 
     /* Summary: two cases in one bin, equal weights. */
-    tradeoff_case c2[2] = {{0, 0, 0, 1, 0, 1e-16, 0.5, 0, 1}, {0, 0, 0, 1, 0, 1e-16, 0.5, 0, 2}};
+    tradeoff_case c2[2] = {{0, 0, 0, 1, 0, 1e-16, 0.5, 0, 1, 0}, {0, 0, 0, 1, 0, 1e-16, 0.5, 0, 2, 0}};
     record_t ref[2] = {rec_with(100, 10, 0, 1, 1, 0.9, 0.9, 1, 0, 4, 400),
                        rec_with(100, 30, 0, 1, 1, 0.9, 0.9, 1, 0, 8, 800)};
     record_t set[2] = {rec_with(100, 11, 0, 1, 1, 0.9, 0.9, 1, 0, 1, 100),
@@ -236,7 +351,7 @@ int main(void)
     CHECK(campaign_collision(&C2, &P, &mat, &layer, &pr, 1, &rc, &e) == ERR_OK, "campaign run");
     campaign_draw(&C2, &P, &layer, &pr, 1, &in, &rt, &e);
     tradeoff_case one = {in.pile, in.projectile, pr.kind[in.projectile] != PROJ_MONOMER,
-                         in.speed, in.angle, rt.ke, 1, 0, in.seed};
+                         in.speed, in.angle, rt.ke, 1, 0, in.seed, 0};
     CHECK(tradeoff_run_case(&P, &mat, &C2.outcome, &layer, &pr, &one, &rt, &vm, FRESH) == ERR_OK &&
               vm > 0 && vm < 3 * in.speed,
           "tradeoff run; largest grain speed %g below 3 x the impact speed %g (%s)", vm, in.speed, e.msg);

@@ -132,6 +132,8 @@ typedef struct {
     double *bin_value, *bin_error;     /* nset x nbins x NQ */
     double *bin_se;                    /* nbins x NQ, the campaign's statistical error of a bin mean */
     double *goal_ratio;                /* nset, tradeoff_goal_ratio (<= 1: the goal's error part met) */
+    double *stratum_error;             /* nset x nbins, tradeoff_strata (NaN: failed or no case) */
+    long *stratum_cases;               /* nset x nbins, cases of the stratum the setting ran */
 } state_t;
 
 static int load_settings(const opts *o, state_t *S, err_t *e)
@@ -214,14 +216,14 @@ static int cache_write(const char *path, const state_t *S, const int *have,
                        const h5io_prov *prov, err_t *e)
 {
     size_t total = S->nset * S->n, m = S->nold;
-    for (size_t r = 0; r < total; r++) m += have[r] != 0;
+    for (size_t r = 0; r < total; r++) m += have[r] == 1;
     int64_t *k = err_malloc(e, m ? m : 1, sizeof *k, "cache keys");
     record_t *rows = err_malloc(e, m ? m : 1, sizeof *rows, "cache rows");
     double *v = err_malloc(e, m ? m : 1, sizeof *v, "cache speeds");
     int st = (k && rows && v) ? ERR_OK : e->code;
     size_t j = 0;
     for (size_t r = 0; !st && r < total; r++)
-        if (have[r]) {
+        if (have[r] == 1) {
             k[j] = (int64_t)S->key[r];
             rows[j] = S->rows[r];
             v[j++] = S->vmax[r];
@@ -278,12 +280,22 @@ static int run_all(state_t *S, const char *cache, char *const *run_text, const h
         S->key[r] = tradeoff_case_key(run_text[r / S->n], ocanon, &S->cases[r % S->n]);
     free(ocanon);
     cache_read(cache, S, have);
+    /* A high-KE case outside select.high_settings is not run by that
+     * setting, whatever the cache holds (the outputs do not depend on it). */
+    for (size_t r = S->n; r < total; r++)
+        if (S->cases[r % S->n].high && !tradeoff_high_runs(&S->T, S->set[r / S->n].name)) {
+            memset(&S->rows[r], 0, sizeof S->rows[r]);
+            S->rows[r].status = TRADEOFF_NOT_RUN;
+            S->rows[r].index = (int64_t)(r % S->n);
+            S->vmax[r] = NAN;
+            have[r] = -1;
+        }
     /* Two phases: the reference runs (then the cache is written, so that an
      * interrupted run keeps them), then every setting. */
     for (int phase = 0; phase < 2; phase++) {
         size_t lo = phase ? S->n : 0, hi = phase ? total : S->n, nj = 0;
         for (size_t r = lo; r < hi; r++)
-            if (!have[r]) job[nj++] = r;
+            if (have[r] == 0) job[nj++] = r;
         progress_t pg;
         progress_start(&pg, phase ? "dustrim-tradeoff: settings" : "dustrim-tradeoff: reference",
                        (long)nj);
@@ -307,7 +319,7 @@ static int run_all(state_t *S, const char *cache, char *const *run_text, const h
                 goto out;
             }
         for (size_t r = lo; r < hi; r++)
-            if (S->rows[r].status)
+            if (S->rows[r].status && S->rows[r].status != TRADEOFF_NOT_RUN)
                 fprintf(stderr, "%s: setting '%s', case %zu stopped by a safety check "
                                 "(status %lld)\n", PROG, S->set[r / S->n].name, r % S->n,
                         (long long)S->rows[r].status);
@@ -329,6 +341,15 @@ static void summarise(state_t *S)
         tradeoff_bins(S->cases, S->rows + s * S->n, S->n, S->nbins, S->bin_value + s * nb);
     }
     tradeoff_bin_se(S->cases, S->rows, S->n, S->nbins, (double)S->C.collisions, S->bin_se);
+    for (size_t s = 0; s < S->nset; s++) {
+        tradeoff_strata(S->bin_error + s * nb, S->nbins, S->stratum_error + s * S->nbins);
+        for (size_t b = 0; b < S->nbins; b++) {
+            long c = 0;
+            for (size_t i = 0; i < S->n; i++)
+                c += S->cases[i].bin == (long)b && S->rows[s * S->n + i].status != TRADEOFF_NOT_RUN;
+            S->stratum_cases[s * S->nbins + b] = c;
+        }
+    }
     for (size_t s = 0; s < S->nset; s++)
         S->goal_ratio[s] = S->sum[s].failures ? NAN
                          : tradeoff_goal_ratio(S->cases, S->rows, S->rows + s * S->n, S->n,
@@ -391,6 +412,8 @@ static int write_h5(const char *path, const state_t *S, const h5io_prov *prov, e
     CASE_COL("weight", H5IO_F64, d, S->cases[i].weight, "1",
              "share of the campaign's distribution the case stands for");
     CASE_COL("bin", H5IO_I64, l, S->cases[i].bin, "1", "KE bin, -1 outside every bin");
+    CASE_COL("high", H5IO_I64, l, S->cases[i].high, "1",
+             "1 for a case of the high-KE part (select.high_aggregate_q)");
     ERR_TRY_GOTO(st, h5io_group(&f, "/runs", "every run: [setting][case], setting 0 the reference", e), fail);
     size_t d2[2] = {ns, n}, d3[3] = {ns, n, TRADEOFF_NQ};
 #define RUN_COL(name, type, buf, expr, units, desc)                                       \
@@ -403,7 +426,9 @@ static int write_h5(const char *path, const state_t *S, const h5io_prov *prov, e
     RUN_COL("particle_steps", H5IO_F64, d, S->rows[r].particle_steps, "1",
             "sum over steps of the active particles");
     RUN_COL("steps", H5IO_I64, l, S->rows[r].steps, "1", "integration steps");
-    RUN_COL("status", H5IO_I64, l, S->rows[r].status, "1", "0 ok, else the engine's failure code");
+    RUN_COL("status", H5IO_I64, l, S->rows[r].status, "1",
+            "0 ok, -1 not run (a high-KE case outside select.high_settings), else the engine's "
+            "failure code");
     RUN_COL("vmax", H5IO_F64, d, S->vmax[r], "m/s",
             "largest grain speed in the kept frames and the final state (NaN: failed or cached)");
     RUN_COL("energy_error", H5IO_F64, d, S->rows[r].energy_error, "1",
@@ -448,6 +473,10 @@ static int write_h5(const char *path, const state_t *S, const h5io_prov *prov, e
     ERR_TRY_GOTO(st, h5io_write(&f, "/settings/bin_se", H5IO_F64, 2, dse, S->bin_se, "1",
                                 "the campaign's standard error of each reference bin mean "
                                 "(campaign.collisions collisions)", e), fail);
+    size_t dst[2] = {ns, nb};
+    ERR_TRY_GOTO(st, h5io_write(&f, "/settings/stratum_error", H5IO_F64, 2, dst, S->stratum_error,
+                                "1", "largest bin_error over the outcomes in each KE stratum (NaN: "
+                                "a run of it failed, or the setting ran no case of it)", e), fail);
     size_t de[1] = {nb + 1};
     ERR_TRY_GOTO(st, h5io_write(&f, "/ke_edges", H5IO_F64, 1, de, S->edges, "J",
                                 "edges of the KE bins", e), fail);
@@ -478,13 +507,24 @@ static int write_table(const char *path, const state_t *S, err_t *e)
                "# goal_error %g\n"
                "# idx name cpu_s particle_steps speedup_cpu speedup_ps max_bin_error", S->T.goal_error);
     for (int q = 0; q < TRADEOFF_NQ; q++) fprintf(f, " mean_abs_%s", tradeoff_q_names[q]);
-    fprintf(f, " pareto failures goal_ratio\n");
+    fprintf(f, " pareto failures goal_ratio");
+    for (size_t b = 0; b < S->nbins; b++) fprintf(f, " err_ke%zu", b);
+    fprintf(f, "\n# strata %zu first_column %d (err_keK: the largest relative error of the "
+               "binned statistics of stratum K, nan: a run of it failed, -: no case of it run)\n",
+            S->nbins, 16);
+    for (size_t b = 0; b < S->nbins; b++)
+        fprintf(f, "# stratum %zu %g %g J\n", b, S->edges[b], S->edges[b + 1]);
     for (size_t s = 0; s < S->nset; s++) {
         const tradeoff_summary *u = &S->sum[s];
         fprintf(f, "%zu %s %.6g %.6g %.6g %.6g %.6g", s, S->set[s].name, u->cpu_mean, u->ps_mean,
                 u->speedup_cpu, u->speedup_ps, u->max_bin_error);
         for (int q = 0; q < TRADEOFF_NQ; q++) fprintf(f, " %.6g", u->mean_abs[q]);
-        fprintf(f, " %d %ld %.6g\n", u->pareto, u->failures, S->goal_ratio[s]);
+        fprintf(f, " %d %ld %.6g", u->pareto, u->failures, S->goal_ratio[s]);
+        for (size_t b = 0; b < S->nbins; b++) {
+            if (S->stratum_cases[s * S->nbins + b] == 0) fprintf(f, " -");
+            else fprintf(f, " %.6g", S->stratum_error[s * S->nbins + b]);
+        }
+        fprintf(f, "\n");
     }
     return ofile_commit(&out, e);
 }
@@ -498,7 +538,7 @@ static int write_runs(const char *path, const state_t *S, err_t *e)
                "# setting name case pile projectile aggregate speed ke status energy_error vmax "
                "cpu_s particle_steps");
     for (int q = 0; q < TRADEOFF_NQ; q++) fprintf(f, " %s", tradeoff_q_names[q]);
-    fprintf(f, " pile_count retries\n");
+    fprintf(f, " pile_count retries high\n");
     for (size_t r = 0; r < S->nset * S->n; r++) {
         size_t s = r / S->n, i = r % S->n;
         const record_t *w = &S->rows[r];
@@ -509,8 +549,8 @@ static int write_runs(const char *path, const state_t *S, err_t *e)
                 S->cases[i].speed, S->cases[i].ke, (long long)w->status, w->energy_error,
                 S->vmax[r], w->cpu_s, w->particle_steps);
         for (int k = 0; k < TRADEOFF_NQ; k++) fprintf(f, " %.8g", q[k]);
-        fprintf(f, " %lld %lld\n", (long long)S->piles.count[S->cases[i].pile],
-                (long long)w->retries);
+        fprintf(f, " %lld %lld %d\n", (long long)S->piles.count[S->cases[i].pile],
+                (long long)w->retries, S->cases[i].high);
     }
     return ofile_commit(&out, e);
 }
@@ -530,6 +570,70 @@ static void tex_num(double x, int sig, char *buf, size_t n)
     int ex = (int)floor(log10(a));
     double m = x / pow(10, ex);
     snprintf(buf, n, "%.*g\\times10^{%d}", sig, m, ex);
+}
+
+/* The high-KE part and the per-stratum errors (issue 14). */
+static void write_strata_macros(FILE *f, const state_t *S)
+{
+    char b[128], c[128], pct[32];
+    size_t nh = 0;
+    double hmin = INFINITY, hmax = 0;
+    for (size_t i = 0; i < S->n; i++)
+        if (S->cases[i].high) {
+            nh++;
+            hmin = fmin(hmin, S->cases[i].ke);
+            hmax = fmax(hmax, S->cases[i].ke);
+        }
+    fprintf(f, "\\newcommand{\\TradeoffNHighKE}{%zu}\n", nh);
+    tex_num(nh ? hmin : NAN, 2, b, sizeof b);
+    fprintf(f, "\\newcommand{\\TradeoffHighKEMin}{%s}\n", b);
+    tex_num(nh ? hmax : NAN, 2, b, sizeof b);
+    fprintf(f, "\\newcommand{\\TradeoffHighKEMax}{%s}\n", b);
+    size_t nsel = 0;
+    for (size_t s = 1; s < S->nset; s++) nsel += tradeoff_high_runs(&S->T, S->set[s].name);
+    fprintf(f, "\\newcommand{\\TradeoffNHighKESettings}{%zu}\n", nsel);
+    /* The default's error in every stratum that holds a case, in order. */
+    fprintf(f, "\\newcommand{\\TradeoffDefaultStrataErrors}{");
+    long top = -1;
+    int first = 1;
+    for (size_t k = 0; k < S->nbins; k++) {
+        if (S->stratum_cases[S->nbins + k] == 0) continue;
+        top = (long)k;
+        tradeoff_percent_text(S->stratum_error[S->nbins + k], pct, sizeof pct);
+        tex_num(S->edges[k], 1, b, sizeof b);
+        tex_num(S->edges[k + 1], 1, c, sizeof c);
+        fprintf(f, "%s%s\\,\\%% ($%s$--$%s$~J)", first ? "" : ", ", pct, b, c);
+        first = 0;
+    }
+    fprintf(f, "}\n");
+    /* The highest stratum holding a case of the reference. */
+    for (size_t k = 0; k < S->nbins; k++)
+        if (S->stratum_cases[k]) top = (long)k;
+    tex_num(top >= 0 ? S->edges[top] : NAN, 1, b, sizeof b);
+    fprintf(f, "\\newcommand{\\TradeoffTopStratumLow}{%s}\n", b);
+    tex_num(top >= 0 ? S->edges[top + 1] : NAN, 1, b, sizeof b);
+    fprintf(f, "\\newcommand{\\TradeoffTopStratumHigh}{%s}\n", b);
+    tradeoff_percent_text(top >= 0 ? S->stratum_error[S->nbins + (size_t)top] : NAN, pct,
+                          sizeof pct);
+    fprintf(f, "\\newcommand{\\TradeoffDefaultTopStratumError}{%s}\n", pct);
+    /* Settings that ran the top stratum and miss goal_error there (or failed). */
+    fprintf(f, "\\newcommand{\\TradeoffTopStratumBreaks}{");
+    long nbreak = 0;
+    for (size_t s = 1; top >= 0 && s < S->nset; s++) {
+        size_t k = s * S->nbins + (size_t)top;
+        if (S->stratum_cases[k] == 0) continue;
+        double x = S->stratum_error[k];
+        if (isnan(x) || x > S->T.goal_error) {
+            fprintf(f, "%s\\texttt{", nbreak++ ? ", " : "");
+            for (const char *p = S->set[s].name; *p; p++) {
+                if (*p == '_') fputc('\\', f);
+                fputc(*p, f);
+            }
+            fprintf(f, "}");
+        }
+    }
+    fprintf(f, "%s}\n", nbreak ? "" : "none");
+    fprintf(f, "\\newcommand{\\TradeoffNTopStratumBreaks}{%ld}\n", nbreak);
 }
 
 static int write_macros(const char *path, const state_t *S, err_t *e)
@@ -608,18 +712,26 @@ static int write_macros(const char *path, const state_t *S, err_t *e)
     for (size_t i = 0; i < S->n; i++) emax = fmax(emax, S->rows[i].energy_error);
     tex_num(emax, 2, b, sizeof b);
     fprintf(f, "\\newcommand{\\TradeoffRefEnergyError}{%s}\n", b);
+    write_strata_macros(f, S);
     return ofile_commit(&out, e);
 }
 
 static void print_summary(const state_t *S)
 {
-    printf("%-14s %10s %12s %9s %9s %9s %7s %5s %4s\n", "setting", "cpu_s", "particle_st",
+    printf("%-14s %10s %12s %9s %9s %9s %7s %5s %4s", "setting", "cpu_s", "particle_st",
            "speedup", "sp(ps)", "max_bin", "goal_r", "front", "fail");
+    for (size_t b = 0; b < S->nbins; b++) printf(" %8s%zu", "err_ke", b);
+    printf("\n");
     for (size_t s = 0; s < S->nset; s++) {
         const tradeoff_summary *u = &S->sum[s];
-        printf("%-14s %10.4g %12.4g %9.3f %9.3f %9.4f %7.3f %5d %4ld\n", S->set[s].name,
+        printf("%-14s %10.4g %12.4g %9.3f %9.3f %9.4f %7.3f %5d %4ld", S->set[s].name,
                u->cpu_mean, u->ps_mean, u->speedup_cpu, u->speedup_ps, u->max_bin_error,
                S->goal_ratio[s], u->pareto, u->failures);
+        for (size_t b = 0; b < S->nbins; b++) {
+            if (S->stratum_cases[s * S->nbins + b] == 0) printf(" %9s", "-");
+            else printf(" %9.4f", S->stratum_error[s * S->nbins + b]);
+        }
+        printf("\n");
     }
 }
 
@@ -705,7 +817,10 @@ static int run(const opts *o, err_t *e)
     S->bin_error = calloc(nb ? nb : 1, sizeof *S->bin_error);
     S->bin_se = calloc(S->nbins * TRADEOFF_NQ + 1, sizeof *S->bin_se);
     S->goal_ratio = calloc(S->nset, sizeof *S->goal_ratio);
-    if (!S->sum || !S->bin_value || !S->bin_error || !S->bin_se || !S->goal_ratio) {
+    S->stratum_error = calloc(S->nset * S->nbins + 1, sizeof *S->stratum_error);
+    S->stratum_cases = calloc(S->nset * S->nbins + 1, sizeof *S->stratum_cases);
+    if (!S->sum || !S->bin_value || !S->bin_error || !S->bin_se || !S->goal_ratio ||
+        !S->stratum_error || !S->stratum_cases) {
         st = err_set(e, ERR_RUNTIME, "out of memory for the summaries");
         goto out;
     }
@@ -735,6 +850,8 @@ out:
     free(S->bin_error);
     free(S->bin_se);
     free(S->goal_ratio);
+    free(S->stratum_error);
+    free(S->stratum_cases);
     free(S);
     return st;
 }
