@@ -58,6 +58,59 @@ check "runs of other cases stay in the cache (a different angle does not evict t
 check "the cached reference gives the same table row" \
   '[ "$(grep "^reference" "$T/out1" | awk "{print \$3}")" = "$(grep "^reference" "$T/out2" | awk "{print \$3}")" ]'
 
+# The high-KE part (issue 14) on the test pile: the 7-monomer aggregate at 20
+# and 100 m/s after one low case (the smallest monomer at 1 m/s, the log
+# midpoint of 0.01-100 m/s); dt04 is not in select.high_settings, adapt is.
+cat > "$T/hi.campaign.conf" <<CONF
+[campaign]
+speed_min = 0.01
+speed_max = 100
+monomer_fraction = 0.5
+CONF
+cat > "$T/hi.tradeoff.conf" <<CONF
+[select]
+porosity_q = 0
+thickness_q = 0
+monomer_q = 0
+aggregate_q = none
+speeds = 1
+common = run.t_end=1e-8
+high_aggregate_q = 1
+high_speeds = 20 100
+high_settings = adapt
+[reference]
+sets = model.dt_factor=0.01 model.eta_factor=0.05 model.dt_adapt=false speed.depart=false
+[stats]
+ke_edges = 1e-30 1e-13 1
+[settings]
+s1 = dt04: model.dt_factor=0.04
+s2 = adapt: model.dt_adapt=true
+CONF
+H=(--config "$T/hi.tradeoff.conf" --collide $C --campaign "$T/hi.campaign.conf"
+   --piles "$T/piles.h5" --projectiles "$T/proj.h5")
+OMP_NUM_THREADS=2 $P "${H[@]}" -o "$T/hi.h5" --table "$T/hi.dat" --macros "$T/hi.tex" \
+  --runs "$T/hi.runs" --cache "$T/hi-ref.h5" > "$T/hi.out" 2>&1
+check "high-KE run: exit 0" '[ $? -eq 0 ]'
+col() { h5dump -y -w 0 -d "$2" -o "$T/col.txt" "$1" > /dev/null && tr -d ',' < "$T/col.txt" | xargs; }
+check "three cases, the last two of the high-KE part ($(col "$T/hi.h5" /cases/high))" \
+  '[ "$(col "$T/hi.h5" /cases/high)" = "0 1 1" ]'
+check "high-KE speeds 20 and 100 m/s, aggregate, top stratum" \
+  '[ "$(col "$T/hi.h5" /cases/speed | cut -d" " -f2-)" = "20 100" ] && [ "$(col "$T/hi.h5" /cases/aggregate)" = "0 1 1" ] && [ "$(col "$T/hi.h5" /cases/bin)" = "0 1 1" ]'
+ke=$(col "$T/hi.h5" /cases/ke)
+check "KE m v^2/2 grows as v^2 between 20 and 100 m/s ($ke)" \
+  'echo $ke | awk "{r = \$3 / \$2; exit !(r > 24.999 && r < 25.001 && \$2 > 1e-13)}"'
+OMP_NUM_THREADS=1 $P "${H[@]}" -o "$T/hi1.h5" --table "$T/hi1.dat" --cache "$T/hi1-ref.h5" > /dev/null 2>&1
+check "the selection and outcomes do not depend on the thread count (/cases, /runs/q, /settings/stratum_error)" \
+  'h5diff -q "$T/hi.h5" "$T/hi1.h5" /cases /cases && h5diff -q "$T/hi.h5" "$T/hi1.h5" /runs/q /runs/q && h5diff -q "$T/hi.h5" "$T/hi1.h5" /settings/stratum_error /settings/stratum_error'
+check "the table has a per-stratum error column for each of the 2 strata" \
+  'grep -q "^# strata 2 first_column 16" "$T/hi.dat" && grep -q " err_ke0 err_ke1$" "$T/hi.dat" && grep -q "^# stratum 1 1e-13 1 J" "$T/hi.dat"'
+check "dt04 ran no high-KE case: '-' in its top stratum; adapt and the default have a number" \
+  'awk "\$2 == \"dt04\" {exit !(\$17 == \"-\" && \$16 != \"-\")}" "$T/hi.dat" && awk "\$2 == \"adapt\" || \$2 == \"default\" {n++; if (\$17 == \"-\" || NF != 17) exit 1} END {exit n != 2}" "$T/hi.dat"'
+check "the runs table marks dt04's high-KE runs not run (status -1), no others" \
+  '[ "$(awk "!/^#/ && \$9 == -1 {printf \"%s:%s \", \$2, \$3}" "$T/hi.runs")" = "dt04:1 dt04:2 " ]'
+check "macros: 2 high-KE collisions, 2 settings run there (default, adapt)" \
+  'grep -q "TradeoffNHighKE}{2}" "$T/hi.tex" && grep -q "TradeoffNHighKESettings}{2}" "$T/hi.tex" && grep -q "TradeoffDefaultTopStratumError}{" "$T/hi.tex"'
+
 # Input errors: exit 2, one line naming the problem.
 err() {
   local what=$1 want=$2; shift 2
@@ -72,6 +125,10 @@ err "unknown engine key in a setting" "setting 'x'" $P "${A[@]}" -o "$T/x.h5" --
 err "engine value out of range" "dt_factor" $P "${A[@]}" -o "$T/x.h5" --set 's1=x: model.dt_factor=-1'
 err "quantile outside [0, 1]" "outside [0, 1]" $P "${A[@]}" -o "$T/x.h5" --set porosity_q=2
 err "no pile small enough" "max_pile_grains" $P "${A[@]}" -o "$T/x.h5" --set max_pile_grains=10
+err "high-KE: an unknown setting name" "select.high_settings: 'nosuch'" $P "${H[@]}" -o "$T/x.h5" --set 'high_settings=adapt nosuch'
+err "high-KE: a speed outside the campaign's range" "select.high_speeds: 500 m/s is outside" $P "${H[@]}" -o "$T/x.h5" --set 'high_speeds=20 500'
+err "high-KE: a quantile outside [0, 1]" "select.high_aggregate_q: 1.5 is outside" $P "${H[@]}" -o "$T/x.h5" --set high_aggregate_q=1.5
+err "high-KE: no pile under its cap" "select.high_max_pile_grains" $P "${H[@]}" -o "$T/x.h5" --set high_max_pile_grains=10
 err "missing library" "nosuch.h5" $P --config "$T/glancing100.tradeoff.conf" --collide $C \
   --campaign "$T/glancing100.campaign.conf" --piles "$T/nosuch.h5" --projectiles "$T/proj.h5" -o "$T/x.h5"
 check "no output after a failed run" '[ ! -e "$T/x.h5" ]'
