@@ -517,13 +517,14 @@ static int tradeoff_ran(const record_t *like, size_t i)
     return like == NULL || like[i].status != TRADEOFF_NOT_RUN;
 }
 
-void tradeoff_bins_like(const tradeoff_case *cases, const record_t *rows, const record_t *like,
-                        size_t n, size_t nbins, double *value)
+/* The bin means over the cases with mask[i] (NULL: every case). */
+static void tradeoff_bins_mask(const tradeoff_case *cases, const record_t *rows, const char *mask,
+                               size_t n, size_t nbins, double *value)
 {
     for (size_t b = 0; b < nbins; b++) {
         double w = 0, sum[TRADEOFF_NQ] = {0};
         for (size_t i = 0; i < n; i++) {
-            if (cases[i].bin != (long)b || !tradeoff_ran(like, i)) continue;
+            if (cases[i].bin != (long)b || (mask && !mask[i])) continue;
             double q[TRADEOFF_NQ];
             tradeoff_q(&rows[i], q);
             for (int k = 0; k < TRADEOFF_NQ; k++) sum[k] += cases[i].weight * q[k];
@@ -534,10 +535,34 @@ void tradeoff_bins_like(const tradeoff_case *cases, const record_t *rows, const 
     }
 }
 
+void tradeoff_bins_like(const tradeoff_case *cases, const record_t *rows, const record_t *like,
+                        size_t n, size_t nbins, double *value)
+{
+    char *mask = like ? malloc(n ? n : 1) : NULL;
+    for (size_t i = 0; mask && i < n; i++) mask[i] = (char)tradeoff_ran(like, i);
+    if (like && mask == NULL) {
+        for (size_t b = 0; b < nbins * TRADEOFF_NQ; b++) value[b] = NAN;
+        return;
+    }
+    tradeoff_bins_mask(cases, rows, mask, n, nbins, value);
+    free(mask);
+}
+
 void tradeoff_bins(const tradeoff_case *cases, const record_t *rows, size_t n, size_t nbins,
                    double *value)
 {
-    tradeoff_bins_like(cases, rows, NULL, n, nbins, value);
+    tradeoff_bins_mask(cases, rows, NULL, n, nbins, value);
+}
+
+/* The cases a setting is compared on: it ran them and the reference ran
+ * them to the end (a reference run stopped by a safety check leaves nothing
+ * to compare with; tradeoff_summary.ref_failed counts them).  malloc'd. */
+static char *tradeoff_compared(const record_t *ref, const record_t *rows, size_t n)
+{
+    char *m = malloc(n ? n : 1);
+    for (size_t i = 0; m && i < n; i++)
+        m[i] = (char)(tradeoff_ran(rows, i) && ref[i].status == 0);
+    return m;
 }
 
 void tradeoff_strata(const double *bin_error, size_t nbins, double *stratum)
@@ -556,9 +581,17 @@ void tradeoff_summarise(const tradeoff_case *cases, const record_t *ref, const r
     memset(s, 0, sizeof *s);
     double w = 0, cr = 0, pr = 0;
     size_t nran = 0;
-    for (size_t i = 0; i < n; i++) nran += tradeoff_ran(rows, i);
+    char *mask = tradeoff_compared(ref, rows, n);
+    if (mask == NULL) {
+        s->max_bin_error = NAN;
+        return;
+    }
     for (size_t i = 0; i < n; i++) {
-        if (!tradeoff_ran(rows, i)) continue;
+        nran += (size_t)mask[i];
+        s->ref_failed += tradeoff_ran(rows, i) && ref[i].status != 0;
+    }
+    for (size_t i = 0; i < n; i++) {
+        if (!mask[i]) continue;
         w += cases[i].weight;
         s->cpu_mean += cases[i].weight * rows[i].cpu_s;
         s->ps_mean += cases[i].weight * rows[i].particle_steps;
@@ -588,13 +621,13 @@ void tradeoff_summarise(const tradeoff_case *cases, const record_t *ref, const r
     if (vr == NULL || vs == NULL) {
         s->max_bin_error = NAN;
     } else {
-        tradeoff_bins_like(cases, ref, rows, n, nbins, vr);
-        tradeoff_bins_like(cases, rows, rows, n, nbins, vs);
+        tradeoff_bins_mask(cases, ref, mask, n, nbins, vr);
+        tradeoff_bins_mask(cases, rows, mask, n, nbins, vs);
         for (size_t b = 0; b < nbins * TRADEOFF_NQ; b++) {
-            /* An empty bin (no case of it that this setting ran) is skipped. */
+            /* An empty bin (no case of it compared) is skipped. */
             int empty = 1;
             for (size_t i = 0; i < n; i++)
-                if (cases[i].bin == (long)(b / TRADEOFF_NQ) && tradeoff_ran(rows, i)) empty = 0;
+                if (cases[i].bin == (long)(b / TRADEOFF_NQ) && mask[i]) empty = 0;
             double d = fabs(vs[b] - vr[b]) / fmax(fabs(vr[b]), floor);
             if (empty) d = 0;
             if (bin_error) bin_error[b] = empty ? NAN : d;
@@ -603,6 +636,7 @@ void tradeoff_summarise(const tradeoff_case *cases, const record_t *ref, const r
     }
     free(vr);
     free(vs);
+    free(mask);
 }
 
 void tradeoff_bin_se(const tradeoff_case *cases, const record_t *ref, size_t n, size_t nbins,
@@ -611,7 +645,7 @@ void tradeoff_bin_se(const tradeoff_case *cases, const record_t *ref, size_t n, 
     for (size_t b = 0; b < nbins; b++) {
         double w = 0, m[TRADEOFF_NQ] = {0}, v[TRADEOFF_NQ] = {0};
         for (size_t i = 0; i < n; i++) {
-            if (cases[i].bin != (long)b) continue;
+            if (cases[i].bin != (long)b || ref[i].status != 0) continue;
             double q[TRADEOFF_NQ];
             tradeoff_q(&ref[i], q);
             for (int k = 0; k < TRADEOFF_NQ; k++) m[k] += cases[i].weight * q[k];
@@ -619,7 +653,7 @@ void tradeoff_bin_se(const tradeoff_case *cases, const record_t *ref, size_t n, 
         }
         for (int k = 0; k < TRADEOFF_NQ; k++) m[k] = w > 0 ? m[k] / w : NAN;
         for (size_t i = 0; i < n; i++) {
-            if (cases[i].bin != (long)b) continue;
+            if (cases[i].bin != (long)b || ref[i].status != 0) continue;
             double q[TRADEOFF_NQ];
             tradeoff_q(&ref[i], q);
             for (int k = 0; k < TRADEOFF_NQ; k++)
@@ -636,14 +670,15 @@ double tradeoff_goal_ratio(const tradeoff_case *cases, const record_t *ref, cons
     size_t nb = nbins * TRADEOFF_NQ;
     double *vr = malloc((nb ? nb : 1) * sizeof *vr), *vs = malloc((nb ? nb : 1) * sizeof *vs);
     double worst = 0;
-    if (vr == NULL || vs == NULL) worst = NAN;
+    char *mask = tradeoff_compared(ref, rows, n);
+    if (vr == NULL || vs == NULL || mask == NULL) worst = NAN;
     else {
-        tradeoff_bins_like(cases, ref, rows, n, nbins, vr);
-        tradeoff_bins_like(cases, rows, rows, n, nbins, vs);
+        tradeoff_bins_mask(cases, ref, mask, n, nbins, vr);
+        tradeoff_bins_mask(cases, rows, mask, n, nbins, vs);
         for (size_t b = 0; b < nb; b++) {
-            int empty = 1;  /* no case of the bin that this setting ran */
+            int empty = 1;  /* no case of the bin compared */
             for (size_t i = 0; i < n; i++)
-                if (cases[i].bin == (long)(b / TRADEOFF_NQ) && tradeoff_ran(rows, i)) empty = 0;
+                if (cases[i].bin == (long)(b / TRADEOFF_NQ) && mask[i]) empty = 0;
             if (empty) continue;
             double tol = fmax(fmax(goal * fabs(vr[b]), se[b]), floor * goal);
             worst = tradeoff_nanmax(worst, fabs(vs[b] - vr[b]) / tol);
@@ -651,6 +686,7 @@ double tradeoff_goal_ratio(const tradeoff_case *cases, const record_t *ref, cons
     }
     free(vr);
     free(vs);
+    free(mask);
     return worst;
 }
 

@@ -151,7 +151,8 @@ typedef struct {
     double mean_abs[TRADEOFF_NQ];    /* 1, mean |q - q_ref| over the collisions */
     double max_abs[TRADEOFF_NQ];     /* 1, largest |q - q_ref| */
     double max_bin_error;            /* 1, largest relative bin error over bins and outcomes */
-    long failures;                   /* 1, runs with status != 0 */
+    long failures;                   /* 1, runs with status != 0 among the cases compared */
+    long ref_failed;                 /* 1, cases it ran left out: the reference run failed */
     int pareto;                      /* 1, on the front of (1/speedup, max_bin_error) */
 } tradeoff_summary;
 
@@ -171,7 +172,10 @@ void tradeoff_bins_like(const tradeoff_case *cases, const record_t *rows, const 
 void tradeoff_strata(const double *bin_error, size_t nbins, double *stratum);
 
 /* Fill a summary of rows (a setting) against ref, over the cases the
- * setting ran (status TRADEOFF_NOT_RUN rows are left out, in both).  bin_error receives
+ * setting ran (status TRADEOFF_NOT_RUN rows are left out, in both) and the
+ * reference ran to the end (a case whose reference run failed is left out
+ * of every comparison and counted in ref_failed: there is nothing to
+ * compare with).  bin_error receives
  * |value - ref| / max(|ref|, floor) per bin and outcome (nbins x NQ). */
 void tradeoff_summarise(const tradeoff_case *cases, const record_t *ref, const record_t *rows,
                         size_t n, size_t nbins, double floor, tradeoff_summary *s,

@@ -271,6 +271,22 @@ int main(void)
     tradeoff_strata(be3, 2, st3);
     CHECK(isnan(st3[0]) && isfinite(st3[1]), "a failure in stratum 0 makes it NaN, not stratum 1");
     s3[0].status = 0;
+    /* The reference run of case 2 failed: case 2 is left out of the
+     * comparison (counted), whatever the setting did there. */
+    r3[2].status = 4;
+    s3[2].status = 4;
+    tradeoff_summarise(c3, r3, s3, 3, 2, 0.01, &u3, be3);
+    tradeoff_strata(be3, 2, st3);
+    CHECK(u3.failures == 0 && u3.ref_failed == 1 && fabs(st3[1] - 0.2) < 1e-9 &&
+              fabs(u3.speedup_ps - 4) < 1e-9,
+          "a failed reference run: the case is left out and counted (stratum 1: %g)", st3[1]);
+    tradeoff_summarise(c3, r3, r3, 3, 2, 0.01, &u3, be3);
+    CHECK(u3.failures == 0 && u3.ref_failed == 1 && u3.max_bin_error == 0,
+          "the reference against itself: no failure, error 0, one case left out");
+    double se3b[2 * TRADEOFF_NQ];
+    tradeoff_bin_se(c3, r3, 3, 2, 100, se3b);
+    CHECK(isfinite(se3b[TRADEOFF_NQ + 1]), "the statistical error leaves the failed reference run out");
+    r3[2].status = s3[2].status = 0;
     c3[0].bin = c3[1].bin = 1;
     tradeoff_summarise(c3, r3, s3, 3, 2, 0.01, &u3, be3);
     tradeoff_strata(be3, 2, st3);

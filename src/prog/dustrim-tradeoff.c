@@ -505,7 +505,10 @@ static int write_table(const char *path, const state_t *S, err_t *e)
                "# cpu: campaign-weighted mean CPU s per collision; err: largest relative error "
                "of a binned statistic\n"
                "# goal_error %g\n"
-               "# idx name cpu_s particle_steps speedup_cpu speedup_ps max_bin_error", S->T.goal_error);
+               "# reference_failed %ld (cases whose reference run a safety check stopped: left "
+               "out of every comparison)\n"
+               "# idx name cpu_s particle_steps speedup_cpu speedup_ps max_bin_error", S->T.goal_error,
+            S->sum[0].ref_failed);
     for (int q = 0; q < TRADEOFF_NQ; q++) fprintf(f, " mean_abs_%s", tradeoff_q_names[q]);
     fprintf(f, " pareto failures goal_ratio");
     for (size_t b = 0; b < S->nbins; b++) fprintf(f, " err_ke%zu", b);
@@ -585,6 +588,7 @@ static void write_strata_macros(FILE *f, const state_t *S)
             hmax = fmax(hmax, S->cases[i].ke);
         }
     fprintf(f, "\\newcommand{\\TradeoffNHighKE}{%zu}\n", nh);
+    fprintf(f, "\\newcommand{\\TradeoffRefFailures}{%ld}\n", S->sum[0].ref_failed);
     tex_num(nh ? hmin : NAN, 2, b, sizeof b);
     fprintf(f, "\\newcommand{\\TradeoffHighKEMin}{%s}\n", b);
     tex_num(nh ? hmax : NAN, 2, b, sizeof b);
@@ -733,6 +737,9 @@ static void print_summary(const state_t *S)
         }
         printf("\n");
     }
+    if (S->sum[0].ref_failed)
+        printf("%ld reference runs stopped by a safety check: those cases are left out of every "
+               "comparison\n", S->sum[0].ref_failed);
 }
 
 static int run(const opts *o, err_t *e)
