@@ -565,6 +565,18 @@ static char *tradeoff_compared(const record_t *ref, const record_t *rows, size_t
     return m;
 }
 
+void tradeoff_bins_compared(const tradeoff_case *cases, const record_t *ref, const record_t *rows,
+                            size_t n, size_t nbins, double *value)
+{
+    char *mask = tradeoff_compared(ref, rows, n);
+    if (mask == NULL) {
+        for (size_t b = 0; b < nbins * TRADEOFF_NQ; b++) value[b] = NAN;
+        return;
+    }
+    tradeoff_bins_mask(cases, rows, mask, n, nbins, value);
+    free(mask);
+}
+
 void tradeoff_strata(const double *bin_error, size_t nbins, double *stratum)
 {
     for (size_t b = 0; b < nbins; b++) {

@@ -166,6 +166,11 @@ void tradeoff_bins(const tradeoff_case *cases, const record_t *rows, size_t n, s
 void tradeoff_bins_like(const tradeoff_case *cases, const record_t *rows, const record_t *like,
                         size_t n, size_t nbins, double *value);
 
+/* The bin means of rows over the cases compared with the reference: those
+ * rows ran and ref ran to the end (as tradeoff_summarise). */
+void tradeoff_bins_compared(const tradeoff_case *cases, const record_t *ref, const record_t *rows,
+                            size_t n, size_t nbins, double *value);
+
 /* The error of each KE stratum (bin): the largest over the outcomes of
  * bin_error (nbins x NQ, from tradeoff_summarise) -> stratum[nbins]; NaN
  * when a run of the stratum failed or when it holds no case. */

@@ -286,6 +286,10 @@ int main(void)
     double se3b[2 * TRADEOFF_NQ];
     tradeoff_bin_se(c3, r3, 3, 2, 100, se3b);
     CHECK(isfinite(se3b[TRADEOFF_NQ + 1]), "the statistical error leaves the failed reference run out");
+    double bv3[2 * TRADEOFF_NQ];
+    tradeoff_bins_compared(c3, r3, s3, 3, 2, bv3);
+    CHECK_CLOSE(bv3[TRADEOFF_NQ + 1], 0.12, 1e-12, 0,
+                "bin means over the cases compared: the failed reference's case left out");
     r3[2].status = s3[2].status = 0;
     c3[0].bin = c3[1].bin = 1;
     tradeoff_summarise(c3, r3, s3, 3, 2, 0.01, &u3, be3);

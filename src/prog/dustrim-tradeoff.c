@@ -338,7 +338,8 @@ static void summarise(state_t *S)
     for (size_t s = 0; s < S->nset; s++) {
         tradeoff_summarise(S->cases, S->rows, S->rows + s * S->n, S->n, S->nbins, S->T.floor,
                            &S->sum[s], S->bin_error + s * nb);
-        tradeoff_bins(S->cases, S->rows + s * S->n, S->n, S->nbins, S->bin_value + s * nb);
+        tradeoff_bins_compared(S->cases, S->rows, S->rows + s * S->n, S->n, S->nbins,
+                               S->bin_value + s * nb);
     }
     tradeoff_bin_se(S->cases, S->rows, S->n, S->nbins, (double)S->C.collisions, S->bin_se);
     for (size_t s = 0; s < S->nset; s++) {
@@ -466,7 +467,8 @@ static int write_h5(const char *path, const state_t *S, const h5io_prov *prov, e
     ERR_TRY_GOTO(st, h5io_write(&f, "/settings/max_abs_error", H5IO_F64, 2, dq, d, "1",
                                 "largest |q - q_ref| over the cases", e), fail);
     ERR_TRY_GOTO(st, h5io_write(&f, "/settings/bin_value", H5IO_F64, 3, db, S->bin_value, "1",
-                                "campaign-weighted mean of q per KE bin", e), fail);
+                                "campaign-weighted mean of q per KE bin over the cases compared "
+                                "(the setting ran them and the reference ran them to the end)", e), fail);
     ERR_TRY_GOTO(st, h5io_write(&f, "/settings/bin_error", H5IO_F64, 3, db, S->bin_error, "1",
                                 "|bin_value - reference| / max(|reference|, floor)", e), fail);
     size_t dse[2] = {nb, TRADEOFF_NQ};
