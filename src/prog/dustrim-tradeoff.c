@@ -568,6 +568,8 @@ static int write_runs(const char *path, const state_t *S, err_t *e)
 /* A number as LaTeX math text: 3.2\times10^{-16}, or plain when 1e-3 <= |x| < 1e4;
  * two significant digits. */
 static const texnum_style tradeoff_tex_style = {"%.2g", 1e-3, 1e4, "%.2g", 0, 0, "\\text{n/a}"};
+/* one significant digit (the KE edges) */
+static const texnum_style tradeoff_tex_style1 = {"%.1g", 1e-3, 1e4, "%.1g", 0, 0, "\\text{n/a}"};
 
 /* The high-KE part and the per-stratum errors (issue 14). */
 static void write_strata_macros(FILE *f, const state_t *S)
@@ -583,9 +585,9 @@ static void write_strata_macros(FILE *f, const state_t *S)
         }
     fprintf(f, "\\newcommand{\\TradeoffNHighKE}{%zu}\n", nh);
     fprintf(f, "\\newcommand{\\TradeoffRefFailures}{%ld}\n", S->sum[0].ref_failed);
-    tex_num(nh ? hmin : NAN, 2, b, sizeof b);
+    texnum_format(b, sizeof b, nh ? hmin : NAN, &tradeoff_tex_style);
     fprintf(f, "\\newcommand{\\TradeoffHighKEMin}{%s}\n", b);
-    tex_num(nh ? hmax : NAN, 2, b, sizeof b);
+    texnum_format(b, sizeof b, nh ? hmax : NAN, &tradeoff_tex_style);
     fprintf(f, "\\newcommand{\\TradeoffHighKEMax}{%s}\n", b);
     size_t nsel = 0;
     for (size_t s = 1; s < S->nset; s++) nsel += tradeoff_high_runs(&S->T, S->set[s].name);
@@ -598,8 +600,8 @@ static void write_strata_macros(FILE *f, const state_t *S)
         if (S->stratum_cases[S->nbins + k] == 0) continue;
         top = (long)k;
         tradeoff_percent_text(S->stratum_error[S->nbins + k], pct, sizeof pct);
-        tex_num(S->edges[k], 1, b, sizeof b);
-        tex_num(S->edges[k + 1], 1, c, sizeof c);
+        texnum_format(b, sizeof b, S->edges[k], &tradeoff_tex_style1);
+        texnum_format(c, sizeof c, S->edges[k + 1], &tradeoff_tex_style1);
         fprintf(f, "%s%s\\,\\%% ($%s$--$%s$~J)", first ? "" : ", ", pct, b, c);
         first = 0;
     }
@@ -607,9 +609,9 @@ static void write_strata_macros(FILE *f, const state_t *S)
     /* The highest stratum holding a case of the reference. */
     for (size_t k = 0; k < S->nbins; k++)
         if (S->stratum_cases[k]) top = (long)k;
-    tex_num(top >= 0 ? S->edges[top] : NAN, 1, b, sizeof b);
+    texnum_format(b, sizeof b, top >= 0 ? S->edges[top] : NAN, &tradeoff_tex_style1);
     fprintf(f, "\\newcommand{\\TradeoffTopStratumLow}{%s}\n", b);
-    tex_num(top >= 0 ? S->edges[top + 1] : NAN, 1, b, sizeof b);
+    texnum_format(b, sizeof b, top >= 0 ? S->edges[top + 1] : NAN, &tradeoff_tex_style1);
     fprintf(f, "\\newcommand{\\TradeoffTopStratumHigh}{%s}\n", b);
     tradeoff_percent_text(top >= 0 ? S->stratum_error[S->nbins + (size_t)top] : NAN, pct,
                           sizeof pct);
