@@ -371,10 +371,10 @@ if mount -t tmpfs -o size=16k tmpfs "$FULL" 2> /dev/null; then
   # the tradeoff's reference cache elsewhere, so that its own output meets the full disk
   full "tradeoff" "t\.h5: write failed: $NOSPC" -- $B/dustrim-tradeoff --config $SM/tradeoff.conf \
     --collide $SM/collide.conf --campaign $SM/campaign.conf --piles "$IN/piles.h5" --projectiles "$IN/proj.h5" \
-    --set max_pile_grains=5000 -o "$FULL/t.h5" --table "$FULL/t.dat" --macros "$FULL/t.tex" --cache "$IN/tcache.h5"
+    --set max_pile_grains=5000 --set high_aggregate_q=none -o "$FULL/t.h5" --table "$FULL/t.dat" --macros "$FULL/t.tex" --cache "$IN/tcache.h5"
   full "tradeoff, its reference cache" "tc\.h5: write failed: $NOSPC" -- $B/dustrim-tradeoff --config $SM/tradeoff.conf \
     --collide $SM/collide.conf --campaign $SM/campaign.conf --piles "$IN/piles.h5" --projectiles "$IN/proj.h5" \
-    --set max_pile_grains=5000 -o "$IN/t-ok.h5" --cache "$FULL/tc.h5"
+    --set max_pile_grains=5000 --set high_aggregate_q=none -o "$IN/t-ok.h5" --cache "$FULL/tc.h5"
   [ ! -e "$IN/t-ok.h5" ] && ok "full disk, tradeoff: no output after its cache failed" ||
     bad "full disk, tradeoff: output left after its cache failed"
   # libpng's own "Write Error" (exit 1) was all a full disk gave

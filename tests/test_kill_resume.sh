@@ -162,7 +162,8 @@ COLLIDE=(--config pipeline/config/smoke/collide.conf --piles "$T/piles.h5" --pil
 kill_at collide same_collision "0.2 0.6 1.1" -- $B/dustrim-collide "${COLLIDE[@]}" --frames 6 -o @OUT@
 SM=pipeline/config/smoke
 TRADEOFF=(--config $SM/tradeoff.conf --collide $SM/collide.conf --campaign $SM/campaign.conf
-          --piles "$T/piles.h5" --projectiles "$T/proj.h5" --set "common=run.t_end=5e-8 model.dt_retries=0")
+          --piles "$T/piles.h5" --projectiles "$T/proj.h5" --set "common=run.t_end=5e-8 model.dt_retries=0"
+          --set high_aggregate_q=none) # the high-KE part: test_tradeoff_cli.sh
 kill_at tradeoff same_tradeoff "0.2 0.6 1.2" -- $B/dustrim-tradeoff "${TRADEOFF[@]}" -o @OUT@ \
   --table @OUT@.dat --macros @OUT@.tex --cache @OUT@.cache
 check "tradeoff: the reference cache after the kills equals an uninterrupted run's (cpu_s aside)" \
