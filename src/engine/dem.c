@@ -1352,6 +1352,23 @@ int dem_step(dem_t *d, err_t *e)
     return ERR_OK;
 }
 
+/* One contact's share of dem_live_contact_time: q = m^4 / (R^2 v^2) at its
+ * energy-equivalent speed (in contact: v^2 = v_n^2 + 2 U_el / m, U_el =
+ * (8/15) M sqrt(R) delta^(5/2), Hertz; apart: the closing speed), INFINITY
+ * when it neither touches nor closes in.  vr = (v_i - v_j).(x_i - x_j), e2
+ * = |x_i - x_j|^2. */
+static inline double live_q(double vr, double e2, double rred, double mred, double delta,
+                            int touching, double M)
+{
+    double v2;
+    if (touching && delta > 0.0)
+        v2 = vr * vr / e2 + 16.0 / 15.0 * M * sqrt(rred * delta) * delta * delta / mred;
+    else if (vr < 0.0) v2 = vr * vr / e2;
+    else return INFINITY;
+    if (!(v2 > 0.0)) return INFINITY;
+    return mred * mred * mred * mred / (rred * rred * v2);
+}
+
 double dem_live_contact_time(const dem_t *d)
 {
     /* t_c = C (m^2 / (R M^2 v))^(1/5) is shortest where q = m^4 / (R^2 v^2) is
@@ -1367,17 +1384,8 @@ double dem_live_contact_time(const dem_t *d)
                ez = DEM_Z(d, i) - DEM_Z(d, j);
         double vr = (DEM_VX(d, i) - DEM_VX(d, j)) * ex + (DEM_VY(d, i) - DEM_VY(d, j)) * ey +
                     (DEM_VZ(d, i) - DEM_VZ(d, j)) * ez;
-        const double rred = d->prred[k], mred = d->pmred[k], delta = d->pdelta[c][k];
-        double v2;
-        if (d->pact[k] && delta > 0.0) {
-            /* 2 U_el / m with U_el = (8/15) M sqrt(R) delta^(5/2) (Hertz) */
-            v2 = vr * vr / (ex * ex + ey * ey + ez * ez) +
-                 16.0 / 15.0 * M * sqrt(rred * delta) * delta * delta / mred;
-        } else if (vr < 0.0) {
-            v2 = vr * vr / (ex * ex + ey * ey + ez * ez); /* closing in */
-        } else continue;
-        if (!(v2 > 0.0)) continue;
-        double q = mred * mred * mred * mred / (rred * rred * v2);
+        double q = live_q(vr, ex * ex + ey * ey + ez * ez, d->prred[k], d->pmred[k],
+                          d->pdelta[c][k], d->pact[k], M);
         if (q < qmin) qmin = q;
     }
     if (d->par.wall) {
@@ -1387,15 +1395,8 @@ double dem_live_contact_time(const dem_t *d)
             if ((fz && fz[p]) || !d->wnear[p]) continue;
             double ex = DEM_X(d, p) - w[0], ey = DEM_Y(d, p) - w[1], ez = DEM_Z(d, p) - w[2];
             double vr = DEM_VX(d, p) * ex + DEM_VY(d, p) * ey + DEM_VZ(d, p) * ez;
-            const double rred = DEM_WRRED(d, p), m = DEM_M(d, p), delta = d->wd[c][p];
-            double v2;
-            if ((d->wact[p] & 1) && delta > 0.0)
-                v2 = vr * vr / (ex * ex + ey * ey + ez * ez) +
-                     16.0 / 15.0 * M * sqrt(rred * delta) * delta * delta / m;
-            else if (vr < 0.0) v2 = vr * vr / (ex * ex + ey * ey + ez * ez);
-            else continue;
-            if (!(v2 > 0.0)) continue;
-            double q = m * m * m * m / (rred * rred * v2);
+            double q = live_q(vr, ex * ex + ey * ey + ez * ez, DEM_WRRED(d, p), DEM_M(d, p),
+                              d->wd[c][p], d->wact[p] & 1, M);
             if (q < qmin) qmin = q;
         }
     }
@@ -1450,7 +1451,19 @@ void dem_diag(const dem_t *d, dem_diag_t *g)
 /* Departed material (dem.h).  Union-find (unionfind.h) over the active
  * contacts, the wall node n standing for the chondrule; roots are visited in
  * grain order, so the result does not depend on threads. */
-enum { DEP_M, DEP_MX, DEP_MY, DEP_MZ, DEP_PX, DEP_PY, DEP_PZ, DEP_NSUM };
+/* Kinetic energy of grain p, translation and spin (J). */
+static inline double grain_ekin(const dem_t *d, size_t p)
+{
+    double v2 = DEM_VX(d, p) * DEM_VX(d, p) + DEM_VY(d, p) * DEM_VY(d, p) +
+                DEM_VZ(d, p) * DEM_VZ(d, p);
+    double w2 = DEM_WX(d, p) * DEM_WX(d, p) + DEM_WY(d, p) * DEM_WY(d, p) +
+                DEM_WZ(d, p) * DEM_WZ(d, p);
+    return 0.5 * DEM_M(d, p) * v2 + 0.5 * w2 / DEM_INVI(d, p);
+}
+
+/* per root: mass, mass x position, momentum, and (dem_departure_clear) the
+ * piece's bounding radius about its centre of mass (kg, kg m, kg m/s, m) */
+enum { DEP_M, DEP_MX, DEP_MY, DEP_MZ, DEP_PX, DEP_PY, DEP_PZ, DEP_B, DEP_NSUM };
 enum { DEP_WALL = 1, DEP_NEAR = 2, DEP_AWAY = 4 };
 
 int dem_departed(dem_t *d, double *ekin_away, size_t *n_away, err_t *e)
@@ -1515,11 +1528,7 @@ int dem_departed(dem_t *d, double *ekin_away, size_t *n_away, err_t *e)
         d->away[p] = (uint8_t)((d->dep_flag[root[p]] & DEP_AWAY) != 0);
         if (!d->away[p]) continue;
         (*n_away)++;
-        double v2 = DEM_VX(d, p) * DEM_VX(d, p) + DEM_VY(d, p) * DEM_VY(d, p) +
-                    DEM_VZ(d, p) * DEM_VZ(d, p);
-        double w2 = DEM_WX(d, p) * DEM_WX(d, p) + DEM_WY(d, p) * DEM_WY(d, p) +
-                    DEM_WZ(d, p) * DEM_WZ(d, p);
-        *ekin_away += 0.5 * DEM_M(d, p) * v2 + 0.5 * w2 / DEM_INVI(d, p);
+        *ekin_away += grain_ekin(d, p);
     }
     return ERR_OK;
 }
@@ -1541,21 +1550,27 @@ int dem_departure_clear(dem_t *d, double t_left, int64_t *blocker)
     *blocker = -1;
     if (!d->away) return 1;
     const size_t n = d->n;
+    int32_t *const root = d->dep_root;
+    uint8_t *const flag = d->dep_flag;
+    double *const sum = d->dep_sum;
+    /* each flagged piece's bounding radius about its centre of mass */
+    for (size_t p = 0; p < n; p++)
+        if (d->away[p]) sum[DEP_NSUM * (size_t)root[p] + DEP_B] = 0.0;
+    for (size_t p = 0; p < n; p++) {
+        if (!d->away[p]) continue;
+        double *S = sum + DEP_NSUM * (size_t)root[p];
+        double ex = DEM_X(d, p) - S[DEP_MX] / S[DEP_M], ey = DEM_Y(d, p) - S[DEP_MY] / S[DEP_M],
+               ez = DEM_Z(d, p) - S[DEP_MZ] / S[DEP_M];
+        double q = sqrt(ex * ex + ey * ey + ez * ez) + DEM_R(d, p);
+        if (q > S[DEP_B]) S[DEP_B] = q;
+    }
     int clear = 1;
     for (size_t r = 0; r < n; r++) {
-        if ((size_t)d->dep_root[r] != r || !(d->dep_flag[r] & DEP_AWAY)) continue;
-        const double *S = d->dep_sum + DEP_NSUM * r;
+        if ((size_t)root[r] != r || !(flag[r] & DEP_AWAY)) continue;
+        const double *S = sum + DEP_NSUM * r;
         double x[3] = {S[DEP_MX] / S[DEP_M], S[DEP_MY] / S[DEP_M], S[DEP_MZ] / S[DEP_M]};
         double v[3] = {S[DEP_PX] / S[DEP_M], S[DEP_PY] / S[DEP_M], S[DEP_PZ] / S[DEP_M]};
-        /* the piece's bounding radius about its centre of mass, with the skin */
-        double b = 0.0;
-        for (size_t p = 0; p < n; p++) {
-            if ((size_t)d->dep_root[p] != r) continue;
-            double ex = DEM_X(d, p) - x[0], ey = DEM_Y(d, p) - x[1], ez = DEM_Z(d, p) - x[2];
-            double q = sqrt(ex * ex + ey * ey + ez * ez) + DEM_R(d, p);
-            if (q > b) b = q;
-        }
-        b += d->par.skin;
+        const double b = S[DEP_B] + d->par.skin; /* with the skin */
         int hit = 0;
         int64_t who = -1;
         if (d->par.wall) {
@@ -1563,9 +1578,11 @@ int dem_departure_clear(dem_t *d, double t_left, int64_t *blocker)
             if (dep_closest2(x, v, t_left, d->par.wall_center) < R * R) hit = 1;
         }
         /* each other grain on its own straight line: the relative path (a
-         * faster grain behind catches the piece up) */
+         * faster grain behind catches the piece up); a piece unflagged above
+         * is in the way like any other grain */
         for (size_t p = 0; p < n && !hit; p++) {
-            if (d->away[p] || (d->ghost && d->ghost[d->id[p]])) continue; /* ghosts are gone */
+            if ((flag[root[p]] & DEP_AWAY) || (d->ghost && d->ghost[d->id[p]]))
+                continue; /* flagged pieces fly on, ghosts are gone */
             double q[3] = {DEM_X(d, p), DEM_Y(d, p), DEM_Z(d, p)}, R = b + DEM_R(d, p);
             double u[3] = {v[0] - DEM_VX(d, p), v[1] - DEM_VY(d, p), v[2] - DEM_VZ(d, p)};
             if (dep_closest2(x, u, t_left, q) < R * R) hit = 1, who = d->id[p];
@@ -1573,10 +1590,9 @@ int dem_departure_clear(dem_t *d, double t_left, int64_t *blocker)
         if (!hit) continue;
         clear = 0;
         if (*blocker < 0) *blocker = who;
-        d->dep_flag[r] &= (uint8_t)~DEP_AWAY;
-        for (size_t p = 0; p < n; p++)
-            if ((size_t)d->dep_root[p] == r) d->away[p] = 0;
+        flag[r] &= (uint8_t)~DEP_AWAY;
     }
+    for (size_t p = 0; p < n; p++) d->away[p] = (uint8_t)((flag[root[p]] & DEP_AWAY) != 0);
     return clear;
 }
 
@@ -1629,11 +1645,7 @@ int dem_depart(dem_t *d, double t_left, size_t *removed, err_t *e)
             q[0] = f * DEM_VX(d, p), q[1] = f * DEM_VY(d, p), q[2] = f * DEM_VZ(d, p);
             q[3] = DEM_WX(d, p), q[4] = DEM_WY(d, p), q[5] = DEM_WZ(d, p);
             q[6] = path * v[0], q[7] = path * v[1], q[8] = path * v[2];
-            double v2 = DEM_VX(d, p) * DEM_VX(d, p) + DEM_VY(d, p) * DEM_VY(d, p) +
-                        DEM_VZ(d, p) * DEM_VZ(d, p);
-            double w2 = DEM_WX(d, p) * DEM_WX(d, p) + DEM_WY(d, p) * DEM_WY(d, p) +
-                        DEM_WZ(d, p) * DEM_WZ(d, p);
-            d->diss[DEM_DISS_DEPART] += 0.5 * DEM_M(d, p) * v2 + 0.5 * w2 / DEM_INVI(d, p);
+            d->diss[DEM_DISS_DEPART] += grain_ekin(d, p);
             put_at_rest(d, p);
             if (!fz[p]) d->nactive--, d->na_dead++;
             fz[p] = DEM_PINNED;
