@@ -4,7 +4,8 @@
 # The text (paper/paper.tex, paper/intro-method.tex, paper/refs.bib) holds no
 # number of its own: every number is a LaTeX macro written by a stage
 # (stats-macros.tex by stats, forest-macros.tex by forest, mlclaims-macros.tex by
-# mlclaims, tradeoff-macros.tex by tradeoff) or by
+# mlclaims, tradeoff-macros.tex by tradeoff, sensitivity-macros.tex by
+# sensitivity) or by
 # dustrim-summary (libraries, material, engine settings, campaign cost), and
 # every figure is a PDF of figures/RUN/.  The macro files are joined into
 # paper/RUN/numbers.tex; pdflatex and bibtex then build paper/RUN/paper.pdf in
@@ -24,7 +25,7 @@ $(DATA)/summary-macros.tex: $(BIN)/dustrim-summary $(DATA)/piles.h5 $(DATA)/proj
 PAPER_DIR ?= paper/$(RUN)
 PAPER_MACROS := $(DATA)/summary-macros.tex $(DATA)/stats-macros.tex $(DATA)/forest-macros.tex \
                 $(DATA)/learning-macros.tex $(DATA)/mlclaims-macros.tex \
-                $(DATA)/tradeoff-macros.tex
+                $(DATA)/tradeoff-macros.tex $(DATA)/sensitivity-macros.tex
 $(PAPER_DIR)/numbers.tex: $(PAPER_MACROS)
 	@mkdir -p $(@D)
 	cat $^ > $@.tmp && mv $@.tmp $@
@@ -65,6 +66,6 @@ STAGE_MK := $(notdir $(lastword $(MAKEFILE_LIST)))
 STAGES += summary
 STAGE_ROW_summary := $(STAGE_MK) | - | dustrim-summary | - | pile agg stats | collide.conf campaign.conf material stats.conf
 STAGES += numbers
-STAGE_ROW_numbers := $(STAGE_MK) | - | - | numbers.tex | summary stats forest mlclaims tradeoff | -
+STAGE_ROW_numbers := $(STAGE_MK) | - | - | numbers.tex | summary stats forest mlclaims tradeoff sensitivity | -
 STAGES += paper
 STAGE_ROW_paper := $(STAGE_MK) | - | - | pdflatex | numbers forest grow render figures tradeoff | -

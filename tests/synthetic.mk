@@ -19,6 +19,7 @@ STATS_SYNTHETIC ?= 0
 ifeq ($(STATS_SYNTHETIC),1)
 STATS_INPUT := $(DATA)/synthetic/done.stamp
 STATS_ARGS := $(DATA)/synthetic
+STATS_SENS :=
 $(DATA)/synthetic/done.stamp: $(BIN)/dustrim-synth-shards $(CONF)/stats.conf
 	@mkdir -p $(@D)
 	$(STAGE) "$^" "$@" -- bash -c 'rm -f $(@D)/shard-*.h5 && \

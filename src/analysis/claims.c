@@ -223,6 +223,23 @@ static void claims_row_of(size_t k, size_t *c, size_t *rd)
     *c = *rd = 0;   /* not reached for k < claims_nrows() */
 }
 
+void claims_row_which(size_t k, const claims_def **d, const claims_reading **rd)
+{
+    size_t c, ri;
+    claims_row_of(k, &c, &ri);
+    *d = &claims_defs[c];
+    *rd = &claims_readings[ri];
+}
+
+double claims_stat_on(const stats_params *p, const claims_def *d, const claims_reading *rd,
+                      const record_t *const *row, const double *w, size_t n)
+{
+    claims_sample s = {row, w, n, p, rd};
+    return n ? d->stat(&s) : NAN;
+}
+
+int claims_log_scale(const claims_def *d) { return strcmp(d->units, "J") == 0; }
+
 size_t claims_nrows(void)
 {
     size_t n = claims_ndefs;
@@ -390,6 +407,12 @@ static const char *claims_test_name(claims_test t)
 int claims_write_table(const claims_row *r, size_t n, const char *label, const char *path,
                        err_t *e)
 {
+    return claims_write_table_cols(r, n, label, path, NULL, e);
+}
+
+int claims_write_table_cols(const claims_row *r, size_t n, const char *label, const char *path,
+                            const claims_cols *x, err_t *e)
+{
     FILE *f;
     ofile_t of;
     ERR_TRY(stats_text_open(&of, path, &f, e));
@@ -398,6 +421,8 @@ int claims_write_table(const claims_row *r, size_t n, const char *label, const c
                "9 paper  10 test (equal: paper inside our interval; above/below: our interval "
                "beyond the paper's bound)  11 verdict  12 n_needed  13 reading "
                "(docs/outcomes.md)\n");
+    for (size_t j = 0; x && j < x->ncol; j++)
+        fprintf(f, "# %zu %s: %s\n", 14 + j, x->name[j], x->doc[j]);
     int alt = 0;
     for (size_t c = 0; c < n; c++) {
         alt |= r[c].reading->name[0] != 0;
@@ -420,7 +445,9 @@ int claims_write_table(const claims_row *r, size_t n, const char *label, const c
         claims_put(f, r[c].def->paper);
         fprintf(f, " %s %s", claims_test_name(r[c].def->test), r[c].verdict);
         claims_put(f, r[c].n_needed);
-        fprintf(f, " %s\n", r[c].reading->name[0] ? r[c].reading->name : "default");
+        fprintf(f, " %s", r[c].reading->name[0] ? r[c].reading->name : "default");
+        for (size_t j = 0; x && j < x->ncol; j++) fprintf(f, " %s", x->cell[c * x->ncol + j]);
+        fprintf(f, "\n");
     }
     return stats_text_commit(&of, e);
 }
@@ -456,6 +483,12 @@ void claims_write_macros(const claims_row *r, size_t n, FILE *f)
 }
 
 void claims_write_macros_set(const claims_row *r, size_t n, const char *set, FILE *f)
+{
+    claims_write_macros_cols(r, n, set, NULL, f);
+}
+
+void claims_write_macros_cols(const claims_row *r, size_t n, const char *set,
+                              const claims_cols *x, FILE *f)
 {
     size_t agree = 0, disagree = 0, untest = 0, depends = 0;
     for (size_t c = 0; c < n; c++) {
@@ -503,6 +536,13 @@ void claims_write_macros_set(const claims_row *r, size_t n, const char *set, FIL
             fprintf(f, "\\newline {\\scriptsize ");
             claims_tex_text(f, r[k].reading->label);
             fprintf(f, ": %s}", r[k].verdict);
+        }
+        for (size_t j = 0; x && x->tex && j < x->ncol; j++) {
+            fprintf(f, " & %s", x->tex[c * x->ncol + j]);
+            for (size_t k = 0; k < n; k++) {   /* under the other readings, as the verdict */
+                if (r[k].def != d || !r[k].reading->name[0]) continue;
+                fprintf(f, "\\newline {\\scriptsize %s}", x->tex[k * x->ncol + j]);
+            }
         }
         fprintf(f, " \\\\\n");
     }

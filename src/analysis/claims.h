@@ -115,10 +115,40 @@ void claims_wilson(double p, double n, double *lo, double *hi);
  * an untestable one), by the rules above. */
 void claims_judge(const stats_params *p, claims_row *r);
 
+/* The claim and reading of row k of claims_evaluate's output (k < claims_nrows()). */
+void claims_row_which(size_t k, const claims_def **d, const claims_reading **rd);
+
+/* A claim's statistic under a reading on n rows with weights w (the rows
+ * are taken as given: no status or KE-range selection); NaN for n = 0 or
+ * where the statistic is undefined.  For the sensitivity stage, which
+ * evaluates the claims' own statistics on other collisions than the
+ * campaign's (src/analysis/sensitivity.h). */
+double claims_stat_on(const stats_params *p, const claims_def *d, const claims_reading *rd,
+                      const record_t *const *row, const double *w, size_t n);
+
+/* 1 when the claim's statistic is an energy (units J: positive, spanning
+ * decades), whose changes are measured as ratios, not differences. */
+int claims_log_scale(const claims_def *d);
+
+/* Extra columns after claims.dat's 13 (the sensitivity stage's survival
+ * per variant): names and one-line docs for the header, one word per row
+ * and column for the table, and LaTeX text per row and column for the
+ * paper's claims table (tex may be NULL: no extra cells there). */
+typedef struct {
+    size_t ncol;
+    const char *const *name;   /* ncol */
+    const char *const *doc;    /* ncol */
+    const char *const *cell;   /* nrows x ncol, row-major, no blanks */
+    const char *const *tex;    /* nrows x ncol, or NULL */
+} claims_cols;
+
 /* tables/claims.dat (and any table of claims rows: the header lists the
  * rows' claims, and the readings when some row has another one) */
 int claims_write_table(const claims_row *r, size_t n, const char *label, const char *path,
                        err_t *e);
+/* The same with extra columns 14.. (x NULL: none). */
+int claims_write_table_cols(const claims_row *r, size_t n, const char *label, const char *path,
+                            const claims_cols *x, err_t *e);
 
 /* The claims' macros (appended to the stats macros): per row
  * \Claim<Id>{Ours,Lo,Hi,N,Verdict} (alternative readings: <Id><Reading>),
@@ -130,5 +160,9 @@ void claims_write_macros(const claims_row *r, size_t n, FILE *f);
 /* The same with another stem than "Claims" for the counts and the table
  * body (\<set>Agree, ..., \<set>TableRows), for a second table of claims. */
 void claims_write_macros_set(const claims_row *r, size_t n, const char *set, FILE *f);
+/* The same with the extra columns' LaTeX cells after the verdict in every
+ * line of the table body (x NULL or x->tex NULL: none). */
+void claims_write_macros_cols(const claims_row *r, size_t n, const char *set,
+                              const claims_cols *x, FILE *f);
 
 #endif

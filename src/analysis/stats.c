@@ -56,6 +56,10 @@ static const conf_key stats_keys[] = {
      "run seed of the claims' bootstrap streams"},
     {"claims", "min_n", CONF_INT, "1", "10", 1, 1e6, NULL, P(claims_min_n),
      "a claim whose KE range holds fewer collisions is untestable"},
+    {"claims", "sensitivity_min_n", CONF_INT, "1", "4", 2, 1e6, NULL, P(claims_sens_min_n),
+     "the sensitivity stage's reference cases in a claim's KE range needed to measure how a "
+     "model change shifts its statistic (fewer: unmeasured; docs/analysis.md, \"Model "
+     "sensitivity\")"},
     {"merge", "expected", CONF_INT, "1", "0", 0, 1e12, NULL, P(expected),
      "campaign size: indices 0 .. expected-1 are expected; 0 = unknown (gaps between the "
      "smallest and largest index are reported)"},

@@ -47,6 +47,7 @@ typedef struct {
     long claims_bootstrap;       /* 1, bootstrap resamples per claim */
     long claims_seed;            /* 1, seed of the bootstrap streams */
     long claims_min_n;           /* 1, fewer collisions in a claim's range: untestable */
+    long claims_sens_min_n;      /* 1, fewer sensitivity cases in a claim's range: unmeasured */
     /* [population] */
     char population[CONF_STR_MAX]; /* "log", "uniform" or "design" (design.h) */
     /* [merge] */

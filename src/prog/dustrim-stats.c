@@ -18,6 +18,7 @@
 #include "cli.h"
 #include "h5io.h"
 #include "record.h"
+#include "sensitivity.h"
 #include "stats.h"
 
 static const char *const PROG = "dustrim-stats";
@@ -143,12 +144,14 @@ static int cmp_str(const void *a, const void *b)
 typedef struct {
     const claims_row *rows;
     size_t n;
+    const sensitivity_runs *sens;    /* NULL: no --sensitivity */
+    const sensitivity_cell *cells;   /* n x sens->nvar */
 } claims_out;
 
 static void claims_hook(void *ctx, FILE *f)
 {
     const claims_out *c = ctx;
-    claims_write_macros(c->rows, c->n, f);
+    sensitivity_write_macros(c->rows, c->n, c->sens, c->cells, f);
 }
 
 static int expand(const char **args, int nargs, char ***paths, size_t *np, err_t *e)
@@ -201,6 +204,7 @@ static int stats_main(int argc, char **argv, const char **inputs)
     err_t e = CLI_ERR(PROG);
     cli_sets sets = {0};
     const char *conf = NULL, *out = NULL, *tables = NULL, *summary = NULL, *macros = NULL;
+    const char *sens_path = NULL;
     int allow_mixed = 0;
     int act = CLI_RUN;
     const cli_opt opts[] = {
@@ -217,6 +221,9 @@ static int stats_main(int argc, char **argv, const char **inputs)
          .help = "FILE\tsummary (default: stats-summary.txt beside FILE)"},
         {"--macros", CLI_STR, &macros,
          .help = "FILE\tLaTeX macros (default: stats-macros.tex beside FILE)"},
+        {"--sensitivity", CLI_STR, &sens_path,
+         .help = "FILE\tsensitivity.h5 (dustrim-sensitivity): which claims survive\n"
+                 "each model variant (claims.dat columns 14..)"},
         CLI_END,
     };
     cli_pos pos = {inputs, 0, 0};
@@ -378,15 +385,59 @@ static int stats_main(int argc, char **argv, const char **inputs)
     /* The paper's claims, tested: tables/claims.dat (staged with the other
      * tables) and their macros. */
     claims_row claims[CLAIMS_MAX];
-    claims_out co = {claims, claims_nrows()};
+    claims_out co = {claims, claims_nrows(), NULL, NULL};
+    sensitivity_runs sens;
+    sensitivity_init(&sens);
+    sensitivity_cell *cells = NULL;
+    const char **cname = NULL, **cdoc = NULL;
+    char (*cword)[32] = NULL;
+    const char **cptr = NULL;
     if (st == ERR_OK) st = claims_evaluate(&p, all, nrows, claims, &e);
+    if (st == ERR_OK && sens_path) {
+        /* Model sensitivity (issue 13): the survival of every claims row
+         * under each variant, as claims.dat's columns 14.. */
+        st = sensitivity_read(sens_path, &sens, &e);
+        size_t nc = co.n * sens.nvar;
+        if (st == ERR_OK) {
+            cells = calloc(nc + 1, sizeof *cells);
+            cname = calloc(sens.nvar + 1, sizeof *cname);
+            cdoc = calloc(sens.nvar + 1, sizeof *cdoc);
+            cword = calloc(nc + 1, sizeof *cword);
+            cptr = calloc(nc + 1, sizeof *cptr);
+            if (!cells || !cname || !cdoc || !cword || !cptr)
+                st = err_set(&e, ERR_RUNTIME, "out of memory for the sensitivity");
+        }
+        if (st == ERR_OK) st = sensitivity_evaluate(&p, claims, co.n, &sens, cells, &e);
+        if (st == ERR_OK) {
+            co.sens = &sens;
+            co.cells = cells;
+            for (size_t v = 0; v < sens.nvar; v++) {
+                cname[v] = sens.name[v];
+                cdoc[v] = "survival under this variant (holds, flips:<verdict>, unmeasured; "
+                          "docs/analysis.md, \"Model sensitivity\")";
+            }
+            for (size_t i = 0; i < nc; i++)
+                cptr[i] = sensitivity_word(&cells[i], cword[i], sizeof cword[i]);
+        }
+    }
     if (st == ERR_OK) {
         char cpath[H5IO_PATH_MAX + 32];
+        claims_cols x = {sens.nvar, cname, cdoc, cptr, NULL};
         snprintf(cpath, sizeof cpath, "%s/claims.dat", tstage);
-        st = claims_write_table(claims, co.n, label, cpath, &e);
+        st = claims_write_table_cols(claims, co.n, label, cpath, sens.nvar ? &x : NULL, &e);
+        snprintf(cpath, sizeof cpath, "%s/claims-sensitivity.dat", tstage);
+        if (st == ERR_OK)
+            st = sensitivity_write_table(claims, co.n, &sens, cells, p.claims_sens_min_n, label,
+                                         cpath, &e);
     }
     if (st == ERR_OK) st = stats_write_macros(&p, &sum, synthetic, claims_hook, &co, macros, &e);
     if (tstage[0]) st = move_tables(tstage, tables, st, &e);
+    sensitivity_free(&sens);
+    free(cells);
+    free(cname);
+    free(cdoc);
+    free(cword);
+    free(cptr);
     /* A later output failed: take back outcomes.h5, so that a stage that
      * failed does not leave its main output looking finished. */
     if (st != ERR_OK && wrote_outcomes) unlink(out);
