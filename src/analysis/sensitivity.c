@@ -104,10 +104,10 @@ void sensitivity_apply(const stats_params *p, const claims_row *r, double d, dou
         y = exp(y);
         ylo = exp(ylo);
         yhi = exp(yhi);
-    } else if (r->def->share) {   /* a share stays a share */
-        y = fmin(1, fmax(0, y));
-        ylo = fmin(1, fmax(0, ylo));
-        yhi = fmin(1, fmax(0, yhi));
+    } else if (r->def->share) {   /* a share stays a share (NaN stays NaN: fmax drops it) */
+        y = isnan(y) ? y : fmin(1, fmax(0, y));
+        ylo = isnan(ylo) ? ylo : fmin(1, fmax(0, ylo));
+        yhi = isnan(yhi) ? yhi : fmin(1, fmax(0, yhi));
     }
     out->ours = y;
     out->lo = ylo;
