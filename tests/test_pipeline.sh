@@ -244,6 +244,9 @@ root_attrs() { h5dump -A "$1" 2>&1 | tail -n +2 | awk '
 H5_TIMING=(--exclude-path /collisions/cpu_s --exclude-path /runs/cpu_s
            --exclude-path /settings/cpu_mean --exclude-path /settings/speedup_cpu)
 no_cpu_columns() { awk '/^#/ {print; next} {$3 = ""; $5 = ""; print}' "$1"; }
+# The sensitivity stage's runs table measures CPU too: its column 10, cpu_s
+# (and sensitivity.h5's /collisions/cpu_s, excluded above).
+no_cpu_column10() { awk '/^#/ {print; next} {$10 = ""; print}' "$1"; }
 h5_timing_only() {
   h5diff -q "${H5_TIMING[@]}" --exclude-attribute / "$1" "$2" > /dev/null 2>&1 &&
     diff -q <(root_attrs "$1") <(root_attrs "$2") > /dev/null
@@ -271,6 +274,9 @@ compare_runs() {
       */tables/tradeoff.dat)
              if diff -q <(no_cpu_columns "$a/$f") <(no_cpu_columns "$b/$f") > /dev/null; then CMP_TIMING="$CMP_TIMING ${f#./}"
              else CMP_ERRS+=("$f differs beyond its CPU columns"); fi;;
+      */tables/sensitivity-runs.dat)
+             if diff -q <(no_cpu_column10 "$a/$f") <(no_cpu_column10 "$b/$f") > /dev/null; then CMP_TIMING="$CMP_TIMING ${f#./}"
+             else CMP_ERRS+=("$f differs beyond its CPU column"); fi;;
       *.tex) if diff -q <(no_cpu_macros "$a/$f") <(no_cpu_macros "$b/$f") > /dev/null; then CMP_TIMING="$CMP_TIMING ${f#./}"
              else CMP_ERRS+=("$f differs beyond the CPU macros"); fi;;
       *)     CMP_ERRS+=("$f differs");;
@@ -319,6 +325,15 @@ if [ ${#diffs[@]} = 0 ]; then ok "-j1 and -j2 give the same outputs ($CMP_N file
 else notok "-j1 and -j2 give the same outputs" "${diffs[@]}"; fi
 rm -rf "$RUNDIR"; mv "$T/j2" "$RUNDIR"
 check "after a full build, make -q pipeline says up to date" "${MK[@]}" -q pipeline
+# claims.dat: the 13 columns of the claims, then one survival word per model
+# variant of sensitivity.conf (docs/analysis.md, "Model sensitivity").
+case " $active " in *" sensitivity "*)
+  nvar=$(grep -cE '^[[:space:]]*v[0-9]+[[:space:]]*=[[:space:]]*[A-Za-z0-9_-]+:' "$T/conf/sensitivity.conf")
+  bad=$(awk -v w=$((13 + nvar)) '!/^#/ {r++; if (NF != w) b++; for (k = 14; k <= NF; k++)
+          if ($k !~ /^(holds|flips:(agrees|disagrees|untestable)|unmeasured)$/) b++}
+          END {print (r ? b + 0 : "no rows")}' "$RUNDIR/data/tables/claims.dat")
+  same "claims.dat: 13 columns and one survival column per variant ($nvar) on every row" 0 "$bad";;
+esac
 
 # ---------------------------------------------------------------------------
 # Each config (the material file and campaign.conf count as collide-stage

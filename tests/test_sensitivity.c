@@ -249,11 +249,13 @@ int main(void)
     fclose(f);
     CHECK(file_has(tex, "\\newcommand{\\SensitivityNVariants}{3}") &&
               file_has(tex, "\\newcommand{\\SensitivityTableSpec}{ccc}") &&
-              file_has(tex, "& \\texttt{up} & \\texttt{same} & \\texttt{stopped}") &&
+              file_has(tex, "& \\rotatebox{90}{\\scriptsize\\texttt{up}} & "
+                            "\\rotatebox{90}{\\scriptsize\\texttt{same}}") &&
               file_has(tex, "\\texttt{CompactHeight} (\\texttt{up}: agrees to disagrees") &&
               file_has(tex, "& agrees\\newline {\\scriptsize rim without projectile: untestable} "
-                            "& $\\to$ disagrees\\newline {\\scriptsize holds} & holds"
-                            "\\newline {\\scriptsize holds} & n/m\\newline {\\scriptsize n/m} \\\\"),
+                            "& {\\scriptsize $\\to$d}\\newline {\\scriptsize holds} & "
+                            "{\\scriptsize holds}\\newline {\\scriptsize holds} & "
+                            "{\\scriptsize n/m}\\newline {\\scriptsize n/m} \\\\"),
           "macros: counts, head, the claims that flip, the table's cells");
     /* up: LittleChange and CompactHeight flip; CompactPorosity, PorosityUp
      * and HeightUp hold (undefined on the campaign, they stay untestable);

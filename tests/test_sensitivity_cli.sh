@@ -61,7 +61,7 @@ check "claims.dat's header names columns 14 and 15" \
 check "claims-sensitivity.dat: one row per claims row and variant" \
   '[ "$(grep -vc "^#" "$T/st/tables/claims-sensitivity.dat")" = $((2 * $(grep -vc "^#" "$T/st/tables/claims.dat"))) ]'
 check "the macros: the table head and the variant count" \
-  'grep -q "SensitivityTableHead}{ & \\\\texttt{A\\\\_double} & \\\\texttt{eta\\\\_fixed}}" "$T/st/stats-macros.tex" &&
+  'grep -qF "SensitivityTableHead}{ & \\rotatebox{90}{\\scriptsize\\texttt{A\\_double}} & \\rotatebox{90}{\\scriptsize\\texttt{eta\\_fixed}}}" "$T/st/stats-macros.tex" &&
    grep -q "SensitivityNVariants}{2}" "$T/st/stats-macros.tex"'
 $S -o "$T/st0/outcomes.h5" "$T/sh" > /dev/null 2>&1
 check "without --sensitivity: 13 columns, and the sensitivity macros still defined" \

@@ -541,7 +541,7 @@ void claims_write_macros_cols(const claims_row *r, size_t n, const char *set,
             fprintf(f, " & %s", x->tex[c * x->ncol + j]);
             for (size_t k = 0; k < n; k++) {   /* under the other readings, as the verdict */
                 if (r[k].def != d || !r[k].reading->name[0]) continue;
-                fprintf(f, "\\newline {\\scriptsize %s}", x->tex[k * x->ncol + j]);
+                fprintf(f, "\\newline %s", x->tex[k * x->ncol + j]);
             }
         }
         fprintf(f, " \\\\\n");

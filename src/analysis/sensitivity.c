@@ -283,14 +283,14 @@ static void sensitivity_tex_text(FILE *f, const char *t)
     }
 }
 
-/* A cell of the paper's table. */
+/* A cell of the paper's table (legend in its caption: holds, ->a/d/u, n/m). */
 static const char *sensitivity_tex_cell(const sensitivity_cell *c)
 {
-    if (c->fate == SENSITIVITY_HOLDS) return "holds";
-    if (c->fate == SENSITIVITY_UNMEASURED) return "n/m";
-    return c->row.verdict[0] == 'a'   ? "$\\to$ agrees"
-           : c->row.verdict[0] == 'd' ? "$\\to$ disagrees"
-                                      : "$\\to$ untestable";
+    if (c->fate == SENSITIVITY_HOLDS) return "{\\scriptsize holds}";
+    if (c->fate == SENSITIVITY_UNMEASURED) return "{\\scriptsize n/m}";
+    return c->row.verdict[0] == 'a'   ? "{\\scriptsize $\\to$a}"
+           : c->row.verdict[0] == 'd' ? "{\\scriptsize $\\to$d}"
+                                      : "{\\scriptsize $\\to$u}";
 }
 
 void sensitivity_write_macros(const claims_row *rows, size_t nrows, const sensitivity_runs *R,
@@ -319,9 +319,9 @@ void sensitivity_write_macros(const claims_row *rows, size_t nrows, const sensit
     for (size_t v = 0; v < nv; v++) fprintf(f, "c");
     fprintf(f, "}\n\\newcommand{\\SensitivityTableHead}{");
     for (size_t v = 0; v < nv; v++) {
-        fprintf(f, " & \\texttt{");
+        fprintf(f, " & \\rotatebox{90}{\\scriptsize\\texttt{");
         sensitivity_tex_text(f, R->name[v]);
-        fprintf(f, "}");
+        fprintf(f, "}}");
     }
     fprintf(f, "}\n\\newcommand{\\SensitivityVariantList}{");
     for (size_t v = 0; v < nv; v++) {
