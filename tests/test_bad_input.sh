@@ -126,6 +126,15 @@ expect 2 'model\.frobnicate|frobnicate: unknown' "collide: --set of an unknown k
 expect 2 '--piles is required|--piles' "tradeoff: a required option missing" -- \
   $B/dustrim-tradeoff --config $SM/tradeoff.conf --collide $SM/collide.conf --campaign $SM/campaign.conf \
     --projectiles "$IN/proj.h5" -o "$OUT/t.h5"
+expect 2 '--piles is required|--piles' "sensitivity: a required option missing" -- \
+  $B/dustrim-sensitivity --config $SM/sensitivity.conf --tradeoff $SM/tradeoff.conf --collide $SM/collide.conf \
+    --campaign $SM/campaign.conf --projectiles "$IN/proj.h5" -o "$OUT/s.h5"
+expect 2 "variant 'bad': --set: frobnicate: unknown" "sensitivity: a variant of an unknown key" -- \
+  $B/dustrim-sensitivity --config $SM/sensitivity.conf --tradeoff $SM/tradeoff.conf --collide $SM/collide.conf \
+    --campaign $SM/campaign.conf --piles "$IN/piles.h5" --projectiles "$IN/proj.h5" -o "$OUT/s.h5" \
+    --set 'v5=bad: frobnicate=1'
+expect 2 'nope\.h5: cannot read|nope\.h5' "stats: a missing --sensitivity file" -- \
+  $B/dustrim-stats -o "$OUT/o.h5" --sensitivity "$IN/nope.h5" "$IN/shards"
 expect 2 '--run' "summary: --run missing" -- \
   $B/dustrim-summary --piles "$IN/piles.h5" --projectiles "$IN/proj.h5" --outcomes "$IN/stats/outcomes.h5" \
     --config $SM/collide.conf --campaign $SM/campaign.conf --stats $SM/stats.conf -o "$OUT/m.tex"
@@ -201,6 +210,9 @@ expect 2 'nanmass\.h5: /projectiles/mass row 2' "collide: a NaN projectile mass"
 expect 2 'overlap\.h5: /grains/position rows 0 and 1' "tradeoff: overlapping pile grains" -- \
   $B/dustrim-tradeoff --config $SM/tradeoff.conf --collide $SM/collide.conf --campaign $SM/campaign.conf \
     --piles "$IN/overlap.h5" --projectiles "$IN/proj.h5" -o "$OUT/t.h5"
+expect 2 'overlap\.h5: /grains/position rows 0 and 1' "sensitivity: overlapping pile grains" -- \
+  $B/dustrim-sensitivity --config $SM/sensitivity.conf --tradeoff $SM/tradeoff.conf --collide $SM/collide.conf \
+    --campaign $SM/campaign.conf --piles "$IN/overlap.h5" --projectiles "$IN/proj.h5" -o "$OUT/s.h5"
 expect 2 'nanmass\.h5: /projectiles/mass row 2' "grow: a NaN projectile mass" -- \
   $B/dustrim-grow --config $SM/grow.conf --projectiles "$IN/nanmass.h5" -o "$OUT/g.h5"
 expect 2 'text\.h5: not an HDF5 file' "grow: a text file as the forest" -- \
@@ -377,6 +389,11 @@ if mount -t tmpfs -o size=16k tmpfs "$FULL" 2> /dev/null; then
     --set max_pile_grains=5000 --set high_aggregate_q=none -o "$IN/t-ok.h5" --cache "$FULL/tc.h5"
   [ ! -e "$IN/t-ok.h5" ] && ok "full disk, tradeoff: no output after its cache failed" ||
     bad "full disk, tradeoff: output left after its cache failed"
+  sed -e 's/^max_pile_grains = .*/max_pile_grains = 5000/' -e 's/^high_aggregate_q = .*/high_aggregate_q = none/' \
+    $SM/tradeoff.conf > "$IN/sens-tradeoff.conf"
+  full "sensitivity" "s\.h5: write failed: $NOSPC" -- $B/dustrim-sensitivity --config $SM/sensitivity.conf \
+    --tradeoff "$IN/sens-tradeoff.conf" --collide $SM/collide.conf --campaign $SM/campaign.conf \
+    --piles "$IN/piles.h5" --projectiles "$IN/proj.h5" -o "$FULL/s.h5" --runs "$FULL/s.dat" --macros "$FULL/s.tex"
   # libpng's own "Write Error" (exit 1) was all a full disk gave
   full "render (was 'libpng: Write Error', exit 1)" "panel-a\.png: write failed: $NOSPC" -- \
     $B/dustrim-render --config $SM/render.conf -o "$FULL" "$IN/c.h5"
@@ -406,7 +423,7 @@ if mount -t tmpfs -o size=16k tmpfs "$FULL" 2> /dev/null; then
     bad "figcheck.sh: whole figures refused or a truncated PDF kept"
 else
   for c in pile agg stats stats-later synth-shards testscene grow export campaign synth-outcomes collide forest \
-           tradeoff tradeoff-cache tradeoff-cache-output render render-sequence summary benchscene figures figcheck; do
+           tradeoff tradeoff-cache tradeoff-cache-output sensitivity render render-sequence summary benchscene figures figcheck; do
     skip "full disk, $c: needs root for a tmpfs"
   done
 fi

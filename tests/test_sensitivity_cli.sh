@@ -69,7 +69,7 @@ check "without --sensitivity: 13 columns, and the sensitivity macros still defin
 $S -o "$T/st1/outcomes.h5" --sensitivity "$T/runs.dat" "$T/sh" > /dev/null 2> "$T/e1"
 rc=$?
 check "dustrim-stats --sensitivity with a file that is not one: exit 2, one line, nothing written" \
-  '[ $rc = 2 ] && [ "$(wc -l < "$T/e1")" = 1 ] && grep -q "runs.dat" "$T/e1" && [ ! -e "$T/st1/outcomes.h5" ]'
+  '[ $rc = 2 ] && [ "$(wc -l < "$T/e1")" = 1 ] && grep -q "runs.dat" "$T/e1" && [ -z "$(ls -A "$T/st1")" ]'
 
 # Input errors: exit 2, one line naming what is wrong, no output.
 err_case() { # name "--set ..." pattern

@@ -12,6 +12,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "cli.h"
 #include "h5io.h"
@@ -250,8 +251,13 @@ static int run(const char *conf, const char *tconf, const char *collide, const c
             X->nrun, X->nrun - 1);
     ERR_TRY_GOTO(st, run_all(X, e), out);
     ERR_TRY_GOTO(st, sensitivity_write(out, &X->R, &prov, e), out);
-    if (runs) ERR_TRY_GOTO(st, write_runs(runs, X, e), out);
-    if (macros) ERR_TRY_GOTO(st, write_macros(macros, X, e), out);
+    if (runs) st = write_runs(runs, X, e);
+    if (!st && macros) st = write_macros(macros, X, e);
+    if (st) {   /* a later output failed: take back the earlier ones (a grouped target) */
+        unlink(out);
+        if (runs && e->code && !strstr(e->msg, runs)) unlink(runs);
+        goto out;
+    }
     printf("%-14s %10s %8s\n", "run", "cpu_s", "stopped");
     for (size_t s = 0; s < X->nrun; s++) {
         long stopped = 0;

@@ -306,6 +306,10 @@ static int stats_main(int argc, char **argv, const char **inputs)
     if (st == ERR_OK && nsynth > 0 && nsynth < np)
         st = err_set(&e, ERR_INPUT, "%zu of %zu shards are synthetic: refusing to mix synthetic "
                                     "and simulated collisions", nsynth, np);
+    /* The sensitivity stage's runs, read before anything is written. */
+    sensitivity_runs sens;
+    sensitivity_init(&sens);
+    if (st == ERR_OK && sens_path) st = sensitivity_read(sens_path, &sens, &e);
     if (st) {
         free(all);
         free(inlist);
@@ -386,8 +390,6 @@ static int stats_main(int argc, char **argv, const char **inputs)
      * tables) and their macros. */
     claims_row claims[CLAIMS_MAX];
     claims_out co = {claims, claims_nrows(), NULL, NULL};
-    sensitivity_runs sens;
-    sensitivity_init(&sens);
     sensitivity_cell *cells = NULL;
     const char **cname = NULL, **cdoc = NULL;
     char (*cword)[32] = NULL;
@@ -395,8 +397,8 @@ static int stats_main(int argc, char **argv, const char **inputs)
     if (st == ERR_OK) st = claims_evaluate(&p, all, nrows, claims, &e);
     if (st == ERR_OK && sens_path) {
         /* Model sensitivity (issue 13): the survival of every claims row
-         * under each variant, as claims.dat's columns 14.. */
-        st = sensitivity_read(sens_path, &sens, &e);
+         * under each variant, as claims.dat's columns 14.. (the runs were
+         * read with the shards, before anything was written). */
         size_t nc = co.n * sens.nvar;
         if (st == ERR_OK) {
             cells = calloc(nc + 1, sizeof *cells);
