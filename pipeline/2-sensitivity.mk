@@ -13,7 +13,9 @@
 # a campaign collision (campaign.conf's outcome thresholds).  The trade-off's
 # own default runs are not reused as the base: they stop at the trade-off's
 # select.common run.t_end (1 us), while the claims are computed from
-# collisions run to collide.conf's t_end.
+# collisions run to collide.conf's t_end.  Finished runs are kept in
+# $(DATA)/sensitivity-cache.h5 (the trade-off's cache format), keyed by their
+# resolved configuration and case, so that adding a variant runs only it.
 #
 # It reads its program, sensitivity.conf, tradeoff.conf, collide.conf and
 # the material it names, campaign.conf and the two libraries; it writes
@@ -32,7 +34,8 @@ $(SENS_OUT) &: $(BIN)/dustrim-sensitivity $(SENS_CONF) $(CONF)/tradeoff.conf $(C
 	$(STAGE) "$^" "$(SENS_OUT)" -- $(BIN)/dustrim-sensitivity --config $(SENS_CONF) \
 	  --tradeoff $(CONF)/tradeoff.conf --collide $(COLLIDE_CONF) --campaign $(CAMPAIGN_CONF) \
 	  --piles $(DATA)/piles.h5 --projectiles $(DATA)/projectiles.h5 -o $(DATA)/sensitivity.h5 \
-	  --runs $(DATA)/tables/sensitivity-runs.dat --macros $(DATA)/sensitivity-macros.tex
+	  --runs $(DATA)/tables/sensitivity-runs.dat --macros $(DATA)/sensitivity-macros.tex \
+	  --cache $(DATA)/sensitivity-cache.h5
 
 .PHONY: sensitivity
 ## sensitivity: run the reference set under each model variant (sensitivity.h5)

@@ -45,9 +45,25 @@ check "A*=2 is resolved against the material: A=5.12e-10" \
 check "every run ran to the end (status 0)" \
   '[ "$(awk "!/^#/ && \$9 != 0" "$T/runs.dat" | wc -l)" = 0 ]'
 check "macros: the cost" 'grep -q "SensitivityVariantCPU}{" "$T/m.tex" && grep -q "SensitivityRunsStopped}{0}" "$T/m.tex"'
-$P "${A[@]}" -o "$T/s2.h5" > /dev/null 2>&1
-check "reproducible: a second run gives the same outcomes (cpu_s aside)" \
-  'h5diff --exclude-path /collisions/cpu_s "$T/s.h5" "$T/s2.h5" > /dev/null'
+$P "${A[@]}" -o "$T/s2.h5" --cache "$T/c2.h5" > /dev/null 2> "$T/err2"
+check "reproducible: a second run (an empty cache) gives the same outcomes (cpu_s aside)" \
+  'h5diff --exclude-path /collisions/cpu_s "$T/s.h5" "$T/s2.h5" > /dev/null && ! grep -q "from the cache" "$T/err2"'
+check "the default cache beside the output: sensitivity-cache.h5 for s.h5" '[ -f "$T/s-cache.h5" ]'
+$P "${A[@]}" -o "$T/s3.h5" --cache "$T/c2.h5" --set 'v3=xi_double: xi*=2' --runs "$T/runs3.dat" \
+  > "$T/out3" 2> "$T/err3"
+check "adding a variant runs only the new one (the base and the others from the cache)" \
+  'grep -q "2 of 2 base runs and 4 of 6 variant runs from the cache" "$T/err3" && grep -q "^xi_double " "$T/out3"'
+check "the cached runs give the rows computed before (the runs table, cpu_s aside)" \
+  'diff <(awk "!/^#/ {\$10 = \"\"; print}" "$T/runs.dat") \
+        <(awk "!/^#/ && \$1 != \"xi_double\" {\$10 = \"\"; print}" "$T/runs3.dat") > /dev/null &&
+   [ "$(grep -c "^xi_double " "$T/runs3.dat")" = 2 ]'
+$P "${A[@]}" -o "$T/s4.h5" --cache "$T/c2.h5" --set 'v3=xi_double: xi*=2' > /dev/null 2> "$T/err4"
+check "an unchanged rerun reads every run from the cache" \
+  'grep -q "2 of 2 base runs and 6 of 6 variant runs from the cache" "$T/err4" &&
+   h5diff --exclude-attribute / "$T/s3.h5" "$T/s4.h5" > /dev/null'
+$P "${A[@]}" -o "$T/s5.h5" --cache "$T/c2.h5" --set 'v1=A_double: A*=3' > /dev/null 2> "$T/err5"
+check "a changed variant is rerun (its key is its resolved configuration)" \
+  'grep -q "2 of 2 base runs and 2 of 4 variant runs from the cache" "$T/err5"'
 
 # The stats stage with the runs: one column per variant after the 13.
 mkdir -p "$T/st" "$T/st0" "$T/st1"

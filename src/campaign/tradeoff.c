@@ -714,3 +714,105 @@ void tradeoff_percent_text(double fraction, char *buf, size_t n)
 {
     tradeoff_number_text(100.0 * fraction, buf, n);
 }
+
+/* --- the run cache ---------------------------------------------------------- */
+
+void tradeoff_cache_rest_free(tradeoff_cache_rest *rest)
+{
+    free(rest->rows);
+    free(rest->key);
+    free(rest->vmax);
+    memset(rest, 0, sizeof *rest);
+}
+
+void tradeoff_cache_read(const char *path, const uint64_t *key, size_t total, size_t ncases,
+                         size_t nfirst, record_t *rows, double *vmax, int *have,
+                         tradeoff_cache_rest *rest, long hits[2])
+{
+    err_t ign = {0};
+    h5io_file f;
+    memset(rest, 0, sizeof *rest);
+    hits[0] = hits[1] = 0;
+    if (h5io_open(&f, path, TRADEOFF_CACHE_SCHEMA, TRADEOFF_CACHE_VERSION, &ign) != ERR_OK) return;
+    record_t *crow = NULL;
+    size_t n = 0, dims[1], vd[1];
+    int64_t *keys = NULL;
+    double *cv = NULL;
+    if (record_read(&f, &crow, &n, &ign) == ERR_OK &&
+        h5io_read(&f, "/key", H5IO_I64, 1, dims, (void **)&keys, "1", &ign) == ERR_OK &&
+        dims[0] == n) {
+        if (h5io_read(&f, "/vmax", H5IO_F64, 1, vd, (void **)&cv, "m/s", &ign) != ERR_OK ||
+            vd[0] != n) {
+            free(cv);
+            cv = NULL;
+        }
+        char *used = calloc(n ? n : 1, 1);
+        for (size_t r = 0; r < total; r++)
+            for (size_t j = 0; j < n; j++)
+                if ((uint64_t)keys[j] == key[r]) {
+                    rows[r] = crow[j];
+                    rows[r].index = (int64_t)(r % ncases);
+                    if (vmax) vmax[r] = cv ? cv[j] : NAN;
+                    have[r] = 1;
+                    if (used) used[j] = 1;
+                    hits[r >= nfirst]++;
+                    break;
+                }
+        /* Entries of other configurations or cases stay in the cache. */
+        rest->rows = malloc((n ? n : 1) * sizeof *rest->rows);
+        rest->key = malloc((n ? n : 1) * sizeof *rest->key);
+        rest->vmax = malloc((n ? n : 1) * sizeof *rest->vmax);
+        for (size_t j = 0; used && rest->rows && rest->key && rest->vmax && j < n; j++)
+            if (!used[j]) {
+                rest->rows[rest->n] = crow[j];
+                rest->key[rest->n] = keys[j];
+                rest->vmax[rest->n++] = cv ? cv[j] : NAN;
+            }
+        free(used);
+    }
+    free(crow);
+    free(keys);
+    free(cv);
+    h5io_close(&f);
+}
+
+int tradeoff_cache_write(const char *path, const uint64_t *key, size_t total,
+                         const record_t *rows, const double *vmax, const int *have,
+                         const tradeoff_cache_rest *rest, const h5io_prov *prov, err_t *e)
+{
+    size_t m = rest->n;
+    for (size_t r = 0; r < total; r++) m += have[r] == 1;
+    int64_t *k = err_malloc(e, m ? m : 1, sizeof *k, "cache keys");
+    record_t *cr = err_malloc(e, m ? m : 1, sizeof *cr, "cache rows");
+    double *v = err_malloc(e, m ? m : 1, sizeof *v, "cache speeds");
+    int st = (k && cr && v) ? ERR_OK : e->code;
+    size_t j = 0;
+    for (size_t r = 0; !st && r < total; r++)
+        if (have[r] == 1) {
+            k[j] = (int64_t)key[r];
+            cr[j] = rows[r];
+            v[j++] = vmax ? vmax[r] : NAN;
+        }
+    for (size_t i = 0; !st && i < rest->n; i++) {
+        k[j] = rest->key[i];
+        cr[j] = rest->rows[i];
+        v[j++] = rest->vmax[i];
+    }
+    h5io_file f;
+    size_t dims[1] = {m};
+    if (!st && (st = h5io_create(&f, path, TRADEOFF_CACHE_SCHEMA, TRADEOFF_CACHE_VERSION, prov,
+                                 e)) == ERR_OK) {
+        if ((st = record_write(&f, cr, m, e)) ||
+            (st = h5io_write(&f, "/key", H5IO_I64, 1, dims, k, "1",
+                             "cache key of each run (resolved configuration and inputs)", e)) ||
+            (st = h5io_write(&f, "/vmax", H5IO_F64, 1, dims, v, "m/s",
+                             "largest grain speed of each run", e)))
+            h5io_abort(&f);
+        else
+            st = h5io_commit(&f, e);
+    }
+    free(k);
+    free(cr);
+    free(v);
+    return st;
+}

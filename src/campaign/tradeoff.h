@@ -25,6 +25,7 @@
 #include "collide.h"
 #include "conf.h"
 #include "err.h"
+#include "h5io.h"
 #include "outcome.h"
 #include "piles.h"
 #include "projectiles.h"
@@ -209,6 +210,36 @@ void tradeoff_pareto(const double *cost, const double *err, size_t n, int *front
  * text, the outcome configuration text and the case's inputs. */
 uint64_t tradeoff_case_key(const char *ref_canon, const char *outcome_canon,
                            const tradeoff_case *c);
+
+/* The run cache (tradeoff-reference.h5, schema dustrim-tradeoff-reference
+ * v1; the sensitivity stage keeps one of its own): finished runs keyed by
+ * tradeoff_case_key over the run's resolved configuration and its case,
+ * so that a run whose configuration and case are unchanged is read back
+ * instead of rerun.  Entries of the file that the caller's runs do not use
+ * are kept (rest) and written back with them. */
+typedef struct {
+    record_t *rows;                  /* n cached runs the caller did not use */
+    int64_t *key;                    /* 1, their keys */
+    double *vmax;                    /* m/s, their largest grain speeds (NaN: unknown) */
+    size_t n;                        /* 1 */
+} tradeoff_cache_rest;
+
+void tradeoff_cache_rest_free(tradeoff_cache_rest *rest);
+
+/* For every run r < total whose key[r] the file at path holds: rows[r]
+ * (its index set to r % ncases), vmax[r] (vmax may be NULL) and have[r] = 1;
+ * hits[0] counts the hits among r < nfirst, hits[1] the others.  The
+ * file's other entries go into *rest.  A missing, foreign or unreadable
+ * file is an empty cache (nothing is a hit). */
+void tradeoff_cache_read(const char *path, const uint64_t *key, size_t total, size_t ncases,
+                         size_t nfirst, record_t *rows, double *vmax, int *have,
+                         tradeoff_cache_rest *rest, long hits[2]);
+
+/* Write every run with have[r] == 1 (key[r], rows[r], vmax[r]: NaN when
+ * vmax is NULL) and the rest to path (temp name + rename). */
+int tradeoff_cache_write(const char *path, const uint64_t *key, size_t total,
+                         const record_t *rows, const double *vmax, const int *have,
+                         const tradeoff_cache_rest *rest, const h5io_prov *prov, err_t *e);
 
 /* A fraction as a percentage for the paper's text, never a nonzero value
  * shown as "0.00": exactly 0 -> "0", below 1 % two significant digits

@@ -31,11 +31,15 @@ static void usage(const cli_opt *opts, FILE *f)
     fprintf(f,
             "usage: %s --config sensitivity.conf --tradeoff tradeoff.conf --collide collide.conf\n"
             "          --campaign campaign.conf --piles piles.h5 --projectiles projectiles.h5\n"
-            "          -o sensitivity.h5 [--runs runs.dat] [--macros macros.tex] [--set k=v]...\n"
+            "          -o sensitivity.h5 [--runs runs.dat] [--macros macros.tex]\n"
+            "          [--cache cache.h5] [--set k=v]...\n"
             "Runs the trade-off's reference cases at collide.conf (plus run.common) once\n"
             "unchanged and once per variant of sensitivity.conf.  --set goes to\n"
             "sensitivity.conf when the key is one of its keys, else to every run's collide\n"
-            "config or material.  Threads: OMP_NUM_THREADS, one collision per thread\n"
+            "config or material.  --cache: finished runs are read from and written to this\n"
+            "file, keyed by their resolved configuration and case (default: OUT with\n"
+            "-cache.h5 for .h5), so that adding a variant runs only the new one.\n"
+            "Threads: OMP_NUM_THREADS, one collision per thread\n"
             "(outcomes do not depend on it).  Exit status: 0 ok, 1 runtime failure, 2 bad input.\n",
             PROG);
     cli_usage(opts, USAGE_COLUMN, f);
@@ -55,6 +59,7 @@ typedef struct {
     tradeoff_case *cases;                          /* the cases run */
     size_t n;                                      /* 1 */
     sensitivity_runs R;
+    char inputs[2 * H5IO_PATH_MAX + 64];           /* the libraries and their config hashes */
 } state_t;
 
 /* The base (common sets and the command line's) and every variant on top. */
@@ -90,7 +95,7 @@ static int load_runs(const char *collide, const cli_sets *c_sets, state_t *X, er
     return ERR_OK;
 }
 
-static int run_all(state_t *X, err_t *e)
+static int run_all(state_t *X, const char *cache, const h5io_prov *prov, err_t *e)
 {
     size_t total = X->nrun * X->n;
     sensitivity_runs *R = &X->R;
@@ -103,35 +108,81 @@ static int run_all(state_t *X, err_t *e)
     R->rec = calloc(total, sizeof *R->rec);
     R->weight = calloc(X->n, sizeof *R->weight);
     err_t *errs = calloc(total, sizeof *errs);
-    if (!R->rec || !R->weight || !errs) {
+    uint64_t *key = calloc(total, sizeof *key);
+    int *have = calloc(total, sizeof *have);
+    size_t *job = calloc(total, sizeof *job);
+    if (!R->rec || !R->weight || !errs || !key || !have || !job) {
         free(errs);
+        free(key);
+        free(have);
+        free(job);
         return err_set(e, ERR_RUNTIME, "out of memory for %zu runs", total);
     }
+    /* The cache key of a run: its resolved configuration (collide and
+     * material), the libraries, the outcome thresholds and the case. */
+    campaign_keyset ks;
+    conf_schema cs = campaign_schema(&ks);
+    char *ocanon = conf_canonical(&cs, &X->C);
+    int st = ocanon ? ERR_OK : err_set(e, ERR_RUNTIME, "out of memory for the campaign text");
+    for (size_t s = 0; !st && s < X->nrun; s++) {
+        char *c = collide_canonical(&X->P[s], &X->mat[s]);
+        char *t = c ? malloc(strlen(c) + strlen(X->inputs) + 1) : NULL;
+        if (!t) st = err_set(e, ERR_RUNTIME, "out of memory for the configuration text");
+        else {
+            sprintf(t, "%s%s", c, X->inputs);
+            for (size_t i = 0; i < X->n; i++) key[s * X->n + i] = tradeoff_case_key(t, ocanon, &X->cases[i]);
+        }
+        free(c);
+        free(t);
+    }
+    free(ocanon);
+    tradeoff_cache_rest rest = {0};
+    long hits[2] = {0, 0};
+    if (!st) tradeoff_cache_read(cache, key, total, X->n, X->n, R->rec, NULL, have, &rest, hits);
+    if (!st && (hits[0] || hits[1] || rest.n))
+        fprintf(stderr, "%s: %s: %ld of %zu base runs and %ld of %zu variant runs from the cache\n",
+                PROG, cache, hits[0], X->n, hits[1], total - X->n);
+    size_t nj = 0;
+    for (size_t r = 0; !st && r < total; r++)
+        if (!have[r]) job[nj++] = r;
     for (size_t i = 0; i < X->n; i++) R->weight[i] = X->cases[i].weight;
     for (size_t r = 0; r < total; r++) {   /* the runs' notices are the program's */
         errs[r].notice = e->notice;
         errs[r].notice_ctx = e->notice_ctx;
     }
     progress_t pg;
-    progress_start(&pg, "dustrim-sensitivity: runs", (long)total);
+    progress_start(&pg, "dustrim-sensitivity: runs", (long)nj);
     long done = 0;
     omp_set_max_active_levels(1);   /* each collision runs on its own thread only */
 #pragma omp parallel for schedule(dynamic, 1)
-    for (size_t r = 0; r < total; r++) {
-        size_t s = r / X->n, i = r % X->n;
+    for (size_t k = 0; k < nj; k++) {
+        size_t r = job[k], s = r / X->n, i = r % X->n;
         tradeoff_run_case(&X->P[s], &X->mat[s], &X->C.outcome, &X->piles, &X->proj,
                           &X->cases[i], &R->rec[r], NULL, &errs[r]);
         R->rec[r].index = (int64_t)i;
+        have[r] = errs[r].code == ERR_OK;
 #pragma omp critical(sensitivity_progress)
         progress_step(&pg, ++done);
     }
     progress_end(&pg);
-    int st = ERR_OK;
     for (size_t r = 0; r < total && st == ERR_OK; r++)
         if (errs[r].code) {
             *e = errs[r];
             st = err_prefix(e, "run '%s', case %zu: ", X->set[r / X->n].name, r % X->n);
         }
+    /* The finished runs go into the cache, even when another failed. */
+    if (nj > 0) {
+        err_t ce = {0};
+        int cst = tradeoff_cache_write(cache, key, total, R->rec, NULL, have, &rest, prov, &ce);
+        if (cst && !st) {
+            *e = ce;
+            st = cst;
+        }
+    }
+    tradeoff_cache_rest_free(&rest);
+    free(key);
+    free(have);
+    free(job);
     for (size_t r = 0; r < total && st == ERR_OK; r++)
         if (R->rec[r].status)
             fprintf(stderr, "%s: run '%s', case %zu stopped by a safety check (status %lld): "
@@ -191,7 +242,8 @@ static int write_macros(const char *path, const state_t *X, err_t *e)
 
 static int run(const char *conf, const char *tconf, const char *collide, const char *campaign,
                const char *piles, const char *projs, const char *out, const char *runs,
-               const char *macros, const cli_sets *s_sets, const cli_sets *c_sets, err_t *e)
+               const char *macros, const char *cache_opt, const cli_sets *s_sets,
+               const cli_sets *c_sets, err_t *e)
 {
     state_t *X = calloc(1, sizeof *X);
     if (!X) return err_set(e, ERR_RUNTIME, "out of memory");
@@ -243,13 +295,33 @@ static int run(const char *conf, const char *tconf, const char *collide, const c
         st = err_set(e, ERR_RUNTIME, "out of memory for the configuration text");
         goto out;
     }
-    char hash[17], inputs[2 * H5IO_PATH_MAX + 8];
+    char hash[17], ph[17] = "", qh[17] = "";
+    {   /* the libraries by their config hashes */
+        err_t ign = {0};
+        h5io_file f;
+        if (h5io_open(&f, piles, "dustrim-piles", 1, &ign) == ERR_OK) {
+            h5io_get_attr_str(&f, "/", "config_hash", ph, sizeof ph, &ign);
+            h5io_close(&f);
+        }
+        if (h5io_open(&f, projs, "dustrim-projectiles", 1, &ign) == ERR_OK) {
+            h5io_get_attr_str(&f, "/", "config_hash", qh, sizeof qh, &ign);
+            h5io_close(&f);
+        }
+    }
+    snprintf(X->inputs, sizeof X->inputs, "%s %s; %s %s", piles, ph, projs, qh);
     conf_hash_text_hex(text, hash);
-    snprintf(inputs, sizeof inputs, "%s; %s", piles, projs);
-    h5io_prov prov = {PROG, hash, text, (uint64_t)X->T.seed, inputs};
+    h5io_prov prov = {PROG, hash, text, (uint64_t)X->T.seed, X->inputs};
+    char cache[H5IO_PATH_MAX + 32];
+    if (cache_opt) snprintf(cache, sizeof cache, "%s", cache_opt);
+    else {
+        snprintf(cache, sizeof cache, "%s", out);
+        size_t L = strlen(cache);
+        if (L > 3 && !strcmp(cache + L - 3, ".h5")) cache[L - 3] = '\0';
+        strncat(cache, "-cache.h5", sizeof cache - strlen(cache) - 1);
+    }
     fprintf(stderr, "%s: %zu reference cases x %zu runs (base + %zu variants)\n", PROG, X->n,
             X->nrun, X->nrun - 1);
-    ERR_TRY_GOTO(st, run_all(X, e), out);
+    ERR_TRY_GOTO(st, run_all(X, cache, &prov, e), out);
     ERR_TRY_GOTO(st, sensitivity_write(out, &X->R, &prov, e), out);
     if (runs) st = write_runs(runs, X, e);
     if (!st && macros) st = write_macros(macros, X, e);
@@ -281,7 +353,7 @@ int main(int argc, char **argv)
     if (begin >= 0) return begin;
     err_t e = CLI_ERR(PROG);
     const char *conf = NULL, *tconf = NULL, *collide = NULL, *campaign = NULL, *piles = NULL,
-               *projs = NULL, *out = NULL, *runs = NULL, *macros = NULL;
+               *projs = NULL, *out = NULL, *runs = NULL, *macros = NULL, *cache = NULL;
     cli_sets sets = {0}, s_sets = {0}, c_sets = {0};
     int act = CLI_RUN;
     const cli_opt opts[] = {
@@ -296,6 +368,7 @@ int main(int argc, char **argv)
         {"-o", CLI_STR, &out, .required = CLI_REQUIRED, .help = "FILE\tsensitivity.h5"},
         {"--runs", CLI_STR, &runs, .help = "FILE\ta text table, one row per run"},
         {"--macros", CLI_STR, &macros, .help = "FILE\tLaTeX macros of the cost"},
+        {"--cache", CLI_STR, &cache, .help = "FILE\tthe run cache (default: OUT-cache.h5)"},
         {"--set", CLI_SET, &sets, .help = "k=v\toverride a key (repeatable)"},
         {"--config-doc", CLI_ACTION, &act, .min = CLI_DOC, .help = "\tprint the key table"},
         {"--help", CLI_ACTION, &act, .min = CLI_HELP},
@@ -312,7 +385,8 @@ int main(int argc, char **argv)
         if (cli_add_set(conf_find(&ss, key) ? &s_sets : &c_sets, sets.sets[j], &e))
             return cli_fail(PROG, &e);
     }
-    if (run(conf, tconf, collide, campaign, piles, projs, out, runs, macros, &s_sets, &c_sets, &e))
+    if (run(conf, tconf, collide, campaign, piles, projs, out, runs, macros, cache, &s_sets,
+            &c_sets, &e))
         return cli_fail(PROG, &e);
     return 0;
 }

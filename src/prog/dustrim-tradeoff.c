@@ -123,10 +123,7 @@ typedef struct {
     record_t *rows;                    /* nset x n */
     uint64_t *key;                     /* n, cache keys of the reference runs */
     double *vmax;                      /* m/s, nset x n, largest grain speed (NaN: failed) */
-    record_t *old_rows;                /* cache rows not used by this run (kept in the cache) */
-    int64_t *old_key;
-    double *old_vmax;                  /* m/s */
-    size_t nold;
+    tradeoff_cache_rest rest;          /* cache entries not used by this run (kept in the cache) */
     double edges[TRADEOFF_MAX_LIST];   /* J */
     size_t nbins;
     tradeoff_summary *sum;             /* nset */
@@ -156,101 +153,6 @@ static int load_settings(const opts *o, state_t *S, err_t *e)
         if (st) return err_prefix(e, "setting '%s': ", S->set[s].name);
     }
     return ERR_OK;
-}
-
-/* Read the cached runs whose key matches (reference and settings alike:
- * the key covers the run's resolved configuration and the case). */
-static void cache_read(const char *path, state_t *S, int *have)
-{
-    err_t ign = {0};
-    h5io_file f;
-    if (h5io_open(&f, path, TRADEOFF_CACHE_SCHEMA, TRADEOFF_CACHE_VERSION, &ign) != ERR_OK) return;
-    record_t *rows = NULL;
-    size_t n = 0, dims[1], vd[1];
-    int64_t *keys = NULL;
-    double *vmax = NULL;
-    size_t total = S->nset * S->n;
-    if (record_read(&f, &rows, &n, &ign) == ERR_OK &&
-        h5io_read(&f, "/key", H5IO_I64, 1, dims, (void **)&keys, "1", &ign) == ERR_OK &&
-        dims[0] == n) {
-        if (h5io_read(&f, "/vmax", H5IO_F64, 1, vd, (void **)&vmax, "m/s", &ign) != ERR_OK ||
-            vd[0] != n) {
-            free(vmax);
-            vmax = NULL;
-        }
-        long hits[2] = {0, 0};
-        char *used = calloc(n ? n : 1, 1);
-        for (size_t r = 0; r < total; r++)
-            for (size_t j = 0; j < n; j++)
-                if ((uint64_t)keys[j] == S->key[r]) {
-                    S->rows[r] = rows[j];
-                    S->rows[r].index = (int64_t)(r % S->n);
-                    if (vmax) S->vmax[r] = vmax[j];
-                    have[r] = 1;
-                    if (used) used[j] = 1;
-                    hits[r >= S->n]++;
-                    break;
-                }
-        /* Rows of other configurations or cases stay in the cache. */
-        S->old_rows = malloc((n ? n : 1) * sizeof *S->old_rows);
-        S->old_key = malloc((n ? n : 1) * sizeof *S->old_key);
-        S->old_vmax = malloc((n ? n : 1) * sizeof *S->old_vmax);
-        S->nold = 0;
-        for (size_t j = 0; used && S->old_rows && S->old_key && S->old_vmax && j < n; j++)
-            if (!used[j]) {
-                S->old_rows[S->nold] = rows[j];
-                S->old_key[S->nold] = keys[j];
-                S->old_vmax[S->nold++] = vmax ? vmax[j] : NAN;
-            }
-        free(used);
-        fprintf(stderr, "%s: %s: %ld of %zu reference runs and %ld of %zu setting runs from the "
-                        "cache\n", PROG, path, hits[0], S->n, hits[1], total - S->n);
-    }
-    free(rows);
-    free(keys);
-    free(vmax);
-    h5io_close(&f);
-}
-
-/* Write every finished run (have[r]) with its key. */
-static int cache_write(const char *path, const state_t *S, const int *have,
-                       const h5io_prov *prov, err_t *e)
-{
-    size_t total = S->nset * S->n, m = S->nold;
-    for (size_t r = 0; r < total; r++) m += have[r] == 1;
-    int64_t *k = err_malloc(e, m ? m : 1, sizeof *k, "cache keys");
-    record_t *rows = err_malloc(e, m ? m : 1, sizeof *rows, "cache rows");
-    double *v = err_malloc(e, m ? m : 1, sizeof *v, "cache speeds");
-    int st = (k && rows && v) ? ERR_OK : e->code;
-    size_t j = 0;
-    for (size_t r = 0; !st && r < total; r++)
-        if (have[r] == 1) {
-            k[j] = (int64_t)S->key[r];
-            rows[j] = S->rows[r];
-            v[j++] = S->vmax[r];
-        }
-    for (size_t i = 0; !st && i < S->nold; i++) {
-        k[j] = S->old_key[i];
-        rows[j] = S->old_rows[i];
-        v[j++] = S->old_vmax[i];
-    }
-    h5io_file f;
-    size_t dims[1] = {m};
-    if (!st && (st = h5io_create(&f, path, TRADEOFF_CACHE_SCHEMA, TRADEOFF_CACHE_VERSION, prov,
-                                 e)) == ERR_OK) {
-        if ((st = record_write(&f, rows, m, e)) ||
-            (st = h5io_write(&f, "/key", H5IO_I64, 1, dims, k, "1",
-                             "cache key of each run (resolved configuration and inputs)", e)) ||
-            (st = h5io_write(&f, "/vmax", H5IO_F64, 1, dims, v, "m/s",
-                             "largest grain speed of each run", e)))
-            h5io_abort(&f);
-        else
-            st = h5io_commit(&f, e);
-    }
-    free(k);
-    free(rows);
-    free(v);
-    return st;
 }
 
 static int run_all(state_t *S, const char *cache, char *const *run_text, const h5io_prov *prov,
@@ -284,7 +186,11 @@ static int run_all(state_t *S, const char *cache, char *const *run_text, const h
     for (size_t r = 0; r < total; r++)
         S->key[r] = tradeoff_case_key(run_text[r / S->n], ocanon, &S->cases[r % S->n]);
     free(ocanon);
-    cache_read(cache, S, have);
+    long hits[2];
+    tradeoff_cache_read(cache, S->key, total, S->n, S->n, S->rows, S->vmax, have, &S->rest, hits);
+    if (hits[0] || hits[1] || S->rest.n)
+        fprintf(stderr, "%s: %s: %ld of %zu reference runs and %ld of %zu setting runs from the "
+                        "cache\n", PROG, cache, hits[0], S->n, hits[1], total - S->n);
     /* A high-KE case outside select.high_settings is not run by that
      * setting, whatever the cache holds (the outputs do not depend on it). */
     for (size_t r = S->n; r < total; r++)
@@ -328,7 +234,9 @@ static int run_all(state_t *S, const char *cache, char *const *run_text, const h
                 fprintf(stderr, "%s: setting '%s', case %zu stopped by a safety check "
                                 "(status %lld)\n", PROG, S->set[r / S->n].name, r % S->n,
                         (long long)S->rows[r].status);
-        if (nj > 0) ERR_TRY_GOTO(st, cache_write(cache, S, have, prov, e), out);
+        if (nj > 0)
+            ERR_TRY_GOTO(st, tradeoff_cache_write(cache, S->key, total, S->rows, S->vmax, have,
+                                                  &S->rest, prov, e), out);
     }
 out:
     free(have);
@@ -845,9 +753,7 @@ out:
     free(S->rows);
     free(S->key);
     free(S->vmax);
-    free(S->old_rows);
-    free(S->old_key);
-    free(S->old_vmax);
+    tradeoff_cache_rest_free(&S->rest);
     free(S->sum);
     free(S->bin_value);
     free(S->bin_error);
