@@ -330,7 +330,7 @@ check "after a full build, make -q pipeline says up to date" "${MK[@]}" -q pipel
 case " $active " in *" sensitivity "*)
   nvar=$(grep -cE '^[[:space:]]*v[0-9]+[[:space:]]*=[[:space:]]*[A-Za-z0-9_-]+:' "$T/conf/sensitivity.conf")
   bad=$(awk -v w=$((13 + nvar)) '!/^#/ {r++; if (NF != w) b++; for (k = 14; k <= NF; k++)
-          if ($k !~ /^(holds|flips:(agrees|disagrees|untestable)|unmeasured)$/) b++}
+          if ($k !~ /^(holds|(flips|unsure):(agrees|disagrees|untestable)|unmeasured)$/) b++}
           END {print (r ? b + 0 : "no rows")}' "$RUNDIR/data/tables/claims.dat")
   same "claims.dat: 13 columns and one survival column per variant ($nvar) on every row" 0 "$bad";;
 esac

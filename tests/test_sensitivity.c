@@ -99,6 +99,30 @@ int main(void)
     CHECK(!strcmp(m.verdict, "untestable"), "moved to [-1.5, 0.5]: straddles 0 (%s)", m.verdict);
     sensitivity_apply(&p, &rows[kh], 10, 10, 10, 0, &m);
     CHECK(!strcmp(m.verdict, "disagrees"), "moved to [4, 6]: disagrees (%s)", m.verdict);
+    /* The fates: holds, flips (the shift alone changes the verdict), unsure
+     * (only its uncertainty does). */
+    const char *pv = NULL;
+    CHECK(sensitivity_classify(&p, &rows[kh], 0.1, 0, 0.2, 0, &m, &pv) == SENSITIVITY_HOLDS &&
+              !strcmp(pv, "agrees"),
+          "a small shift: holds");
+    CHECK(sensitivity_classify(&p, &rows[kh], 10, 9, 11, 0, &m, &pv) == SENSITIVITY_FLIPS &&
+              !strcmp(pv, "disagrees") && !strcmp(m.verdict, "disagrees"),
+          "a shift of 10 [9, 11]: flips to disagrees (%s)", m.verdict);
+    /* -5 + 3.5 = -1.5 [-2.5, -0.5] still below 0; widened, the upper end is
+     * -1.5 + hypot(1, 3) > 0 */
+    CHECK(sensitivity_classify(&p, &rows[kh], 3.5, 0.5, 6.5, 0, &m, &pv) == SENSITIVITY_UNSURE &&
+              !strcmp(pv, "agrees") && !strcmp(m.verdict, "untestable"),
+          "a shift of 3.5 [0.5, 6.5]: the shift alone keeps agrees, its uncertainty does not: "
+          "unsure (%s, point %s)", m.verdict, pv);
+    CHECK_CLOSE(m.hi, -1.5 + hypot(1, 3), 0, 1e-12, "the widened upper end");
+    {
+        sensitivity_cell u;
+        memset(&u, 0, sizeof u);
+        u.fate = SENSITIVITY_UNSURE;
+        u.row = m;
+        char wb[64];
+        CHECK(!strcmp(sensitivity_word(&u, wb, sizeof wb), "unsure:untestable"), "its word (%s)", wb);
+    }
     /* A share stays in [0, 1]. */
     size_t ks = row_of(rows, nr, "PorosityUp");
     claims_row share = rows[ks];
@@ -245,9 +269,10 @@ int main(void)
               file_has(dat, "flips:disagrees") && file_has(dat, "# variant same: A=2"),
           "the table's rows");
     FILE *f = fopen(tex, "w");
-    sensitivity_write_macros(rows, nr, &R, cells, f);
+    sensitivity_write_macros(rows, nr, &R, cells, 4, f);
     fclose(f);
     CHECK(file_has(tex, "\\newcommand{\\SensitivityNVariants}{3}") &&
+              file_has(tex, "\\newcommand{\\SensitivityMinCases}{4}") &&
               file_has(tex, "\\newcommand{\\SensitivityTableSpec}{ccc}") &&
               file_has(tex, "& \\rotatebox{90}{\\scriptsize\\texttt{up}} & "
                             "\\rotatebox{90}{\\scriptsize\\texttt{same}}") &&
@@ -262,10 +287,10 @@ int main(void)
      * Disruption and CrushHeight have no case, Crossover, LostLarger,
      * HeadOnCrush and AggregatesMore no defined statistic (nothing lost,
      * one angle, no aggregate): 3 hold, 2 flip, 6 not measurable. */
-    CHECK(file_has(tex, "\\texttt{up}: 3 hold, 2 flip, 6 not measurable"),
+    CHECK(file_has(tex, "\\texttt{up}: 3 hold, 2 flip, 0 unsure, 6 not measurable"),
           "the summary counts the default rows");
     f = fopen(tex, "w");
-    sensitivity_write_macros(rows, nr, NULL, NULL, f);
+    sensitivity_write_macros(rows, nr, NULL, NULL, 4, f);
     fclose(f);
     CHECK(file_has(tex, "\\newcommand{\\SensitivityNVariants}{0}") &&
               file_has(tex, "\\newcommand{\\SensitivityFlipList}{none}") &&

@@ -71,7 +71,7 @@ build/bin/dustrim-synth-shards --set synthetic.collisions=60 --set synthetic.sha
 $S -o "$T/st/outcomes.h5" --sensitivity "$T/s.h5" "$T/sh" > /dev/null 2> "$T/serr"
 check "dustrim-stats --sensitivity: exit 0" '[ $? = 0 ] && [ -f "$T/st/tables/claims.dat" ]'
 check "claims.dat: every row has 13 + 2 columns, words holds, flips:* or unmeasured" \
-  'awk "!/^#/ {if (NF != 15) b++; for (k = 14; k <= 15; k++) if (\$k !~ /^(holds|flips:(agrees|disagrees|untestable)|unmeasured)\$/) b++; r++} END {exit !(r > 0 && b == 0)}" "$T/st/tables/claims.dat"'
+  'awk "!/^#/ {if (NF != 15) b++; for (k = 14; k <= 15; k++) if (\$k !~ /^(holds|(flips|unsure):(agrees|disagrees|untestable)|unmeasured)\$/) b++; r++} END {exit !(r > 0 && b == 0)}" "$T/st/tables/claims.dat"'
 check "claims.dat's header names columns 14 and 15" \
   'grep -q "^# 14 A_double: " "$T/st/tables/claims.dat" && grep -q "^# 15 eta_fixed: " "$T/st/tables/claims.dat"'
 check "claims-sensitivity.dat: one row per claims row and variant" \

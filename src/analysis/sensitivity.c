@@ -115,6 +115,18 @@ void sensitivity_apply(const stats_params *p, const claims_row *r, double d, dou
     claims_judge(p, out);
 }
 
+sensitivity_fate sensitivity_classify(const stats_params *p, const claims_row *r, double d,
+                                      double dlo, double dhi, int log_scale, claims_row *moved,
+                                      const char **point_verdict)
+{
+    sensitivity_apply(p, r, d, dlo, dhi, log_scale, moved);
+    claims_row pt;   /* the shift alone: the interval moved, not widened */
+    sensitivity_apply(p, r, d, d, d, log_scale, &pt);
+    *point_verdict = pt.verdict;
+    if (strcmp(moved->verdict, r->verdict) == 0) return SENSITIVITY_HOLDS;
+    return strcmp(pt.verdict, r->verdict) != 0 ? SENSITIVITY_FLIPS : SENSITIVITY_UNSURE;
+}
+
 static int sensitivity_cmp(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
@@ -204,9 +216,8 @@ int sensitivity_evaluate(const stats_params *p, const claims_row *rows, size_t n
             qsort(boot, good, sizeof *boot, sensitivity_cmp);
             c->shift_lo = boot[(size_t)floor(0.025 * (double)(good - 1))];
             c->shift_hi = boot[(size_t)ceil(0.975 * (double)(good - 1))];
-            sensitivity_apply(p, &rows[k], c->shift, c->shift_lo, c->shift_hi, logs, &c->row);
-            c->fate = strcmp(c->row.verdict, rows[k].verdict) == 0 ? SENSITIVITY_HOLDS
-                                                                   : SENSITIVITY_FLIPS;
+            c->fate = sensitivity_classify(p, &rows[k], c->shift, c->shift_lo, c->shift_hi, logs,
+                                           &c->row, &c->point_verdict);
             c->why = NULL;
         }
     }
@@ -225,6 +236,7 @@ const char *sensitivity_word(const sensitivity_cell *c, char *buf, size_t n)
 {
     if (c->fate == SENSITIVITY_HOLDS) snprintf(buf, n, "holds");
     else if (c->fate == SENSITIVITY_FLIPS) snprintf(buf, n, "flips:%s", c->row.verdict);
+    else if (c->fate == SENSITIVITY_UNSURE) snprintf(buf, n, "unsure:%s", c->row.verdict);
     else snprintf(buf, n, "unmeasured");
     return buf;
 }
@@ -253,7 +265,7 @@ int sensitivity_write_table(const claims_row *rows, size_t nrows, const sensitiv
                "base runs)  5 var (on the variant's)  6 shift (var - base; ln(var / base) for "
                "an energy)  7 shift_lo95  8 shift_hi95  9 ours (the campaign's, moved)  10 lo95  "
                "11 hi95  12 verdict (moved)  13 base verdict  14 fate (holds, flips:<verdict>, "
-               "unmeasured)\n");
+               "unsure:<verdict>, unmeasured)  15 verdict moved by the shift alone\n");
     for (size_t k = 0; k < nrows; k++)
         for (size_t v = 0; v < R->nvar; v++) {
             const sensitivity_cell *c = &cells[k * R->nvar + v];
@@ -268,8 +280,8 @@ int sensitivity_write_table(const claims_row *rows, size_t nrows, const sensitiv
             sensitivity_put(f, moved ? c->row.ours : NAN);
             sensitivity_put(f, moved ? c->row.lo : NAN);
             sensitivity_put(f, moved ? c->row.hi : NAN);
-            fprintf(f, " %s %s %s\n", moved ? c->row.verdict : "-", rows[k].verdict,
-                    sensitivity_word(c, w, sizeof w));
+            fprintf(f, " %s %s %s %s\n", moved ? c->row.verdict : "-", rows[k].verdict,
+                    sensitivity_word(c, w, sizeof w), moved ? c->point_verdict : "-");
         }
     return stats_text_commit(&of, e);
 }
@@ -288,13 +300,17 @@ static const char *sensitivity_tex_cell(const sensitivity_cell *c)
 {
     if (c->fate == SENSITIVITY_HOLDS) return "{\\scriptsize holds}";
     if (c->fate == SENSITIVITY_UNMEASURED) return "{\\scriptsize n/m}";
+    if (c->fate == SENSITIVITY_UNSURE)
+        return c->row.verdict[0] == 'a'   ? "{\\scriptsize ($\\to$a)}"
+               : c->row.verdict[0] == 'd' ? "{\\scriptsize ($\\to$d)}"
+                                          : "{\\scriptsize ($\\to$u)}";
     return c->row.verdict[0] == 'a'   ? "{\\scriptsize $\\to$a}"
            : c->row.verdict[0] == 'd' ? "{\\scriptsize $\\to$d}"
                                       : "{\\scriptsize $\\to$u}";
 }
 
 void sensitivity_write_macros(const claims_row *rows, size_t nrows, const sensitivity_runs *R,
-                              const sensitivity_cell *cells, FILE *f)
+                              const sensitivity_cell *cells, long min_n, FILE *f)
 {
     size_t nv = R ? R->nvar : 0;
     size_t ncell = nrows * nv;
@@ -315,6 +331,7 @@ void sensitivity_write_macros(const claims_row *rows, size_t nrows, const sensit
     claims_write_macros_cols(rows, nrows, "Claims", ok && nv ? &x : NULL, f);
     fprintf(f, "\\newcommand{\\SensitivityNVariants}{%zu}\n", nv);
     fprintf(f, "\\newcommand{\\SensitivityNCases}{%zu}\n", R ? R->ncases : (size_t)0);
+    fprintf(f, "\\newcommand{\\SensitivityMinCases}{%ld}\n", min_n);
     fprintf(f, "\\newcommand{\\SensitivityTableSpec}{");
     for (size_t v = 0; v < nv; v++) fprintf(f, "c");
     fprintf(f, "}\n\\newcommand{\\SensitivityTableHead}{");
@@ -333,34 +350,38 @@ void sensitivity_write_macros(const claims_row *rows, size_t nrows, const sensit
     }
     fprintf(f, "%s}\n", nv ? "" : "none");
     /* Per variant, over the claims under their default reading. */
-    size_t nclaims = 0, hold_all = 0, any_flip = 0;
+    size_t nclaims = 0, hold_all = 0, any_flip = 0, any_unsure = 0;
     for (size_t k = 0; k < nrows; k++) {
         if (rows[k].reading->name[0]) continue;
         nclaims++;
-        int all = nv > 0, flip = 0;
+        int all = nv > 0, flip = 0, unsure = 0;
         for (size_t v = 0; v < nv; v++) {
             all &= cells[k * nv + v].fate == SENSITIVITY_HOLDS;
             flip |= cells[k * nv + v].fate == SENSITIVITY_FLIPS;
+            unsure |= cells[k * nv + v].fate == SENSITIVITY_UNSURE;
         }
         hold_all += all;
         any_flip += flip;
+        any_unsure += unsure;
     }
     fprintf(f, "\\newcommand{\\SensitivityNClaims}{%zu}\n", nclaims);
     fprintf(f, "\\newcommand{\\SensitivityHoldAll}{%zu}\n", hold_all);
     fprintf(f, "\\newcommand{\\SensitivityFlipAny}{%zu}\n", any_flip);
+    fprintf(f, "\\newcommand{\\SensitivityUnsureAny}{%zu}\n", any_unsure);
     fprintf(f, "\\newcommand{\\SensitivitySummary}{");
     for (size_t v = 0; v < nv; v++) {
-        size_t h = 0, fl = 0, u = 0;
+        size_t h = 0, fl = 0, un = 0, u = 0;
         for (size_t k = 0; k < nrows; k++) {
             if (rows[k].reading->name[0]) continue;
             sensitivity_fate t = cells[k * nv + v].fate;
             h += t == SENSITIVITY_HOLDS;
             fl += t == SENSITIVITY_FLIPS;
+            un += t == SENSITIVITY_UNSURE;
             u += t == SENSITIVITY_UNMEASURED;
         }
         fprintf(f, "%s\\texttt{", v ? "; " : "");
         sensitivity_tex_text(f, R->name[v]);
-        fprintf(f, "}: %zu hold, %zu flip, %zu not measurable", h, fl, u);
+        fprintf(f, "}: %zu hold, %zu flip, %zu unsure, %zu not measurable", h, fl, un, u);
     }
     fprintf(f, "%s}\n", nv ? "" : "no model variant was run");
     /* The claims that flip, with the variants and the verdicts they flip to. */

@@ -21,8 +21,10 @@
  *    (the campaign and the reference set are independent samples); a share
  *    stays within [0, 1].  claims_judge then gives the verdict under the
  *    variant.
- *  - The claim holds when that verdict equals the campaign's, flips
- *    otherwise (to the verdict named), and is unmeasured when fewer than
+ *  - The claim holds when that verdict equals the campaign's; it flips
+ *    (to the verdict named) when the shift alone, without its uncertainty,
+ *    already changes the verdict, and is unsure when only the widening
+ *    does; it is unmeasured when fewer than
  *    claims.sensitivity_min_n reference cases lie in its range or its
  *    statistic is undefined there (base, variant, or most resamples). */
 #ifndef DUSTRIM_SENSITIVITY_H
@@ -63,7 +65,14 @@ int sensitivity_write(const char *path, const sensitivity_runs *R, const h5io_pr
                       err_t *e);
 int sensitivity_read(const char *path, sensitivity_runs *R, err_t *e);
 
-typedef enum { SENSITIVITY_HOLDS, SENSITIVITY_FLIPS, SENSITIVITY_UNMEASURED } sensitivity_fate;
+/* holds: the moved row's verdict is the campaign's; flips: the shift alone
+ * (the row moved by it, its interval not widened) already changes the
+ * verdict; unsure: the shift alone keeps it, but not once its own
+ * uncertainty widens the interval (the variant may change the verdict; the
+ * reference set cannot tell); unmeasured: see above. */
+typedef enum {
+    SENSITIVITY_HOLDS, SENSITIVITY_FLIPS, SENSITIVITY_UNSURE, SENSITIVITY_UNMEASURED
+} sensitivity_fate;
 
 /* One claims row under one variant. */
 typedef struct {
@@ -72,6 +81,7 @@ typedef struct {
     double shift, shift_lo, shift_hi; /* var - base, or ln(var / base) for an energy; 95 % */
     int log_scale;                    /* 1: the shift is a log ratio */
     claims_row row;                   /* the campaign's row moved by the shift, judged again */
+    const char *point_verdict;        /* the verdict of the row moved by the shift alone */
     sensitivity_fate fate;
     const char *why;                  /* unmeasured: the reason, a few words */
 } sensitivity_cell;
@@ -81,12 +91,20 @@ typedef struct {
 void sensitivity_apply(const stats_params *p, const claims_row *r, double d, double dlo,
                        double dhi, int log_scale, claims_row *out);
 
+/* The fate of the campaign's row r under a shift d [dlo, dhi]: the row
+ * moved and widened (sensitivity_apply) -> *moved, the verdict of the row
+ * moved by d alone -> *point_verdict, and the rule above. */
+sensitivity_fate sensitivity_classify(const stats_params *p, const claims_row *r, double d,
+                                      double dlo, double dhi, int log_scale, claims_row *moved,
+                                      const char **point_verdict);
+
 /* Every claims row (rows, as claims_evaluate wrote them, nrows =
  * claims_nrows()) under every variant of R: out[k * R->nvar + v]. */
 int sensitivity_evaluate(const stats_params *p, const claims_row *rows, size_t nrows,
                          const sensitivity_runs *R, sensitivity_cell *out, err_t *e);
 
-/* A cell as one word for claims.dat: "holds", "flips:<verdict>", "unmeasured". */
+/* A cell as one word for claims.dat: "holds", "flips:<verdict>",
+ * "unsure:<verdict>" (the moved row's verdict), "unmeasured". */
 const char *sensitivity_word(const sensitivity_cell *c, char *buf, size_t n);
 
 /* tables/claims-sensitivity.dat: one line per claims row and variant, with
@@ -96,9 +114,10 @@ int sensitivity_write_table(const claims_row *rows, size_t nrows, const sensitiv
                             const char *path, err_t *e);
 
 /* The claims' macros with the survival columns (claims_write_macros_cols)
- * and the sensitivity macros (docs/analysis.md lists them); R NULL: no
- * variants (the macros still defined, empty). */
+ * and the sensitivity macros (docs/analysis.md lists them; min_n is
+ * claims.sensitivity_min_n); R NULL: no variants (the macros still
+ * defined, empty). */
 void sensitivity_write_macros(const claims_row *rows, size_t nrows, const sensitivity_runs *R,
-                              const sensitivity_cell *cells, FILE *f);
+                              const sensitivity_cell *cells, long min_n, FILE *f);
 
 #endif

@@ -146,12 +146,13 @@ typedef struct {
     size_t n;
     const sensitivity_runs *sens;    /* NULL: no --sensitivity */
     const sensitivity_cell *cells;   /* n x sens->nvar */
+    long min_n;                      /* claims.sensitivity_min_n */
 } claims_out;
 
 static void claims_hook(void *ctx, FILE *f)
 {
     const claims_out *c = ctx;
-    sensitivity_write_macros(c->rows, c->n, c->sens, c->cells, f);
+    sensitivity_write_macros(c->rows, c->n, c->sens, c->cells, c->min_n, f);
 }
 
 static int expand(const char **args, int nargs, char ***paths, size_t *np, err_t *e)
@@ -389,7 +390,7 @@ static int stats_main(int argc, char **argv, const char **inputs)
     /* The paper's claims, tested: tables/claims.dat (staged with the other
      * tables) and their macros. */
     claims_row claims[CLAIMS_MAX];
-    claims_out co = {claims, claims_nrows(), NULL, NULL};
+    claims_out co = {claims, claims_nrows(), NULL, NULL, p.claims_sens_min_n};
     sensitivity_cell *cells = NULL;
     const char **cname = NULL, **cdoc = NULL;
     char (*cword)[32] = NULL;
@@ -415,7 +416,8 @@ static int stats_main(int argc, char **argv, const char **inputs)
             co.cells = cells;
             for (size_t v = 0; v < sens.nvar; v++) {
                 cname[v] = sens.name[v];
-                cdoc[v] = "survival under this variant (holds, flips:<verdict>, unmeasured; "
+                cdoc[v] = "survival under this variant (holds, flips:<verdict>, unsure:<verdict>, "
+                          "unmeasured; "
                           "docs/analysis.md, \"Model sensitivity\")";
             }
             for (size_t i = 0; i < nc; i++)
