@@ -278,9 +278,8 @@ int main(void)
                             "\\rotatebox{90}{\\scriptsize\\texttt{same}}") &&
               file_has(tex, "\\texttt{CompactHeight} (\\texttt{up}: agrees to disagrees") &&
               file_has(tex, "& agrees\\newline {\\scriptsize rim without projectile: untestable} "
-                            "& {\\scriptsize $\\to$d}\\newline {\\scriptsize holds} & "
-                            "{\\scriptsize holds}\\newline {\\scriptsize holds} & "
-                            "{\\scriptsize n/m}\\newline {\\scriptsize n/m} \\\\"),
+                            "& {\\scriptsize $\\to$d} & {\\scriptsize holds} & "
+                            "{\\scriptsize n/m} \\\\"),
           "macros: counts, head, the claims that flip, the table's cells");
     /* up: LittleChange and CompactHeight flip; CompactPorosity, PorosityUp
      * and HeightUp hold (undefined on the campaign, they stay untestable);

@@ -537,13 +537,9 @@ void claims_write_macros_cols(const claims_row *r, size_t n, const char *set,
             claims_tex_text(f, r[k].reading->label);
             fprintf(f, ": %s}", r[k].verdict);
         }
-        for (size_t j = 0; x && x->tex && j < x->ncol; j++) {
-            fprintf(f, " & %s", x->tex[c * x->ncol + j]);
-            for (size_t k = 0; k < n; k++) {   /* under the other readings, as the verdict */
-                if (r[k].def != d || !r[k].reading->name[0]) continue;
-                fprintf(f, "\\newline %s", x->tex[k * x->ncol + j]);
-            }
-        }
+        /* the extra cells of the claim's default row (those of the other
+         * readings are in claims.dat) */
+        for (size_t j = 0; x && x->tex && j < x->ncol; j++) fprintf(f, " & %s", x->tex[c * x->ncol + j]);
         fprintf(f, " \\\\\n");
     }
     fprintf(f, "}\n");

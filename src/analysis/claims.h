@@ -160,8 +160,9 @@ void claims_write_macros(const claims_row *r, size_t n, FILE *f);
 /* The same with another stem than "Claims" for the counts and the table
  * body (\<set>Agree, ..., \<set>TableRows), for a second table of claims. */
 void claims_write_macros_set(const claims_row *r, size_t n, const char *set, FILE *f);
-/* The same with the extra columns' LaTeX cells after the verdict in every
- * line of the table body (x NULL or x->tex NULL: none). */
+/* The same with the extra columns' LaTeX cells (of the claim's default
+ * row) after the verdict in every line of the table body (x NULL or
+ * x->tex NULL: none). */
 void claims_write_macros_cols(const claims_row *r, size_t n, const char *set,
                               const claims_cols *x, FILE *f);
 
