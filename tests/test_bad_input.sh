@@ -391,9 +391,17 @@ if mount -t tmpfs -o size=16k tmpfs "$FULL" 2> /dev/null; then
     bad "full disk, tradeoff: output left after its cache failed"
   sed -e 's/^max_pile_grains = .*/max_pile_grains = 5000/' -e 's/^high_aggregate_q = .*/high_aggregate_q = none/' \
     $SM/tradeoff.conf > "$IN/sens-tradeoff.conf"
+  # the run cache elsewhere, so that the output itself meets the full disk
   full "sensitivity" "s\.h5: write failed: $NOSPC" -- $B/dustrim-sensitivity --config $SM/sensitivity.conf \
     --tradeoff "$IN/sens-tradeoff.conf" --collide $SM/collide.conf --campaign $SM/campaign.conf \
-    --piles "$IN/piles.h5" --projectiles "$IN/proj.h5" -o "$FULL/s.h5" --runs "$FULL/s.dat" --macros "$FULL/s.tex"
+    --piles "$IN/piles.h5" --projectiles "$IN/proj.h5" -o "$FULL/s.h5" --runs "$FULL/s.dat" --macros "$FULL/s.tex" \
+    --cache "$IN/scache.h5"
+  full "sensitivity, its run cache" "sc\.h5: write failed: $NOSPC" -- $B/dustrim-sensitivity \
+    --config $SM/sensitivity.conf --tradeoff "$IN/sens-tradeoff.conf" --collide $SM/collide.conf \
+    --campaign $SM/campaign.conf --piles "$IN/piles.h5" --projectiles "$IN/proj.h5" -o "$IN/s-ok.h5" \
+    --cache "$FULL/sc.h5"
+  [ ! -e "$IN/s-ok.h5" ] && ok "full disk, sensitivity: no output after its cache failed" ||
+    bad "full disk, sensitivity: output left after its cache failed"
   # libpng's own "Write Error" (exit 1) was all a full disk gave
   full "render (was 'libpng: Write Error', exit 1)" "panel-a\.png: write failed: $NOSPC" -- \
     $B/dustrim-render --config $SM/render.conf -o "$FULL" "$IN/c.h5"
@@ -423,7 +431,7 @@ if mount -t tmpfs -o size=16k tmpfs "$FULL" 2> /dev/null; then
     bad "figcheck.sh: whole figures refused or a truncated PDF kept"
 else
   for c in pile agg stats stats-later synth-shards testscene grow export campaign synth-outcomes collide forest \
-           tradeoff tradeoff-cache tradeoff-cache-output sensitivity render render-sequence summary benchscene figures figcheck; do
+           tradeoff tradeoff-cache tradeoff-cache-output sensitivity sensitivity-cache sensitivity-cache-output render render-sequence summary benchscene figures figcheck; do
     skip "full disk, $c: needs root for a tmpfs"
   done
 fi
