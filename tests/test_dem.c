@@ -112,6 +112,55 @@ static void test_neigh(void)
               !memcmp(n2.pj, pj1, np1 * sizeof *pj1),
           "two threads build the same list");
     neigh_free(&n2);
+    /* neigh_update: after moving some grains (a few far, most a little, the
+     * big ones too), the list equals a fresh full build's, array for array;
+     * over several rounds, so an update follows an update; and under two
+     * threads.  Moved grains go both ways across the cut. */
+    {
+        neigh_t nu, nf;
+        neigh_init(&nu), neigh_init(&nf);
+        uint8_t *mv = malloc(n);
+        double *xu = malloc(4 * n * sizeof *xu);
+        /* the same grains in a 20 um box: dense, so that big grains have
+         * moved partners several cells away */
+        for (size_t i = 0; i < 4 * n; i++) xu[i] = i % 4 == 3 ? xr[i] : xr[i] / 3.0;
+        gsl_rng *gm = rng_stream(2, "test-neigh-update", 0, &e);
+        int same = neigh_build(&nu, n, xu, 2 * 0.6e-6 + skin, skin, &e) == ERR_OK, partial = 1;
+        size_t moved_total = 0, changed = 0;
+        for (int round = 0; round < 6 && same; round++) {
+            double frac = round < 3 ? 0.05 : 0.4;
+            for (size_t i = 0; i < n; i++) {
+                mv[i] = gsl_rng_uniform(gm) < frac || (round == 2 && xu[4 * i + 3] > 5e-6);
+                if (!mv[i]) continue;
+                double amp = gsl_rng_uniform(gm) < 0.1 ? 5e-6 : 0.3e-6;
+                for (int a = 0; a < 3; a++) xu[4 * i + a] += amp * (2 * gsl_rng_uniform(gm) - 1);
+                moved_total++;
+            }
+            size_t np_before = nu.np;
+            omp_set_num_threads(round % 2 ? 2 : 1);
+            same = neigh_update(&nu, n, xu, mv, 2 * 0.6e-6 + skin, skin, &e) == ERR_OK &&
+                   neigh_build(&nf, n, xu, 2 * 0.6e-6 + skin, skin, &e) == ERR_OK;
+            omp_set_num_threads(nt);
+            partial = partial && nu.partial > 0;
+            changed += nu.np != np_before;
+            same = same && nu.np == nf.np && !memcmp(nu.pi, nf.pi, nf.np * sizeof *nf.pi) &&
+                   !memcmp(nu.pj, nf.pj, nf.np * sizeof *nf.pj) &&
+                   !memcmp(nu.start, nf.start, (n + 1) * sizeof *nf.start) &&
+                   !memcmp(nu.inc, nf.inc, 2 * nf.np * sizeof *nf.inc) &&
+                   !memcmp(nu.slot, nf.slot, 2 * nf.np * sizeof *nf.slot) &&
+                   !memcmp(nu.ostart, nf.ostart, (n + 1) * sizeof *nf.ostart);
+        }
+        CHECK(same && partial && changed > 0,
+              "neigh_update after 6 rounds of moves (%zu grains moved in all, the list's size "
+              "changed %zu times) equals a full build, pairs, incidences and owner offsets",
+              moved_total, changed);
+        /* a different cut (or grain count) is a full build */
+        CHECK(neigh_update(&nu, n, xu, mv, 2 * 0.6e-6 + skin, 2 * skin, &e) == ERR_OK &&
+                  nu.partial == 0, "neigh_update with another cut falls back to a full build");
+        gsl_rng_free(gm);
+        free(mv), free(xu);
+        neigh_free(&nu), neigh_free(&nf);
+    }
     /* A NaN position is refused by grain (it was a signed overflow in the
      * cell search, UBSan, issue 16); so is a runaway one. */
     neigh_t n3;

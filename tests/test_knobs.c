@@ -120,6 +120,18 @@ static void test_freeze(void)
     CHECK(frac < 0.2 && fr.n_woken > 0, "frozen pile: %.3f of the particle-steps (< 0.2)", frac);
     CHECK(sh < 0.01 * 0.5e-6, "final positions within 1 %% of the smallest radius of the full "
           "scene (%.3g m)", sh);
+    /* partial list builds (neigh.partial_max): the same list, so the same
+     * run bit for bit, whether on or off */
+    collide_result fb;
+    double keep = P.neigh_partial;
+    P.neigh_partial = 0.0;
+    st = collide_run(&P, &mat, &in, &fb, &e);
+    P.neigh_partial = keep;
+    CHECK(st == 0 && fr.partial_builds > 0 && fb.partial_builds == 0 &&
+              fr.list_builds == fb.list_builds && same(&fr, &fb),
+          "partial list builds (%ld of %ld builds): bit-identical to full builds only",
+          fr.partial_builds, fr.list_builds);
+    collide_result_free(&fb);
     collide_result_free(&full);
     collide_result_free(&fr);
 }

@@ -81,6 +81,11 @@ static const conf_key collide_keys[] = {
      offsetof(collide_params, skin_factor), "Verlet skin in units of the smallest radius"},
     {"neigh", "sort_every", CONF_INT, "1", "20", 0, 1e9, NULL, offsetof(collide_params, sort_every),
      "reorder grains spatially every this many list rebuilds (0: never)"},
+    {"neigh", "partial_max", CONF_REAL, "1", "0.5", 0, 1, NULL,
+     offsetof(collide_params, neigh_partial),
+     "a list rebuild searches only around the grains that moved since the last one while "
+     "they are at most this fraction of the scene (the same list as a full build, so the same "
+     "results bit for bit; docs/engine.md, \"Partial list builds\"); 0: always a full build"},
     {"wall", "enabled", CONF_BOOL, "", "true", 0, 1, NULL, offsetof(collide_params, wall),
      "the chondrule surface is an infinitely heavy wall with the same contact law"},
     {"wall", "chondrule_radius", CONF_REAL, "m", "0", 0, 1, NULL,
@@ -870,6 +875,7 @@ static int collide_map(const collide_params *P, const material_t *mat, const col
         return st;
     }
     par.sort_every = P->sort_every;
+    par.neigh_partial = P->neigh_partial;
     par.overlap_max = P->overlap_max;
     par.dt_max_fraction = P->dt_max_fraction;
     par.wake_speed = P->wake_fraction * in->speed;
@@ -1174,6 +1180,8 @@ static int collide_loop(const collide_params *P, const collide_input *in, collid
     r->dt_low = d->dt_low;
     r->dt_high = d->dt_high;
     r->particle_steps = d->particle_steps;
+    r->list_builds = d->rebuilds;
+    r->partial_builds = d->partial_builds;
     r->wall_s = now_s() - w0;
     r->cpu_s = (double)(clock() - c0) / CLOCKS_PER_SEC;
     return ERR_OK;

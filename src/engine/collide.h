@@ -40,6 +40,7 @@ typedef struct {
     /* [neigh] */
     double skin_factor;      /* 1, Verlet skin = skin_factor x smallest radius */
     long sort_every;         /* 1, spatial sort every this many list rebuilds */
+    double neigh_partial;    /* 1, partial list builds while at most this fraction of grains moved */
     /* [wall] */
     int wall;                /* 1, the chondrule surface is a wall */
     double chondrule_radius; /* m, 0 = the pile library's value */
@@ -175,6 +176,8 @@ typedef struct {
     long steps;              /* 1 */
     double wall_s, cpu_s;    /* s */
     double particle_steps;   /* 1 */
+    long list_builds;        /* 1, pair-list builds (full and partial) */
+    long partial_builds;     /* 1, of them built around the moved grains only (neigh_update) */
     double dt;               /* s */
     double ke;               /* J, impact kinetic energy */
     double energy_error;     /* 1, max |budget residual| over the run / E_scale, E_scale = max(impact

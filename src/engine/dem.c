@@ -292,12 +292,26 @@ static int build_list(dem_t *d, err_t *e)
             if (d->ps[o][k]) bonds[nb++] = pair_key(d->id[d->nl.pi[k]], d->id[d->nl.pj[k]]);
         qsort(bonds, nb, sizeof *bonds, cmp_u64);
     }
+    /* A partial build (neigh_update) needs the grains' order and the scene
+     * of the last build: not after a spatial sort, nor with ghosts (their
+     * search places change with the scene) */
+    int partial = d->par.neigh_partial > 0.0 && d->nl.built && !d->ghost;
     if (d->par.sort_every > 0 && d->rebuilds % d->par.sort_every == 0) {
+        partial = 0;
         int st = spatial_sort(d, e);
         if (st) {
             free(bonds);
             return st;
         }
+    }
+    if (partial) {
+        size_t nm = 0;
+        for (size_t p = 0; p < d->n; p++) {
+            d->nmoved[p] = (uint8_t)(DEM_X(d, p) != DEM_X0(d, p) || DEM_Y(d, p) != DEM_Y0(d, p) ||
+                                     DEM_Z(d, p) != DEM_Z0(d, p));
+            nm += d->nmoved[p];
+        }
+        partial = (double)nm <= d->par.neigh_partial * (double)d->n;
     }
     /* ghosts (dem_depart) are out of the scene: for the search each sits
      * alone on a line far above it, then goes back to where it left */
@@ -324,7 +338,10 @@ static int build_list(dem_t *d, err_t *e)
             g++;
         }
     }
-    int st = neigh_build(&d->nl, d->n, d->xr, d->cell, d->par.skin + d->reach_max, e);
+    int st = partial ? neigh_update(&d->nl, d->n, d->xr, d->nmoved, d->cell,
+                                    d->par.skin + d->reach_max, e)
+                     : neigh_build(&d->nl, d->n, d->xr, d->cell, d->par.skin + d->reach_max, e);
+    d->partial_builds += partial;
     if (gpos) {
         size_t g = 0;
         for (size_t p = 0; p < d->n; p++) {
@@ -1059,6 +1076,7 @@ int dem_init(dem_t *d, size_t n, const double *pos, const double *vel, const dou
     if (!st) st = alloc_u8(&d->wstate[1], n, e);
     if (!st) st = alloc_u8(&d->wact, n, e);
     if (!st) st = alloc_u8(&d->wnear, n, e);
+    if (!st) st = alloc_u8(&d->nmoved, n, e);
     if (!st) st = alloc_u8(&d->ain, n, e);
     if (!st && par->sleep_speed > 0.0) st = alloc_u8(&d->frozen, n, e); /* all active */
     if (!st) {
@@ -1163,7 +1181,7 @@ void dem_free(dem_t *d)
         for (int a = 0; a < na; a++) free(*(double **)arr[a]);
         free(arr);
     }
-    free(d->origin), free(d->wstate[0]), free(d->wstate[1]), free(d->wact), free(d->wnear),
+    free(d->origin), free(d->wstate[0]), free(d->wstate[1]), free(d->wact), free(d->wnear), free(d->nmoved),
         free(d->id);
     free(d->frozen), free(d->wlist), free(d->chunk_nw);
     free(d->xlist), free(d->wxlist), free(d->chunk_nx);

@@ -48,6 +48,9 @@ typedef struct {
     double drag_radius;      /* m, drag acts on pile grains (origin DEM_ORIGIN_PILE) with
                                 sqrt(x^2 + y^2) beyond this, never on the projectile */
     long sort_every;         /* 1, spatial sort every this many list rebuilds (0: never) */
+    double neigh_partial;    /* 1, a list build searches only around the grains that moved since
+                                the last one (neigh_update, the same list) while they are at
+                                most this fraction of the scene (0: always a full build) */
     double overlap_max;      /* 1, stop when delta / R_red exceeds this */
     double dt_max_fraction;  /* 1, stop when dt exceeds this fraction of the shortest contact time */
     double wake_speed;       /* m/s, a frozen grain wakes when an active grain in contact with it
@@ -145,6 +148,8 @@ typedef struct {
     double *wd[2], *wg[2];   /* m, N: wall overlap and conservative force (prev, cur) */
     uint8_t *wact;           /* 1, wall contact active */
     uint8_t *wnear;          /* 1, within reach of the wall until the next list build */
+    uint8_t *nmoved;         /* 1, moved since the last list build (build_list's scratch) */
+    long partial_builds;     /* 1, list builds that searched only around moved grains */
     uint8_t *frozen;         /* 1, DEM_ACTIVE / DEM_FROZEN / DEM_PINNED (NULL: all active) */
     int32_t *wlist;          /* 1, grains to wake, DEM_CHUNK slots per pair chunk */
     int32_t *chunk_nw;       /* 1, used slots per chunk */

@@ -27,6 +27,7 @@ typedef struct {
     int64_t *cx, *cy, *cz;   /* 1, each grain's cell */
     uint64_t *ekey;          /* 1, the cell key (neigh.c, cell_key) of each entry of border */
     double occupancy;        /* 1, grains per occupied bucket */
+    size_t cap;              /* 1, entries border and ekey can hold (subset grids) */
 } neigh_grid;
 
 /* One thread's partner buffer (scratch of neigh_build). */
@@ -44,7 +45,20 @@ typedef struct {
     int32_t *inc;            /* 1, 2 np incidences: pair index * 2 + role (0: i, 1: j) */
     int32_t *slot;           /* 1, 2 np: where pair k's incidences sit in inc (2k: i, 2k + 1: j) */
     double cell;             /* m, fine cell edge */
+    double cut;              /* m, the cut_extra of the last build */
+    int built;               /* 1, the list holds the pairs of the last build or update */
+    size_t partial;          /* 1, grains searched by the last neigh_update, at least 1 (0: the
+                                last was a full build) */
+    int32_t *ostart;         /* 1, n + 1: where each grain's owned pairs start (pairs are sorted
+                                by owner) */
     /* scratch */
+    int32_t *pi2, *pj2;      /* 1, cap: the list being assembled by neigh_update */
+    uint8_t *searched;       /* 1, n: how neigh_update searched each grain (2: all its pairs,
+                                1: its moved partners, 0: not) */
+    int32_t *kept;           /* 1, n + 1: unmoved partners each owner keeps (neigh_update) */
+    neigh_grid mfine, mcoarse; /* the moved grains alone, in the cells of fine and coarse */
+    int32_t *nstart;         /* 1, n + 1: the new owner offsets */
+    int32_t *mlist;          /* 1, n: the grains neigh_update searches */
     neigh_grid fine, coarse;
     int32_t *cnt;            /* 1, n + 1: partners per searching grain, then offsets */
     int64_t *first;          /* 1, n: where grain i's partners start in its thread's buffer */
@@ -62,6 +76,16 @@ void neigh_free(neigh_t *nl);
  * (m, > 0); typically 2 * median radius + cut_extra. */
 int neigh_build(neigh_t *nl, size_t n, const double *xr, double cell, double cut_extra,
                 err_t *e);
+
+/* The same list as neigh_build, for positions of which only the grains
+ * with moved[i] != 0 changed since the last build or update (same n, radii,
+ * cell and cut_extra; otherwise this is neigh_build).  Pairs of two unmoved
+ * grains are kept (their distance did not change); the moved grains search
+ * all their pairs, and the unmoved grains near one search for moved partners
+ * among the moved grains alone.  Cheaper than a full build while the moved
+ * grains are a small part of the scene. */
+int neigh_update(neigh_t *nl, size_t n, const double *xr, const uint8_t *moved, double cell,
+                 double cut_extra, err_t *e);
 
 /* Cell coordinates of a point (used for spatial sorting). */
 void neigh_cell_of(double cell, double x, double y, double z, int64_t *ix, int64_t *iy,
