@@ -51,6 +51,155 @@ static const claims_row *find(const claims_row *r, const char *id)
     return NULL;
 }
 
+/* The reason of a row (claims_diagnose): reasons[] named per row of a
+ * hand-built table of verdicts, in the order of precedence. */
+static void test_diagnose(const stats_params *p)
+{
+    const claims_def *d = &claims_defs[9];          /* HeightUp (its PileOnly row is 21) */
+    claims_row r[3];
+    memset(r, 0, sizeof r);
+    for (int k = 0; k < 3; k++) {
+        r[k].def = d;
+        r[k].reading = &claims_readings[k ? 3 : 0];  /* default, PileOnly, PileOnly */
+        r[k].n = 100;
+        r[k].ours = 0.4;
+        r[k].lo = 0.3;
+        r[k].hi = 0.5;
+        r[k].verdict = "disagrees";
+        r[k].law = "uniform";
+        r[k].law_verdict = "disagrees";
+        r[k].t_sim = 5e-6;
+        r[k].t_paper = p->claims_paper_t_end;
+    }
+    /* a disagreeing row whose every check fails: stands */
+    claims_diagnose(p, r, 1);
+    CHECK(!strcmp(r[0].reason, "stands") && r[0].agrees_under == NULL,
+          "disagrees, no reading or law or time explains it: stands (%s)", r[0].reason);
+    /* the simulated time shorter than the paper's: duration */
+    r[0].t_sim = 2e-7;
+    claims_diagnose(p, r, 1);
+    CHECK(!strcmp(r[0].reason, "duration"), "impacts followed for 0.2 us of 5: duration (%s)",
+          r[0].reason);
+    /* agrees under the other law: population, before duration */
+    r[0].law_verdict = "agrees";
+    claims_diagnose(p, r, 1);
+    CHECK(!strcmp(r[0].reason, "population"), "agrees under uniform speeds: population (%s)",
+          r[0].reason);
+    /* another reading of the claim agrees: reading, before population */
+    r[1].verdict = "agrees";
+    claims_diagnose(p, r, 2);
+    CHECK(!strcmp(r[0].reason, "reading") && r[0].agrees_under &&
+              !strcmp(r[0].agrees_under, "PileOnly") && !strcmp(r[1].reason, "agrees"),
+          "the PileOnly reading agrees: reading, agrees_under PileOnly (%s, %s)", r[0].reason,
+          r[0].agrees_under ? r[0].agrees_under : "-");
+    /* an untestable reading does not explain a disagreement */
+    r[1].verdict = "untestable";
+    r[0].law_verdict = "untestable";
+    claims_diagnose(p, r, 2);
+    CHECK(!strcmp(r[0].reason, "duration"),
+          "an untestable reading or law explains nothing: duration (%s)", r[0].reason);
+    /* untestable rows: few, straddles, undefined */
+    r[0].verdict = "untestable";
+    r[0].n = (size_t)p->claims_min_n - 1;
+    claims_diagnose(p, r, 1);
+    CHECK(!strcmp(r[0].reason, "few"), "n below min_n: few (%s)", r[0].reason);
+    r[0].n = 100;
+    claims_diagnose(p, r, 1);
+    CHECK(!strcmp(r[0].reason, "straddles"), "an interval round the bound: straddles (%s)",
+          r[0].reason);
+    r[0].lo = NAN;
+    claims_diagnose(p, r, 1);
+    CHECK(!strcmp(r[0].reason, "undefined"), "no interval: undefined (%s)", r[0].reason);
+    r[0].verdict = "agrees";
+    claims_diagnose(p, r, 1);
+    CHECK(!strcmp(r[0].reason, "agrees"), "an agreeing row: agrees (%s)", r[0].reason);
+    int known = 1;
+    const char *codes[] = {"agrees", "few", "undefined", "straddles", "reading", "population",
+                           "duration", "size", "library", "domain", "stands"};
+    for (size_t k = 0; k < sizeof codes / sizeof codes[0]; k++)
+        known &= claims_reason_find(codes[k]) != NULL;
+    CHECK(known && claims_nreasons == sizeof codes / sizeof codes[0] &&
+              claims_reason_find("bogus") == NULL,
+          "claims_reasons holds every code once, and only those");
+}
+
+/* The same reasons from outcome tables through claims_evaluate: HeightUp
+ * (the share of impacts above 1e-11 J that raise the height; paper 3 %). */
+static void test_reasons_evaluate(const stats_params *p0)
+{
+    err_t e = {0};
+    stats_params p = *p0;
+    enum { M = 200 };
+    record_t *rows = calloc(M, sizeof *rows);
+    claims_row r[CLAIMS_MAX];
+    /* half the impacts raise the height under every reading; towards
+     * uniform speeds those carry a thousandth of the weight of the others,
+     * so that the uniform law's share is 0.1 %: population */
+    for (int i = 0; i < M; i++) {
+        rows[i] = mk(i, 3e-9, i % 2 ? 3 : -3, 0, 2, 1);
+        rows[i].w_uniform = i % 2 ? 1e-3 : 1;
+        rows[i].t_stop = 5e-6;
+    }
+    const claims_row *c = NULL;
+    CHECK(claims_evaluate(&p, rows, M, r, &e) == ERR_OK, "evaluate (%s)", e.msg);
+    c = find(r, "HeightUp");
+    CHECK(c && !strcmp(c->verdict, "disagrees") && c->law && !strcmp(c->law, "uniform") &&
+              !strcmp(c->law_verdict, "agrees") && c->law_ours < 0.01 &&
+              !strcmp(c->reason, "population"),
+          "half raise the height, 0.1 %% towards uniform speeds: population (%s; uniform %g %s)",
+          c ? c->reason : "?", c ? c->law_ours : NAN, c ? c->law_verdict : "?");
+    CHECK(c && fabs(c->t_sim - 5e-6) < 1e-18, "t_sim is the longest impact (%g s)",
+          c ? c->t_sim : NAN);
+    /* the same weights for both laws: the law explains nothing; 5 us: stands */
+    for (int i = 0; i < M; i++) rows[i].w_uniform = 1;
+    CHECK(claims_evaluate(&p, rows, M, r, &e) == ERR_OK, "evaluate (%s)", e.msg);
+    c = find(r, "HeightUp");
+    CHECK(c && !strcmp(c->reason, "stands") && !strcmp(c->law_verdict, "disagrees"),
+          "the same share under both laws, 5 us: stands (%s)", c ? c->reason : "?");
+    /* followed for 0.2 us only: duration */
+    for (int i = 0; i < M; i++) rows[i].t_stop = i % 3 ? 1e-7 : 2e-7;
+    CHECK(claims_evaluate(&p, rows, M, r, &e) == ERR_OK, "evaluate (%s)", e.msg);
+    c = find(r, "HeightUp");
+    CHECK(c && !strcmp(c->reason, "duration") && fabs(c->t_sim - 2e-7) < 1e-20,
+          "impacts of 0.2 us at most: duration (%s, t_sim %g)", c ? c->reason : "?",
+          c ? c->t_sim : NAN);
+    /* without the projectile's grains 6 of 200 raise the height: reading */
+    for (int i = 0; i < M; i++)
+        rows[i].thickness1_pile = rows[i].thickness0 * (i < 6 ? 1.01 : 0.97);
+    CHECK(claims_evaluate(&p, rows, M, r, &e) == ERR_OK, "evaluate (%s)", e.msg);
+    c = find(r, "HeightUp");
+    CHECK(c && !strcmp(c->reason, "reading") && !strcmp(c->agrees_under, "PileOnly"),
+          "the PileOnly reading agrees: reading (%s)", c ? c->reason : "?");
+    /* population.law = design: no other law to weigh by */
+    snprintf(p.population, sizeof p.population, "design");
+    CHECK(claims_evaluate(&p, rows, M, r, &e) == ERR_OK, "evaluate (%s)", e.msg);
+    c = find(r, "HeightUp");
+    CHECK(c && c->law == NULL && c->law_verdict == NULL && isnan(c->law_ours),
+          "population.law = design: no other law evaluated");
+    /* the macros: a paragraph for each disagreeing default row only */
+    snprintf(p.population, sizeof p.population, "log");
+    for (int i = 0; i < M; i++) rows[i].thickness1_pile = rows[i].thickness1;
+    CHECK(claims_evaluate(&p, rows, M, r, &e) == ERR_OK, "evaluate (%s)", e.msg);
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    claims_write_macros(r, claims_nrows(), f);
+    fclose(f);
+    const char *why = buf ? strstr(buf, "\\newcommand{\\ClaimsWhy}{") : NULL;
+    size_t paras = 0, disagree = 0;
+    for (const char *q = why; q && (q = strstr(q, "\\paragraph{")); q++) paras++;
+    for (size_t k = 0; k < claims_ndefs; k++) disagree += r[k].verdict[0] == 'd';
+    CHECK(why && paras == disagree && disagree >= 1,
+          "\\ClaimsWhy: %zu paragraphs for %zu disagreeing claims", paras, disagree);
+    CHECK(why && strstr(why, "\\ClaimHeightUpLawOurs") && strstr(why, "\\ClaimsTSimUs") &&
+              strstr(buf, "\\newcommand{\\ClaimHeightUpReason}{duration}") &&
+              strstr(buf, "\\newcommand{\\ClaimsTSimUs}{0.2}"),
+          "the HeightUp paragraph cites the uniform law's value and the simulated time, as "
+          "macros; \\ClaimHeightUpReason is duration");
+    free(buf);
+    free(rows);
+}
+
 int main(void)
 {
     err_t e = {0};
@@ -251,12 +400,22 @@ int main(void)
     while (f && fgets(line, sizeof line, f)) {
         if (line[0] == '#') continue;
         data++;
-        has += strncmp(line, "HeightUpPileOnly ", 17) == 0 && strstr(line, " agrees ") &&
-               strstr(line, " PileOnly\n");
-        has += strncmp(line, "HeightUp ", 9) == 0 && strstr(line, " default\n");
+        /* columns 13 (reading), 14 (reason), 15 (the other law), 21 (agrees under) */
+        char *tok[32] = {0}, *save = NULL;
+        int nt = 0;
+        for (char *t = strtok_r(line, " \n", &save); t && nt < 32; t = strtok_r(NULL, " \n", &save))
+            tok[nt++] = t;
+        if (nt != 23) continue;
+        has += !strcmp(tok[0], "HeightUpPileOnly") && !strcmp(tok[10], "agrees") &&
+               !strcmp(tok[12], "PileOnly") && !strcmp(tok[13], "agrees");
+        has += !strcmp(tok[0], "HeightUp") && !strcmp(tok[12], "default") &&
+               !strcmp(tok[13], "reading") && !strcmp(tok[14], "uniform") &&
+               !strcmp(tok[20], "PileOnly");
     }
     if (f) fclose(f);
-    CHECK(data == nr && has == 2, "claims.dat: %zu rows, the reading in column 13", data);
+    CHECK(data == nr && has == 2, "claims.dat: %zu rows of 23 columns, the reading in column 13, "
+                                  "the reason in 14, the other law in 15, the agreeing reading "
+                                  "in 21", data);
     f = fopen(path, "w");
     claims_write_macros(r, nr, f);
     fclose(f);
@@ -285,5 +444,7 @@ int main(void)
     }
     remove(path);
     free(rows);
+    test_diagnose(&p);
+    test_reasons_evaluate(&p);
     CHECK_DONE();
 }

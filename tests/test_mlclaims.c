@@ -55,7 +55,7 @@ int main(void)
         fin[i] = k <= 1 ? 20.0 : k >= 4 ? 1.0 : 5.0;
     }
     mlclaims_input in = {NC, correct, NG, NL, gy, gyh, ly, lyh, 4, feat, imp, 500,
-                         NR, alpha, rate, late, fin};
+                         NR, alpha, rate, late, fin, 0, 0, NULL, NULL};
     claims_row r[CLAIMS_MAX], r2[CLAIMS_MAX];
     CHECK(mlclaims_evaluate(&p, &in, r, &e) == ERR_OK, "evaluate (%s)", e.msg);
 
@@ -129,6 +129,61 @@ int main(void)
     CHECK(c && c->n == 20 && fabs(c->ours - 0.0025) < 1e-12 && !strcmp(c->verdict, "disagrees"),
           "alpha 1e-4 and 1e-3: second halves gain 0.0025 ng per collision on average, not "
           "eroded: disagrees (%g, %s)", c ? c->ours : NAN, c ? c->verdict : "?");
+
+    /* The reasons of the disagreeing rows.  With no outcome rows given the
+     * learning rows' campaign is smaller than the paper's: size; the growth
+     * row without the runs' query counts: stands. */
+    c = find(r, "LossMAE");
+    CHECK(c && !strcmp(c->reason, "size"), "loss MAE disagrees, 0 outcome rows < %ld: size (%s)",
+          p.claims_paper_collisions, c ? c->reason : "?");
+    c = find(r, "ErosionMidAlpha");
+    CHECK(c && !strcmp(c->reason, "stands") && isnan(c->outside),
+          "erosion disagrees, no query counts: stands (%s)", c ? c->reason : "?");
+    c = find(r, "GainMAE");
+    CHECK(c && !strcmp(c->reason, "agrees"), "gain MAE agrees: agrees (%s)", c ? c->reason : "?");
+    {
+        mlclaims_input dg = in;
+        double rn[NR], ro[NR], gy2[NG];
+        for (int i = 0; i < NR; i++) {
+            rn[i] = 100;
+            /* alpha 1e-4 (runs 20-29) queried outside in 80 of 100, 1e-3 in 30 */
+            ro[i] = i / 10 == 2 ? 80 : i / 10 == 3 ? 30 : 0;
+        }
+        for (int i = 0; i < NG; i++) gy2[i] = i == 7 ? 9.0 : gy[i];
+        dg.run_collisions = rn;
+        dg.run_outside = ro;
+        dg.n_rows = 10000;
+        dg.gain_y = gy2;
+        dg.proj_mass_max = 9.5;   /* ng: no gain can reach 20.8 */
+        claims_row rd[CLAIMS_MAX];
+        CHECK(mlclaims_evaluate(&p, &dg, rd, &e) == ERR_OK, "evaluate the diagnosis input");
+        c = find(rd, "ErosionMidAlpha");
+        CHECK(c && fabs(c->outside - 0.55) < 1e-12 && !strcmp(c->reason, "domain"),
+              "alpha 1e-4 and 1e-3: 110 of 200 queries outside > 0.5: domain (%g, %s)",
+              c ? c->outside : NAN, c ? c->reason : "?");
+        c = find(rd, "GainMax");
+        CHECK(c && !strcmp(c->verdict, "disagrees") && !strcmp(c->reason, "library"),
+              "largest gain 9 ng, heaviest projectile 9.5 ng < 20.8: library (%s)",
+              c ? c->reason : "?");
+        c = find(rd, "LossMAE");
+        CHECK(c && !strcmp(c->reason, "stands"),
+              "loss MAE disagrees with 10000 outcome rows: stands (%s)", c ? c->reason : "?");
+        c = find(rd, "GrowthLowAlpha");
+        CHECK(c && c->outside == 0 && !strcmp(c->reason, "agrees"),
+              "alpha <= 1e-5: no query outside, agrees (%g)", c ? c->outside : NAN);
+        /* below the threshold: the growth row stands */
+        for (int i = 0; i < NR; i++) ro[i] = i / 10 == 2 ? 40 : 0;
+        CHECK(mlclaims_evaluate(&p, &dg, rd, &e) == ERR_OK, "evaluate");
+        c = find(rd, "ErosionMidAlpha");
+        CHECK(c && fabs(c->outside - 0.2) < 1e-12 && !strcmp(c->reason, "stands"),
+              "40 of 200 queries outside, below 0.5: stands (%s)", c ? c->reason : "?");
+        /* the library bound only where the heaviest projectile is lighter */
+        dg.proj_mass_max = 54;
+        CHECK(mlclaims_evaluate(&p, &dg, rd, &e) == ERR_OK, "evaluate");
+        c = find(rd, "GainMax");
+        CHECK(c && !strcmp(c->reason, "stands"),
+              "largest gain 9 ng, heaviest projectile 54 ng: stands (%s)", c ? c->reason : "?");
+    }
 
     /* Untestable: too few runs; a feature list without ke. */
     mlclaims_input few = in;

@@ -283,8 +283,9 @@ void claims_judge(const stats_params *p, claims_row *r)
     }
 }
 
-int claims_evaluate(const stats_params *p, const record_t *rows, size_t n, claims_row *out,
-                    err_t *e)
+/* Every row's statistic, interval and verdict under p's population. */
+static int claims_eval_rows(const stats_params *p, const record_t *rows, size_t n,
+                            claims_row *out, err_t *e)
 {
     const record_t **sel = malloc((n ? n : 1) * sizeof *sel);
     const record_t **res = malloc((n ? n : 1) * sizeof *res);
@@ -373,6 +374,102 @@ out:
     return st;
 }
 
+/* ---- diagnosis ---------------------------------------------------------------- */
+
+const claims_reason claims_reasons[] = {
+    {"agrees", "the claim agrees: nothing to explain"},
+    {"few", "untestable: the range holds fewer collisions (or test rows, or runs) than "
+     "claims.min_n"},
+    {"undefined", "untestable: the statistic or its interval is not defined on this run"},
+    {"straddles", "untestable: the interval contains the paper's bound; n_needed collisions "
+     "would decide it"},
+    {"reading", "disagrees under the default reading but agrees under another reading of the "
+     "paper's definitions (docs/outcomes.md): the verdict rests on the definition"},
+    {"population", "disagrees for the population of population.law but agrees weighted to the "
+     "other speed law: the speed law decides it (docs/campaign.md)"},
+    {"duration", "the campaign's impacts were followed for less than claims.paper_t_end: the "
+     "rims are judged before they settle"},
+    {"size", "learning claims: the forests learnt from fewer impacts than the paper's "
+     "claims.paper_collisions"},
+    {"library", "learning claims: no impact of the campaign could reach the paper's value "
+     "(the largest projectile is lighter than the paper's largest gain)"},
+    {"domain", "growth claims: the runs queried the forest outside its training range more "
+     "often than claims.max_outside (docs/growth.md)"},
+    {"stands", "none of the checks explains it: the disagreement holds under every reading, "
+     "both speed laws and the paper's simulated time"},
+};
+const size_t claims_nreasons = sizeof claims_reasons / sizeof claims_reasons[0];
+
+const claims_reason *claims_reason_find(const char *code)
+{
+    for (size_t k = 0; code && k < claims_nreasons; k++)
+        if (strcmp(claims_reasons[k].code, code) == 0) return &claims_reasons[k];
+    return NULL;
+}
+
+void claims_diagnose(const stats_params *p, claims_row *r, size_t n)
+{
+    for (size_t c = 0; c < n; c++) {
+        claims_row *x = &r[c];
+        x->agrees_under = NULL;
+        for (size_t k = 0; k < n; k++)
+            if (k != c && r[k].def == x->def && r[k].verdict[0] == 'a') {
+                x->agrees_under = r[k].reading->name[0] ? r[k].reading->name : "default";
+                break;
+            }
+        if (x->verdict[0] == 'a') x->reason = "agrees";
+        else if (x->verdict[0] == 'u')
+            x->reason = x->n < (size_t)p->claims_min_n ? "few"
+                        : isfinite(x->ours) && isfinite(x->lo) && isfinite(x->hi) ? "straddles"
+                                                                                   : "undefined";
+        else if (x->agrees_under) x->reason = "reading";
+        else if (x->law_verdict && x->law_verdict[0] == 'a') x->reason = "population";
+        else if (x->t_sim < x->t_paper) x->reason = "duration";
+        else x->reason = "stands";
+    }
+}
+
+int claims_evaluate(const stats_params *p, const record_t *rows, size_t n, claims_row *out,
+                    err_t *e)
+{
+    ERR_TRY(claims_eval_rows(p, rows, n, out, e));
+    const size_t nrows = claims_nrows();
+    /* the campaign's simulated time: its longest impact (runs end earlier only
+     * through the quiet stop, docs/engine.md) */
+    double t_sim = NAN;
+    for (size_t i = 0; i < n; i++)
+        if (rows[i].status == 0 && !(rows[i].t_stop <= t_sim)) t_sim = rows[i].t_stop;
+    const char *other = strcmp(p->population, "log") == 0       ? "uniform"
+                        : strcmp(p->population, "uniform") == 0 ? "log"
+                                                                : NULL;
+    claims_row *alt = other ? malloc(nrows * sizeof *alt) : NULL;
+    if (other && !alt) return err_set(e, ERR_RUNTIME, "out of memory for the claims' diagnosis");
+    if (other) {
+        stats_params q = *p;
+        snprintf(q.population, sizeof q.population, "%s", other);
+        int st = claims_eval_rows(&q, rows, n, alt, e);
+        if (st != ERR_OK) {
+            free(alt);
+            return st;
+        }
+    }
+    for (size_t k = 0; k < nrows; k++) {
+        claims_row *r = &out[k];
+        r->t_sim = t_sim;
+        r->t_paper = p->claims_paper_t_end;
+        r->outside = NAN;
+        r->law = other;
+        r->law_ours = other ? alt[k].ours : NAN;
+        r->law_lo = other ? alt[k].lo : NAN;
+        r->law_hi = other ? alt[k].hi : NAN;
+        r->law_n_eff = other ? alt[k].n_eff : NAN;
+        r->law_verdict = other ? alt[k].verdict : NULL;
+    }
+    free(alt);
+    claims_diagnose(p, out, nrows);
+    return ERR_OK;
+}
+
 /* ---- outputs -------------------------------------------------------------------- */
 
 static void claims_put(FILE *f, double v)
@@ -397,7 +494,11 @@ int claims_write_table(const claims_row *r, size_t n, const char *label, const c
     fprintf(f, "# 1 id  2 ke_lo (J)  3 ke_hi (J)  4 n  5 n_eff  6 ours  7 lo95  8 hi95  "
                "9 paper  10 test (equal: paper inside our interval; above/below: our interval "
                "beyond the paper's bound)  11 verdict  12 n_needed  13 reading "
-               "(docs/outcomes.md)\n");
+               "(docs/outcomes.md)  14 reason (below)  15 law (the other speed law, - none)  "
+               "16 law_ours  17 law_lo95  18 law_hi95  19 law_n_eff  20 law_verdict  "
+               "21 agrees_under (another reading that agrees, - none)  22 t_sim (s, longest "
+               "simulated impact)  23 outside (share of forest queries outside the training "
+               "range, growth claims)\n");
     int alt = 0;
     for (size_t c = 0; c < n; c++) {
         alt |= r[c].reading->name[0] != 0;
@@ -408,6 +509,8 @@ int claims_write_table(const claims_row *r, size_t n, const char *label, const c
     for (size_t k = 0; alt && k < claims_nreadings; k++)
         fprintf(f, "# reading %s: %s\n", k ? claims_readings[k].name : "default",
                 claims_readings[k].doc);
+    for (size_t k = 0; k < claims_nreasons; k++)
+        fprintf(f, "# reason %s: %s\n", claims_reasons[k].code, claims_reasons[k].doc);
     for (size_t c = 0; c < n; c++) {
         fprintf(f, "%s", r[c].id);
         claims_put(f, r[c].def->ke_lo);
@@ -420,7 +523,17 @@ int claims_write_table(const claims_row *r, size_t n, const char *label, const c
         claims_put(f, r[c].def->paper);
         fprintf(f, " %s %s", claims_test_name(r[c].def->test), r[c].verdict);
         claims_put(f, r[c].n_needed);
-        fprintf(f, " %s\n", r[c].reading->name[0] ? r[c].reading->name : "default");
+        fprintf(f, " %s", r[c].reading->name[0] ? r[c].reading->name : "default");
+        fprintf(f, " %s %s", r[c].reason ? r[c].reason : "-", r[c].law ? r[c].law : "-");
+        claims_put(f, r[c].law_ours);
+        claims_put(f, r[c].law_lo);
+        claims_put(f, r[c].law_hi);
+        claims_put(f, r[c].law_n_eff);
+        fprintf(f, " %s %s", r[c].law_verdict ? r[c].law_verdict : "-",
+                r[c].agrees_under ? r[c].agrees_under : "-");
+        claims_put(f, r[c].t_sim);
+        claims_put(f, r[c].outside);
+        fprintf(f, "\n");
     }
     return stats_text_commit(&of, e);
 }
@@ -450,6 +563,97 @@ static void claims_tex_macro(FILE *f, const char *id, const char *what, double v
     texnum_macro(f, name, v, &claims_tex_style);
 }
 
+/* The paragraph of one disagreeing claim (docs/outcomes.md, "Why a claim
+ * disagrees"): its numbers, each check's evidence, and the sentence of its
+ * reason.  Every number is a macro of this file (or, for the learning
+ * claims' "size" and "library", of dustrim-mlclaims' own macros). */
+static void claims_why_one(const claims_row *r, size_t n, size_t c, const char *set, FILE *f)
+{
+    const claims_row *x = &r[c];
+    const claims_def *d = x->def;
+    const char *verb[] = {"agrees", "disagrees", "cannot be tested"};
+    fprintf(f, "\\paragraph{");
+    claims_tex_text(f, d->text);
+    fprintf(f, ".} This run gives \\Claim%sOurs{} [\\Claim%sLo, \\Claim%sHi]", x->id, x->id,
+            x->id);
+    if (strcmp(d->units, "1") != 0) {
+        fprintf(f, " ");
+        claims_tex_text(f, d->units);
+    }
+    fprintf(f, " ($n = \\Claim%sN$); the specification's %s ", x->id,
+            d->test == CLAIMS_EQUAL ? "value is" : d->test == CLAIMS_ABOVE ? "bound is $>$"
+                                                                           : "bound is $<$");
+    claims_tex_num(f, d->paper);
+    fprintf(f, ".");
+    for (size_t k = 0; k < n; k++) {
+        if (r[k].def != d || k == c || !r[k].reading->name[0]) continue;
+        const char *v = r[k].verdict;
+        fprintf(f, " Read with \\emph{");
+        claims_tex_text(f, r[k].reading->label);
+        fprintf(f, "} it is \\Claim%sOurs{} [\\Claim%sLo, \\Claim%sHi] and %s.", r[k].id, r[k].id,
+                r[k].id, v[0] == 'a' ? verb[0] : v[0] == 'd' ? verb[1] : verb[2]);
+    }
+    if (x->law) {
+        const char *v = x->law_verdict;
+        fprintf(f, " Weighted to %s speeds it is \\Claim%sLawOurs{} [\\Claim%sLawLo, "
+                   "\\Claim%sLawHi] (effective sample \\Claim%sLawNEff) and %s.",
+                strcmp(x->law, "log") == 0 ? "log-uniform" : x->law, x->id, x->id, x->id, x->id,
+                v[0] == 'a' ? verb[0] : v[0] == 'd' ? verb[1] : verb[2]);
+    }
+    if (isfinite(x->outside))
+        fprintf(f, " Of the forest queries of these runs, \\Claim%sOutsidePct\\,\\%% lay outside "
+                   "the forest's training range.", x->id);
+    const char *why = x->reason ? x->reason : "";
+    if (strcmp(why, "reading") == 0)
+        fprintf(f, " The verdict therefore rests on which definition the specification meant.");
+    else if (strcmp(why, "population") == 0)
+        fprintf(f, " The speed law of the population, which the specification does not state, "
+                   "decides the verdict.");
+    else if (strcmp(why, "duration") == 0)
+        fprintf(f, " The impacts were followed for \\%sTSimUs~$\\mu$s, the specification's for "
+                   "\\%sPaperTEndUs~$\\mu$s: the rims are judged before they settle, the first "
+                   "suspect.", set, set);
+    else if (strcmp(why, "size") == 0)
+        fprintf(f, " The first suspect is the size of the campaign: the forests learnt from "
+                   "\\%sRows{} impacts, the specification's from about \\%sPaperCollisions.",
+                set, set);
+    else if (strcmp(why, "library") == 0)
+        fprintf(f, " No impact of this campaign can reach the specification's value: its "
+                   "heaviest projectile has \\%sProjMassMaxNg~ng.", set);
+    else if (strcmp(why, "domain") == 0)
+        fprintf(f, " More than \\%sMaxOutsidePct\\,\\%% of the queries left the training range "
+                   "(rim model \\texttt{\\%sRimModel}), so the growth comes from the forest's "
+                   "extrapolation, not from impacts like those the campaign simulated.", set, set);
+    else
+        fprintf(f, " None of these checks removes the difference: it stands for this model, "
+                   "these libraries and this campaign.");
+    fprintf(f, "\n\n");
+}
+
+/* \<set>Why: the paragraphs of the disagreeing claims of the default
+ * reading, in table order (empty when none disagrees), and the numbers
+ * they share. */
+static void claims_write_why(const claims_row *r, size_t n, const char *set, FILE *f)
+{
+    double t_sim = NAN, t_paper = NAN;
+    const char *law = NULL;
+    for (size_t c = 0; c < n; c++) {
+        if (isfinite(r[c].t_sim)) t_sim = r[c].t_sim;
+        if (r[c].t_paper > 0) t_paper = r[c].t_paper;
+        if (r[c].law) law = r[c].law;
+    }
+    char name[64];
+    snprintf(name, sizeof name, "%sTSimUs", set);
+    texnum_macro(f, name, t_sim * 1e6, &claims_tex_style);
+    snprintf(name, sizeof name, "%sPaperTEndUs", set);
+    texnum_macro(f, name, t_paper * 1e6, &claims_tex_style);
+    fprintf(f, "\\newcommand{\\%sOtherLaw}{%s}\n", set, law ? law : "none");
+    fprintf(f, "\\newcommand{\\%sWhy}{%%\n", set);
+    for (size_t c = 0; c < n; c++)
+        if (!r[c].reading->name[0] && r[c].verdict[0] == 'd') claims_why_one(r, n, c, set, f);
+    fprintf(f, "}\n");
+}
+
 void claims_write_macros(const claims_row *r, size_t n, FILE *f)
 {
     claims_write_macros_set(r, n, "Claims", f);
@@ -465,6 +669,15 @@ void claims_write_macros_set(const claims_row *r, size_t n, const char *set, FIL
         claims_tex_macro(f, id, "Hi", r[c].hi);
         fprintf(f, "\\newcommand{\\Claim%sN}{%zu}\n", id, r[c].n);
         fprintf(f, "\\newcommand{\\Claim%sVerdict}{%s}\n", id, r[c].verdict);
+        fprintf(f, "\\newcommand{\\Claim%sReason}{%s}\n", id, r[c].reason ? r[c].reason : "none");
+        if (r[c].law) {
+            claims_tex_macro(f, id, "LawOurs", r[c].law_ours);
+            claims_tex_macro(f, id, "LawLo", r[c].law_lo);
+            claims_tex_macro(f, id, "LawHi", r[c].law_hi);
+            claims_tex_macro(f, id, "LawNEff", r[c].law_n_eff);
+            fprintf(f, "\\newcommand{\\Claim%sLawVerdict}{%s}\n", id, r[c].law_verdict);
+        }
+        if (isfinite(r[c].outside)) claims_tex_macro(f, id, "OutsidePct", 100 * r[c].outside);
         if (r[c].reading->name[0]) continue;   /* the counts are the paper's claims' */
         agree += r[c].verdict[0] == 'a';
         disagree += r[c].verdict[0] == 'd';
@@ -507,4 +720,5 @@ void claims_write_macros_set(const claims_row *r, size_t n, const char *set, FIL
         fprintf(f, " \\\\\n");
     }
     fprintf(f, "}\n");
+    claims_write_why(r, n, set, f);
 }

@@ -91,7 +91,31 @@ typedef struct {
     double lo, hi;              /* 95 % bootstrap interval (NaN: undefined) */
     const char *verdict;        /* "agrees", "disagrees", "untestable" */
     double n_needed;            /* 1, collisions that would decide an untestable row (NaN otherwise) */
+    /* The diagnosis (claims_diagnose; docs/outcomes.md, "Why a claim disagrees") */
+    const char *reason;         /* code of a claims_reasons row */
+    const char *agrees_under;   /* name of the first other reading of this claim that agrees; NULL */
+    const char *law;            /* the other speed law the row was evaluated under; NULL: none */
+    double law_ours, law_lo, law_hi; /* the statistic and interval under that law */
+    double law_n_eff;           /* 1, effective sample size under that law */
+    const char *law_verdict;    /* the verdict under that law; NULL: none */
+    double t_sim;               /* s, longest simulated time of the campaign's impacts (NaN: none) */
+    double t_paper;             /* s, the paper's simulated time (claims.paper_t_end) */
+    double outside;             /* 1, mlclaims growth rows: share of forest queries outside the
+                                   training range in the claim's runs (NaN otherwise) */
 } claims_row;
+
+/* Why a row has its verdict: a table of reasons, each with its code (a
+ * token of claims.dat's reason column and of the \Claim<Id>Reason macro) and
+ * what it means.  claims_diagnose takes the first that applies. */
+typedef struct {
+    const char *code;
+    const char *doc;
+} claims_reason;
+
+extern const claims_reason claims_reasons[];
+extern const size_t claims_nreasons;
+/* The row of claims_reasons with this code (NULL: none). */
+const claims_reason *claims_reason_find(const char *code);
 
 #define CLAIMS_MAX 64             /* room for every row claims_evaluate writes */
 extern const claims_def claims_defs[];
@@ -102,7 +126,9 @@ extern const size_t claims_ndefs;
  * reading concerns, claim by claim. */
 size_t claims_nrows(void);
 
-/* Evaluate every claim on the rows (out has claims_nrows() entries). */
+/* Evaluate every claim on the rows (out has claims_nrows() entries), then
+ * once more weighted to the other speed law (log <-> uniform; none when
+ * population.law = design) and diagnose every row (claims_diagnose). */
 int claims_evaluate(const stats_params *p, const record_t *rows, size_t n, claims_row *out,
                     err_t *e);
 
@@ -115,18 +141,30 @@ void claims_wilson(double p, double n, double *lo, double *hi);
  * an untestable one), by the rules above. */
 void claims_judge(const stats_params *p, claims_row *r);
 
+/* The reason of every row (r: n rows of one claims table, the law_* and
+ * t_sim fields set): agrees -> "agrees"; untestable -> "few" (n below
+ * claims.min_n), "undefined" (no value or interval) or "straddles"; a
+ * disagreeing row -> "reading" when another reading of its claim agrees,
+ * "population" when it agrees under the other speed law, "duration" when the
+ * campaign's impacts were simulated for less than claims.paper_t_end, else
+ * "stands". */
+void claims_diagnose(const stats_params *p, claims_row *r, size_t n);
+
 /* tables/claims.dat (and any table of claims rows: the header lists the
  * rows' claims, and the readings when some row has another one) */
 int claims_write_table(const claims_row *r, size_t n, const char *label, const char *path,
                        err_t *e);
 
 /* The claims' macros (appended to the stats macros): per row
- * \Claim<Id>{Ours,Lo,Hi,N,Verdict} (alternative readings: <Id><Reading>),
+ * \Claim<Id>{Ours,Lo,Hi,N,Verdict,Reason} and, under the other speed law,
+ * \Claim<Id>Law{Ours,Lo,Hi,NEff,Verdict} (alternative readings: <Id><Reading>),
  * the counts of the default rows' verdicts, \ClaimsReadingDependent (claims
  * whose verdict changes under some reading), and \ClaimsTableRows, the body
  * of the paper's claims table (one line per claim; the verdicts under other
  * readings in its verdict cell). */
 void claims_write_macros(const claims_row *r, size_t n, FILE *f);
+/* ... and \ClaimsWhy: one paragraph per disagreeing claim of the default
+ * reading, its evidence as the macros above (docs/outcomes.md). */
 /* The same with another stem than "Claims" for the counts and the table
  * body (\<set>Agree, ..., \<set>TableRows), for a second table of claims. */
 void claims_write_macros_set(const claims_row *r, size_t n, const char *set, FILE *f);

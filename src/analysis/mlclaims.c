@@ -157,46 +157,82 @@ static double s_erosion_mid(const mlclaims_input *in, const size_t *pick, size_t
 
 #define ML(id, where, text, stat_text, units, test, paper)                                       \
     {id, where, text, stat_text, units, 0, INFINITY, test, paper, NULL, 0, 0}
+#define MASS_BOUND 0, 0, 1
 const mlclaims_def mlclaims_defs[] = {
     {ML("ForestAccuracy", "Sec. 4", "the gain/loss classifier is right in 88 % of the test rows",
         "share of test rows classified right", "1", CLAIMS_EQUAL, 0.88),
-     MLCLAIMS_CLS, s_accuracy, 0, 0},
+     MLCLAIMS_CLS, s_accuracy, 0, 0, 0},
     {ML("GainMAE", "Sec. 4", "the mass-gain regressor's mean absolute error is 0.5 ng",
-        "MAE on the gain test rows", "ng", CLAIMS_EQUAL, 0.5), MLCLAIMS_GAIN, s_gain_mae, 0, 0},
+        "MAE on the gain test rows", "ng", CLAIMS_EQUAL, 0.5), MLCLAIMS_GAIN, s_gain_mae, 0, 0, 0},
     {ML("GainRMSE", "Sec. 4", "the mass-gain regressor's RMSE is 1.1 ng",
-        "RMSE on the gain test rows", "ng", CLAIMS_EQUAL, 1.1), MLCLAIMS_GAIN, s_gain_rmse, 0, 0},
+        "RMSE on the gain test rows", "ng", CLAIMS_EQUAL, 1.1), MLCLAIMS_GAIN, s_gain_rmse, 0, 0, 0},
     {ML("LossMAE", "Sec. 4", "the mass-loss regressor's mean absolute error is 2.2 ng",
-        "MAE on the loss test rows", "ng", CLAIMS_EQUAL, 2.2), MLCLAIMS_LOSS, s_loss_mae, 0, 0},
+        "MAE on the loss test rows", "ng", CLAIMS_EQUAL, 2.2), MLCLAIMS_LOSS, s_loss_mae, 0, 0, 0},
     {ML("LossRMSE", "Sec. 4", "the mass-loss regressor's RMSE is 3.4 ng",
-        "RMSE on the loss test rows", "ng", CLAIMS_EQUAL, 3.4), MLCLAIMS_LOSS, s_loss_rmse, 0, 0},
+        "RMSE on the loss test rows", "ng", CLAIMS_EQUAL, 3.4), MLCLAIMS_LOSS, s_loss_rmse, 0, 0, 0},
     {ML("GainMax", "Sec. 4", "the largest mass gain among the test rows is 20.8 ng",
         "largest |dmass| of the gain test rows", "ng", CLAIMS_EQUAL, 20.8), MLCLAIMS_GAIN,
-     s_gain_max, 0, 0},
+     s_gain_max, MASS_BOUND},
     {ML("LossMax", "Sec. 4", "the largest mass loss among the test rows is 80.6 ng",
         "largest |dmass| of the loss test rows", "ng", CLAIMS_EQUAL, 80.6), MLCLAIMS_LOSS,
-     s_loss_max, 0, 0},
+     s_loss_max, 0, 0, 0},
     {ML("KEFirst", "Conclusions", "outcomes are most readily characterised by the impact energy",
         "rank of ke among the classifier's feature importances", "1", CLAIMS_EQUAL, 1),
-     MLCLAIMS_MODEL, s_ke_rank, 0, 0},
+     MLCLAIMS_MODEL, s_ke_rank, 0, 0, 0},
     {ML("GrowthLowAlpha", "Sec. 4, conclusions", "rims grow steadily for alpha <= 1e-5",
         "mean rim mass gained per collision, runs with alpha <= 1e-5", "ng", CLAIMS_ABOVE, 0),
-     MLCLAIMS_RUNS, s_growth_low, LOW_LO, LOW_HI},
+     MLCLAIMS_RUNS, s_growth_low, LOW_LO, LOW_HI, 0},
     {ML("StallMidAlpha", "Sec. 4", "at alpha = 1e-3 growth halts (the rim mass fluctuates)",
         "mean rim mass change per collision in the second half, runs with alpha = 1e-3", "ng",
-        CLAIMS_EQUAL, 0), MLCLAIMS_RUNS, s_stall_mid, MID, MID},
+        CLAIMS_EQUAL, 0), MLCLAIMS_RUNS, s_stall_mid, MID, MID, 0},
     {ML("NoRimHighAlpha", "Sec. 4, conclusions", "for alpha >= 1e-2 no rim grows",
         "final rim mass at alpha >= 1e-2 over that at alpha <= 1e-5", "1", CLAIMS_BELOW, 0.1),
-     MLCLAIMS_RUNS, s_none_high, HIGH_LO, INFINITY},
+     MLCLAIMS_RUNS, s_none_high, HIGH_LO, INFINITY, 0},
     {ML("WeakTurbulenceMore", "Sec. 4", "weaker turbulence gives more rim growth",
         "rank correlation of the final rim mass with alpha over the runs", "1", CLAIMS_BELOW, 0),
-     MLCLAIMS_RUNS, s_alpha_order, 0, INFINITY},
+     MLCLAIMS_RUNS, s_alpha_order, 0, INFINITY, 0},
     {ML("ErosionMidAlpha", "Conclusions, abstract",
         "rims are eroded at alpha = 1e-4 and 1e-3 (sec. 4: they still grow at 1e-4)",
         "mean rim mass change per collision in the second half, runs with alpha 1e-4 to 1e-3",
-        "ng", CLAIMS_BELOW, 0), MLCLAIMS_RUNS, s_erosion_mid, EROSION_LO, MID},
+        "ng", CLAIMS_BELOW, 0), MLCLAIMS_RUNS, s_erosion_mid, EROSION_LO, MID, 0},
 };
 #undef ML
+#undef MASS_BOUND
 const size_t mlclaims_ndefs = sizeof mlclaims_defs / sizeof mlclaims_defs[0];
+
+/* ---- diagnosis ------------------------------------------------------------------ */
+
+static void mlclaims_diagnose(const stats_params *p, const mlclaims_input *in, claims_row *out)
+{
+    for (size_t c = 0; c < mlclaims_ndefs; c++) {
+        const mlclaims_def *d = &mlclaims_defs[c];
+        claims_row *r = &out[c];
+        r->t_sim = r->t_paper = r->outside = NAN;
+        r->law_ours = r->law_lo = r->law_hi = r->law_n_eff = NAN;
+        if (d->sample == MLCLAIMS_RUNS && in->run_collisions && in->run_outside) {
+            double nc = 0, no = 0;
+            for (size_t i = 0; i < in->n_runs; i++)
+                if (mlclaims_in(in->alpha[i], d->alpha_lo, d->alpha_hi)) {
+                    nc += in->run_collisions[i];
+                    no += in->run_outside[i];
+                }
+            r->outside = nc > 0 ? no / nc : NAN;
+        }
+    }
+    claims_diagnose(p, out, mlclaims_ndefs);   /* agrees, few, undefined, straddles, stands */
+    for (size_t c = 0; c < mlclaims_ndefs; c++) {
+        const mlclaims_def *d = &mlclaims_defs[c];
+        claims_row *r = &out[c];
+        if (strcmp(r->reason, "stands") != 0) continue;
+        if (d->sample == MLCLAIMS_RUNS) {
+            if (r->outside > p->claims_max_outside) r->reason = "domain";
+        } else if (d->mass_bound && in->proj_mass_max < d->def.paper) {
+            r->reason = "library";
+        } else if (in->n_rows < (size_t)p->claims_paper_collisions) {
+            r->reason = "size";
+        }
+    }
+}
 
 /* ---- evaluation --------------------------------------------------------------- */
 
@@ -284,6 +320,7 @@ int mlclaims_evaluate(const stats_params *p, const mlclaims_input *in, claims_ro
         }
         claims_judge(p, r);
     }
+    if (st == ERR_OK) mlclaims_diagnose(p, in, out);
 out:
     free(all);
     free(res);

@@ -36,6 +36,12 @@ typedef struct {
     const double *rate;           /* ng, n_runs: final rim mass / collisions */
     const double *late_rate;      /* ng, n_runs: rim mass change per collision, second half */
     const double *final_mass;     /* ng, n_runs */
+    /* the diagnosis of a disagreeing row (claims_reasons) */
+    size_t n_rows;                /* 1, impacts of the outcome table (the forests' data) */
+    double proj_mass_max;         /* ng, the heaviest projectile among them */
+    const double *run_collisions; /* 1, n_runs: collisions of each run (NULL: unknown) */
+    const double *run_outside;    /* 1, n_runs: of those, forest queries outside the training
+                                     range */
 } mlclaims_input;
 
 /* Which sample a claim's statistic resamples. */
@@ -52,6 +58,8 @@ typedef struct {
     mlclaims_sample sample;
     mlclaims_stat stat;
     double alpha_lo, alpha_hi;    /* 1, MLCLAIMS_RUNS: the runs the claim is about (its n) */
+    int mass_bound;               /* 1: the statistic cannot exceed the heaviest projectile's
+                                     mass (a gain is at most the whole projectile) */
 } mlclaims_def;
 
 extern const mlclaims_def mlclaims_defs[];
@@ -64,7 +72,14 @@ extern const size_t mlclaims_ndefs;
  * size, verdict by
  * claims_judge.  A statistic of the trained model itself (MLCLAIMS_MODEL:
  * the importance order) has no sampling spread: lo = hi = the value, n the
- * classifier's training rows. */
+ * classifier's training rows.
+ * Diagnosis (claims.h's reasons): agrees, few, undefined and straddles as
+ * claims_diagnose; a disagreeing growth row is "domain" when more than
+ * claims.max_outside of its runs' forest queries left the training range
+ * (its share in the row's outside), a learning row "library" when its
+ * statistic is bounded by a projectile lighter than the paper's value, else
+ * "size" when the outcome table holds fewer than claims.paper_collisions
+ * impacts; anything else "stands". */
 int mlclaims_evaluate(const stats_params *p, const mlclaims_input *in, claims_row *out,
                       err_t *e);
 

@@ -56,6 +56,16 @@ static const conf_key stats_keys[] = {
      "run seed of the claims' bootstrap streams"},
     {"claims", "min_n", CONF_INT, "1", "10", 1, 1e6, NULL, P(claims_min_n),
      "a claim whose KE range holds fewer collisions is untestable"},
+    {"claims", "paper_t_end", CONF_REAL, "s", "5e-6", 1e-12, 1, NULL, P(claims_paper_t_end),
+     "the paper's simulated time per impact (5 us): a disagreeing claim of a campaign whose "
+     "impacts were followed for less is diagnosed \"duration\" (docs/outcomes.md)"},
+    {"claims", "paper_collisions", CONF_INT, "1", "6000", 1, 1e9, NULL,
+     P(claims_paper_collisions),
+     "the paper's campaign size (~6000 impacts): a disagreeing claim about the forests of a "
+     "smaller campaign is diagnosed \"size\" (docs/analysis.md)"},
+    {"claims", "max_outside", CONF_REAL, "1", "0.5", 0, 1, NULL, P(claims_max_outside),
+     "a disagreeing growth claim whose runs queried the forest outside its training range more "
+     "often than this share is diagnosed \"domain\" (docs/analysis.md)"},
     {"merge", "expected", CONF_INT, "1", "0", 0, 1e12, NULL, P(expected),
      "campaign size: indices 0 .. expected-1 are expected; 0 = unknown (gaps between the "
      "smallest and largest index are reported)"},

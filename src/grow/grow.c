@@ -298,6 +298,7 @@ void grow_series_free(grow_series *s)
     free(s->speed);
     free(s->angle);
     free(s->dmass);
+    free(s->dmass_pred);
     free(s->stokes);
     free(s->projectile);
     free(s->gain);
@@ -309,7 +310,8 @@ void grow_series_free(grow_series *s)
 static int grow_series_alloc(grow_series *s, size_t cap, err_t *e)
 {
     double **dv[] = {&s->time, &s->rim_mass, &s->thickness, &s->porosity, &s->dust_radius,
-                     &s->dust_mass, &s->ke, &s->speed, &s->angle, &s->dmass, &s->stokes};
+                     &s->dust_mass, &s->ke, &s->speed, &s->angle, &s->dmass, &s->dmass_pred,
+                     &s->stokes};
     for (size_t i = 0; i < sizeof dv / sizeof dv[0]; i++)
         if ((*dv[i] = err_malloc(e, cap, sizeof(double), "growth series")) == NULL)
             return ERR_RUNTIME;
@@ -412,6 +414,7 @@ int grow_run(const grow_ctx *c, size_t ia, long k, grow_series *s, err_t *e)
         s->speed[n] = v;
         s->angle[n] = angle;
         s->dmass[n] = dm;
+        s->dmass_pred[n] = o.dmass;
         s->stokes[n] = st_ch;
         s->projectile[n] = L->index[j];
         s->gain[n] = o.gain;
@@ -480,6 +483,8 @@ static const grow_column grow_columns[] = {
     {"angle", H5IO_F64, offsetof(grow_series, angle), "rad", "incidence angle from the normal"},
     {"dmass", H5IO_F64, offsetof(grow_series, dmass), "kg",
      "rim mass change applied (after the clip at zero)"},
+    {"dmass_predicted", H5IO_F64, offsetof(grow_series, dmass_pred), "kg",
+     "rim mass change the predictor gave (before the clip)"},
     {"stokes", H5IO_F64, offsetof(grow_series, stokes), "1",
      "Stokes number of the rimmed chondrule before the collision"},
     {"projectile", H5IO_I64, offsetof(grow_series, projectile), "1",
@@ -521,6 +526,7 @@ int grow_write(const char *path, const grow_ctx *c, const grow_series *runs, siz
     ERR_TRY_GOTO(st, h5io_attr_f64(&f, "/", "chondrule_density", p->ch_density, e), fail);
     ERR_TRY_GOTO(st, h5io_attr_str(&f, "/", "predictor", p->predictor, e), fail);
     ERR_TRY_GOTO(st, h5io_attr_str(&f, "/", "velocity", p->velocity, e), fail);
+    ERR_TRY_GOTO(st, h5io_attr_str(&f, "/", "rim_model", p->rim_model, e), fail);
     ERR_TRY_GOTO(st, h5io_attr_f64(&f, "/", "gas_density", c->disk->rho_g, e), fail);
     ERR_TRY_GOTO(st, h5io_group(&f, "/runs", "one row per (alpha, realisation), alpha-major", e),
                  fail);
@@ -632,6 +638,63 @@ static void grow_put(FILE *f, double x)
 {
     if (isfinite(x)) fprintf(f, " %.8g", x);
     else fprintf(f, " nan");
+}
+
+static int grow_cmp_d(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+int grow_mechanism(const grow_series *runs, size_t nruns, double alpha, grow_mech *m, err_t *e)
+{
+    memset(m, 0, sizeof *m);
+    m->alpha = alpha;
+    size_t nc = 0;
+    for (size_t i = 0; i < nruns; i++)
+        if (runs[i].alpha == alpha) nc += runs[i].n;
+    double *ke = malloc((nc ? nc : 1) * sizeof *ke);
+    if (!ke) return err_set(e, ERR_RUNTIME, "out of memory for the growth mechanism table");
+    double sv = 0, sg = 0, sl = 0, sa = 0, sp = 0;
+    size_t ng = 0, nl = 0, nclip = 0, nout = 0, k = 0;
+    for (size_t i = 0; i < nruns; i++) {
+        const grow_series *s = &runs[i];
+        if (s->alpha != alpha) continue;
+        m->runs++;
+        for (size_t n = 0; n < s->n; n++) {
+            sv += s->speed[n];
+            ke[k++] = s->ke[n];
+            if (s->gain[n]) {
+                sg += s->dmass_pred[n];
+                ng++;
+            } else {
+                sl += s->dmass_pred[n];
+                nl++;
+            }
+            sa += s->dmass[n];
+            sp += s->porosity[n];
+            nclip += s->clip[n] != 0;
+            nout += s->outside_mask[n] != 0;
+        }
+    }
+    m->collisions = nc;
+    double dn = (double)nc;
+    m->speed_mean = nc ? sv / dn : NAN;
+    m->loss_share = nc ? (double)nl / dn : NAN;
+    m->gain_mean = ng ? sg / (double)ng : NAN;
+    m->loss_mean = nl ? sl / (double)nl : NAN;
+    m->net_mean = nc ? (sg + sl) / dn : NAN;
+    m->applied_mean = nc ? sa / dn : NAN;
+    m->clipped_share = nc ? (double)nclip / dn : NAN;
+    m->outside_share = nc ? (double)nout / dn : NAN;
+    m->porosity_mean = nc ? sp / dn : NAN;
+    m->ke_median = NAN;
+    if (nc) {
+        qsort(ke, nc, sizeof *ke, grow_cmp_d);
+        m->ke_median = nc % 2 ? ke[nc / 2] : 0.5 * (ke[nc / 2 - 1] + ke[nc / 2]);
+    }
+    free(ke);
+    return ERR_OK;
 }
 
 int grow_tables(const char *dir, const grow_ctx *c, const grow_series *runs, size_t nruns,
@@ -768,6 +831,33 @@ vout:
         fprintf(t.f, "%g %zu %zu", p->alpha[ia], nc, no);
         grow_put(t.f, nc ? (double)no / (double)nc : NAN);
         fprintf(t.f, "\n");
+    }
+    ERR_TRY_GOTO(st, grow_table_close(&t, e), out);
+
+    /* growth-mechanism.dat: what the predictor made of each alpha's impacts
+     * (grow_mechanism), the table behind figures/growth-mechanism.gp. */
+    ERR_TRY_GOTO(st, grow_table_open(&t, dir, "growth-mechanism.dat", e), out);
+    fprintf(t.f, "# dustrim-grow: the predictor's verdicts per alpha over all realisations "
+                 "(docs/growth.md, \"What drives growth and erosion\"); predictor %s, rim "
+                 "model %s, velocity %s\n# masses in ng (predicted, before the clip at zero "
+                 "rim mass, except applied); speed in m/s; ke in J\n"
+                 "alpha runs collisions speed_mean ke_median loss_share gain_mean loss_mean "
+                 "net_mean applied_mean clipped_share outside_share porosity_mean\n",
+            p->predictor, p->rim_model, p->velocity);
+    for (size_t ia = 0; ia < na; ia++) {
+        grow_mech m;
+        ERR_TRY_GOTO(st, grow_mechanism(runs, na * R, p->alpha[ia], &m, e), mout);
+        fprintf(t.f, "%g %zu %zu", m.alpha, m.runs, m.collisions);
+        double v[] = {m.speed_mean, m.ke_median, m.loss_share, m.gain_mean * GROW_NG,
+                      m.loss_mean * GROW_NG, m.net_mean * GROW_NG, m.applied_mean * GROW_NG,
+                      m.clipped_share, m.outside_share, m.porosity_mean};
+        for (size_t q = 0; q < sizeof v / sizeof v[0]; q++) grow_put(t.f, v[q]);
+        fprintf(t.f, "\n");
+    }
+mout:
+    if (st != ERR_OK) {
+        ofile_abort(&t.out);
+        goto out;
     }
     ERR_TRY_GOTO(st, grow_table_close(&t, e), out);
 out:

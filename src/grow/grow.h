@@ -146,6 +146,7 @@ typedef struct {
     double *speed;                /* m/s */
     double *angle;                /* rad */
     double *dmass;                /* kg, rim mass change applied (after the clip) */
+    double *dmass_pred;           /* kg, rim mass change the predictor gave (before the clip) */
     double *stokes;               /* 1, the rimmed chondrule's St before the collision */
     int64_t *projectile;          /* 1, library row of the partner */
     int32_t *gain;                /* 1, predictor said gain */
@@ -193,8 +194,33 @@ int grow_run_all(const grow_ctx *c, grow_series *runs, err_t *e);
 int grow_write(const char *path, const grow_ctx *c, const grow_series *runs, size_t nruns,
                const h5io_prov *prov, err_t *e);
 
+/* What drives growth and erosion at one alpha (docs/growth.md, "What drives
+ * growth and erosion"): the predictor's verdicts over every collision of the
+ * runs of that alpha. */
+typedef struct {
+    double alpha;                 /* 1 */
+    size_t runs;                  /* 1, realisations of this alpha */
+    size_t collisions;            /* 1, over those runs */
+    double speed_mean;            /* m/s, mean impact speed */
+    double ke_median;             /* J, median impact energy */
+    double loss_share;            /* 1, collisions the predictor called a loss */
+    double gain_mean;             /* kg, mean predicted dmass of the gain collisions */
+    double loss_mean;             /* kg, mean predicted dmass of the loss collisions (< 0) */
+    double net_mean;              /* kg, mean predicted dmass over all collisions */
+    double applied_mean;          /* kg, mean applied dmass (after the clip) */
+    double clipped_share;         /* 1, collisions whose loss was clipped at zero rim mass */
+    double outside_share;         /* 1, queries outside the forest's training range */
+    double porosity_mean;         /* 1, mean rim porosity after the collisions */
+} grow_mech;
+
+/* The summary of the runs whose alpha equals alpha (runs: nruns series,
+ * each with its arrays of length n; those of another alpha are skipped).
+ * NaN where a mean has no collision.  ERR_RUNTIME when out of memory. */
+int grow_mechanism(const grow_series *runs, size_t nruns, double alpha, grow_mech *m, err_t *e);
+
 /* Text tables for the figures into dir: growth-mass.dat, growth-rate.dat,
- * growth-velocity.dat, growth-time.dat. */
+ * growth-velocity.dat, growth-time.dat, growth-domain.dat and
+ * growth-mechanism.dat (grow_mechanism per alpha). */
 int grow_tables(const char *dir, const grow_ctx *c, const grow_series *runs, size_t nruns,
                 err_t *e);
 

@@ -13,12 +13,14 @@
 #include "claims.h"
 #include "cli.h"
 #include "forest.h"
+#include "grow.h"
 #include "h5io.h"
 #include "learn.h"
 #include "mlclaims.h"
 #include "ofile.h"
 #include "record.h"
 #include "stats.h"
+#include "texnum.h"
 
 static const char *PROG = "dustrim-mlclaims";
 #define NG 1e12 /* kg -> ng */
@@ -74,6 +76,13 @@ typedef struct {
     double *alpha, *rate, *late, *final;
     int64_t *off, *count;
     double *mass;
+    /* the growth runs' series for the diagnosis and the mechanism (grow_mechanism) */
+    double *run_n, *run_out;
+    double *speed, *ke, *dmass, *dmass_pred, *porosity;
+    int32_t *gainflag, *clip;
+    int64_t *outside;
+    grow_series *runs;
+    char rim_model[64];
     mlclaims_input in;
 } inputs;
 
@@ -98,6 +107,17 @@ static void inputs_free(inputs *s)
     free(s->off);
     free(s->count);
     free(s->mass);
+    free(s->run_n);
+    free(s->run_out);
+    free(s->speed);
+    free(s->ke);
+    free(s->dmass);
+    free(s->dmass_pred);
+    free(s->porosity);
+    free(s->gainflag);
+    free(s->clip);
+    free(s->outside);
+    free(s->runs);   /* its arrays point into the columns above */
 }
 
 static const record_t *find_row(const inputs *s, int64_t index)
@@ -218,6 +238,12 @@ static int read_forest(const opts *o, inputs *s, err_t *e)
     if (k != F)
         return err_set(e, ERR_INPUT, "%s: gain_loss names %zu features for %zu columns",
                        o->forest, k, F);
+    for (size_t i = 0; i < s->nrows; i++) {
+        if (s->rows[i].status != 0) continue;
+        in->n_rows++;
+        if (!(s->rows[i].proj_mass * NG <= in->proj_mass_max))
+            in->proj_mass_max = s->rows[i].proj_mass * NG;
+    }
     in->n_features = F;
     in->feature = s->feature;
     in->importance = s->cls.importance;
@@ -266,11 +292,123 @@ static int read_growth(const opts *o, inputs *s, err_t *e)
         s->rate[i] = cnt ? last / (double)cnt : NAN;
         s->late[i] = cnt > half ? (last - mid) / (double)(cnt - half) : NAN;
     }
+    /* the columns of the mechanism and the diagnosis, one grow_series per run
+     * pointing into them */
+    s->run_n = calloc(n ? n : 1, sizeof *s->run_n);
+    s->run_out = calloc(n ? n : 1, sizeof *s->run_out);
+    s->runs = calloc(n ? n : 1, sizeof *s->runs);
+    if (!s->run_n || !s->run_out || !s->runs)
+        return err_set(e, ERR_RUNTIME, "out of memory for %zu growth runs", n);
+    ERR_TRY(h5io_open(&f, o->growth, "dustrim-growth", 1, e));
+    struct { const char *path; h5io_type t; const char *units; void **dst; } col[] = {
+        {"/series/speed", H5IO_F64, "m/s", (void **)&s->speed},
+        {"/series/ke", H5IO_F64, "J", (void **)&s->ke},
+        {"/series/dmass", H5IO_F64, "kg", (void **)&s->dmass},
+        {"/series/dmass_predicted", H5IO_F64, "kg", (void **)&s->dmass_pred},
+        {"/series/porosity", H5IO_F64, "1", (void **)&s->porosity},
+        {"/series/gain", H5IO_I32, "1", (void **)&s->gainflag},
+        {"/series/clipped", H5IO_I32, "1", (void **)&s->clip},
+        {"/series/outside", H5IO_I64, "1", (void **)&s->outside},
+    };
+    for (size_t q = 0; q < sizeof col / sizeof col[0] && st == ERR_OK; q++) {
+        size_t d[1] = {0};
+        st = h5io_read(&f, col[q].path, col[q].t, 1, d, col[q].dst, col[q].units, e);
+        if (st == ERR_OK && d[0] != dm[0])
+            st = err_set(e, ERR_INPUT, "%s: %s has %zu rows, /series/rim_mass %zu", o->growth,
+                         col[q].path, d[0], dm[0]);
+    }
+    if (st == ERR_OK)
+        st = h5io_get_attr_str(&f, "/", "rim_model", s->rim_model, sizeof s->rim_model, e);
+    h5io_close(&f);
+    if (st) return st;
+    for (size_t i = 0; i < n; i++) {
+        grow_series *g = &s->runs[i];
+        size_t o0 = (size_t)s->off[i];
+        g->alpha = s->alpha[i];
+        g->n = (size_t)s->count[i];
+        g->speed = s->speed + o0;
+        g->ke = s->ke + o0;
+        g->dmass = s->dmass + o0;
+        g->dmass_pred = s->dmass_pred + o0;
+        g->porosity = s->porosity + o0;
+        g->gain = s->gainflag + o0;
+        g->clip = s->clip + o0;
+        g->outside_mask = s->outside + o0;
+        s->run_n[i] = (double)g->n;
+        for (size_t k = 0; k < g->n; k++) s->run_out[i] += g->outside_mask[k] != 0;
+    }
+    s->in.run_collisions = s->run_n;
+    s->in.run_outside = s->run_out;
     s->in.n_runs = n;
     s->in.alpha = s->alpha;
     s->in.rate = s->rate;
     s->in.late_rate = s->late;
     s->in.final_mass = s->final;
+    return ERR_OK;
+}
+
+/* The numbers the learning claims' reasons cite (claims.c's \MLClaimsWhy)
+ * and those of the growth mechanism (docs/growth.md, "What drives growth and
+ * erosion"): per alpha in the runs' order, grow_mechanism over its runs; the
+ * paper quotes the smallest and largest alpha, the first alpha whose impacts
+ * the forest calls losses more often than not, and the first whose mean
+ * predicted change per collision is negative. */
+static const texnum_style MECH_STYLE = {"%.3g", 1e-3, 1e4, "%.2g", 0, 1, "n/a"};
+
+static int write_extra_macros(const stats_params *sp, const inputs *s, FILE *f, err_t *e)
+{
+    const mlclaims_input *in = &s->in;
+    fprintf(f, "\\newcommand{\\MLClaimsRows}{%zu}\n", in->n_rows);
+    fprintf(f, "\\newcommand{\\MLClaimsPaperCollisions}{%ld}\n", sp->claims_paper_collisions);
+    texnum_macro(f, "MLClaimsProjMassMaxNg", in->proj_mass_max, &MECH_STYLE);
+    texnum_macro(f, "MLClaimsMaxOutsidePct", 100 * sp->claims_max_outside, &MECH_STYLE);
+    fprintf(f, "\\newcommand{\\MLClaimsRimModel}{%s}\n", s->rim_model);
+    /* distinct alphas in run order (runs are alpha-major) */
+    double alphas[GROW_MAX_ALPHA];
+    size_t na = 0;
+    for (size_t i = 0; i < in->n_runs; i++)
+        if ((na == 0 || alphas[na - 1] != in->alpha[i]) && na < GROW_MAX_ALPHA)
+            alphas[na++] = in->alpha[i];
+    grow_mech m[GROW_MAX_ALPHA];
+    size_t nc = 0, no = 0;
+    for (size_t a = 0; a < na; a++) {
+        ERR_TRY(grow_mechanism(s->runs, in->n_runs, alphas[a], &m[a], e));
+        nc += m[a].collisions;
+        no += (size_t)(m[a].outside_share * (double)m[a].collisions + 0.5);
+    }
+    long half = -1, neg = -1;
+    for (size_t a = 0; a < na; a++) {
+        if (half < 0 && m[a].loss_share > 0.5) half = (long)a;
+        if (neg < 0 && m[a].net_mean < 0) neg = (long)a;
+    }
+    const grow_mech none = {.alpha = NAN, .speed_mean = NAN, .loss_share = NAN,
+                            .gain_mean = NAN, .loss_mean = NAN, .net_mean = NAN,
+                            .clipped_share = NAN, .porosity_mean = NAN, .ke_median = NAN};
+    struct { const char *tag; const grow_mech *g; } at[] = {
+        {"Low", na ? &m[0] : &none}, {"High", na ? &m[na - 1] : &none},
+        {"LossHalf", half >= 0 ? &m[half] : &none}, {"NetNeg", neg >= 0 ? &m[neg] : &none},
+    };
+    for (size_t k = 0; k < sizeof at / sizeof at[0]; k++) {
+        const grow_mech *g = at[k].g;
+        char name[64];
+#define MECH(what, v)                                                                         \
+    do {                                                                                      \
+        snprintf(name, sizeof name, "GrowMech%s%s", at[k].tag, what);                         \
+        texnum_macro(f, name, v, &MECH_STYLE);                                                \
+    } while (0)
+        snprintf(name, sizeof name, "GrowMech%sAlphaExp", at[k].tag);
+        texnum_macro_fmt(f, name, "%.0f", g->alpha > 0 ? log10(g->alpha) : NAN);
+        MECH("Speed", g->speed_mean);
+        MECH("KEMedian", g->ke_median);
+        MECH("LossPct", 100 * g->loss_share);
+        MECH("GainNg", g->gain_mean * NG);
+        MECH("LossNg", -g->loss_mean * NG);
+        MECH("NetNg", g->net_mean * NG);
+        MECH("ClippedPct", 100 * g->clipped_share);
+        MECH("Porosity", g->porosity_mean);
+#undef MECH
+    }
+    texnum_macro(f, "GrowMechOutsidePct", nc ? 100.0 * (double)no / (double)nc : NAN, &MECH_STYLE);
     return ERR_OK;
 }
 
@@ -307,7 +445,9 @@ int main(int argc, char **argv)
         if (st == ERR_OK) {
             fprintf(out.fp, "%% %s\n", label);
             claims_write_macros_set(rows, mlclaims_ndefs, "MLClaims", out.fp);
-            st = ofile_commit(&out, &e);
+            st = write_extra_macros(&sp, &s, out.fp, &e);
+            if (st == ERR_OK) st = ofile_commit(&out, &e);
+            else ofile_abort(&out);
         }
     }
     inputs_free(&s);
