@@ -11,7 +11,8 @@
 # It reads the projectile library (the dust population), the trained
 # forests of the forest stage (the outcome of each collision: predictor.name
 # = forest in grow.conf), its own config and the binary.
-GROW_TABLES := $(addprefix $(DATA)/tables/growth-,mass.dat rate.dat velocity.dat time.dat domain.dat)
+GROW_TABLES := $(addprefix $(DATA)/tables/growth-,mass.dat rate.dat velocity.dat time.dat domain.dat \
+                                                 mechanism.dat)
 
 $(DATA)/growth.h5 $(GROW_TABLES) &: $(DATA)/projectiles.h5 $(DATA)/forest.h5 $(CONF)/grow.conf \
                                    $(BIN)/dustrim-grow
@@ -29,7 +30,11 @@ $(DATA)/growth.h5 $(GROW_TABLES) &: $(DATA)/projectiles.h5 $(DATA)/forest.h5 $(C
 #  - growth-rate: the paper's Fig. 14, the mean rim mass change per collision
 #    in ten bins of the collision sequence, against alpha;
 #  - relative-velocity: the paper's formula against Ormel & Cuzzi 2007 for a
-#    bare chondrule and dust of radius r, per alpha.
+#    bare chondrule and dust of radius r, per alpha;
+#  - growth-mechanism: what drives growth and erosion against alpha (no
+#    figure of the paper's): the share of collisions the forest calls a loss,
+#    with the mean impact speed on the top axis, and the mean predicted mass
+#    change per gain, per loss and per collision (docs/growth.md).
 $(FIG)/growth-collisions.png $(FIG)/growth-collisions.pdf &: $(DATA)/tables/growth-mass.dat \
     figures/growth-collisions.gp figures/style.gp
 	@mkdir -p $(FIG)
@@ -51,8 +56,15 @@ $(FIG)/relative-velocity.png $(FIG)/relative-velocity.pdf &: $(DATA)/tables/grow
 	  figures/relative-velocity.gp || exit 1; done
 	$(FIGCHECK) $(FIG)/relative-velocity.png $(FIG)/relative-velocity.pdf
 
+$(FIG)/growth-mechanism.png $(FIG)/growth-mechanism.pdf &: $(DATA)/tables/growth-mechanism.dat \
+    figures/growth-mechanism.gp figures/style.gp
+	@mkdir -p $(FIG)
+	for fmt in png pdf; do gnuplot -e "in='$<'; out='$(FIG)/growth-mechanism'; fmt='$$fmt'" \
+	  figures/growth-mechanism.gp || exit 1; done
+	$(FIGCHECK) $(FIG)/growth-mechanism.png $(FIG)/growth-mechanism.pdf
+
 PIPELINE_OUT += $(DATA)/growth.h5 \
-  $(foreach f,growth-collisions growth-rate relative-velocity,$(FIG)/$(f).png $(FIG)/$(f).pdf)
+  $(foreach f,growth-collisions growth-rate relative-velocity growth-mechanism,$(FIG)/$(f).png $(FIG)/$(f).pdf)
 
 # Stage mlclaims: the claims of the paper's learning section and conclusions
 # (docs/analysis.md, "Claims of the learning and growth sections"), tested on
@@ -88,6 +100,6 @@ PIPELINE_OUT += $(MLCLAIMS_OUT)
 # configs of other stages ("material": the file collide.conf names).
 STAGE_MK := $(notdir $(lastword $(MAKEFILE_LIST)))
 STAGES += grow
-STAGE_ROW_grow := $(STAGE_MK) | grow.conf | dustrim-grow | growth-collisions growth-rate relative-velocity | agg forest | -
+STAGE_ROW_grow := $(STAGE_MK) | grow.conf | dustrim-grow | growth-collisions growth-rate relative-velocity growth-mechanism | agg forest | -
 STAGES += mlclaims
 STAGE_ROW_mlclaims := $(STAGE_MK) | - | dustrim-mlclaims | - | stats forest grow | stats.conf

@@ -33,7 +33,7 @@ $(PAPER_DIR)/numbers.tex: $(PAPER_MACROS)
 PAPER_FIGS := $(addprefix $(FIG)/,$(addsuffix .pdf,snapshot-collision snapshot-fates \
   affected-fraction affected-range monomer-vs-aggregate range-normalised rim-pre-post \
   rim-change thickness-change-map porosity-change-map lost-kept-size incidence-angle \
-  relative-velocity growth-collisions growth-rate learning-curve tradeoff))
+  relative-velocity growth-collisions growth-rate growth-mechanism learning-curve tradeoff))
 PAPER_SRC := paper/paper.tex paper/intro-method.tex paper/cost.tex paper/refs.bib
 
 # The PDF.  pdflatex runs three times around bibtex so that citations and

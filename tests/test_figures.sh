@@ -7,7 +7,10 @@
 #  - change maps: no key (an empty box) when a map has no zero contour, the
 #    colour-bar title moved off its tick labels;
 #  - growth-collisions: the +-sd band never below 0 ng (gnuplot's own data
-#    minimum after plotting a table whose mean - sd < 0).
+#    minimum after plotting a table whose mean - sd < 0);
+#  - growth-mechanism: the top axis (the mean speeds) spans exactly the range
+#    of the alpha axis, so each speed stands above its alpha; a table whose
+#    low alphas have no loss (nan means) still draws.
 set -u
 T=$(mktemp -d /tmp/dustrim-figs.XXXXXX)
 trap 'rm -rf "$T"' EXIT
@@ -62,4 +65,17 @@ ymin=$(gnuplot -e "in='$T/mass.dat'; out='$T/gc'; fmt='png'" figures/growth-coll
   -e 'print GPVAL_DATA_Y_MIN' 2>&1 | tail -1)
 check "growth-collisions: table mean - sd down to -0.9 ng, band plotted from $ymin ng (>= 0)" \
   '[ -s "$T/gc.png" ] && awk -v y="$ymin" "BEGIN {exit !(y + 0 >= 0 && y != \"\")}"'
+# growth-mechanism: a constructed table, its low alphas without losses (nan)
+{ echo "# constructed"
+  echo "alpha runs collisions speed_mean ke_median loss_share gain_mean loss_mean net_mean applied_mean clipped_share outside_share porosity_mean"
+  echo "1e-6 2 100 0.004 1e-20 0 0.05 nan 0.05 0.05 0 1 0.56"
+  echo "1e-4 2 100 0.12 1e-17 0 0.05 nan 0.05 0.05 0 1 0.57"
+  echo "1e-2 2 100 3.9 1e-14 0.2 0.06 -0.05 0.04 0.04 0 1 0.62"
+  echo "1e-1 2 100 22 1e-13 0.99 0.8 -0.05 -0.04 0 0.9 1 0.64"; } > "$T/tab/mech.dat"
+rng=$(gnuplot -e "in='$T/tab/mech.dat'; out='$T/mech'; fmt='png'" figures/growth-mechanism.gp \
+  -e 'print sprintf("%.12g %.12g %.12g %.12g", GPVAL_X_MIN, GPVAL_X_MAX, GPVAL_X2_MIN, GPVAL_X2_MAX)' 2>&1)
+check "growth-mechanism: draws a table with nan losses; the speed axis spans the alpha axis ($rng)" \
+  '[ -s "$T/mech.png" ] && awk -v r="$rng" "BEGIN {split(r, v, \" \"); exit !(v[1] > 0 && v[1] == v[3] && v[2] == v[4] && v[1] < 1e-6 && v[2] > 0.1)}"'
+check "growth-mechanism: the top axis is labelled by the table's speeds" \
+  'grep -q "x2tic(sprintf(\"%.2g\", \$4))" figures/growth-mechanism.gp'
 exit $fail

@@ -100,6 +100,58 @@ static int run_one(const grow_params *p, const grow_library *L, const disk_state
     return st;
 }
 
+/* grow_mechanism on two hand-made runs of alpha 1e-3 and one of 1e-2 (to
+ * be skipped): shares and means known by hand. */
+static void test_mechanism(void)
+{
+    double speed[3][4] = {{1, 2, 3, 4}, {5, 6, 7, 8}, {100, 100, 100, 100}};
+    double ke[3][4] = {{1e-15, 4e-15, 2e-15, 3e-15}, {5e-15, 6e-15, 7e-15, 8e-15}, {1, 1, 1, 1}};
+    double pred[3][4] = {{2e-12, -1e-12, 4e-12, -3e-12}, {6e-12, 0, -5e-12, 0}, {9, 9, 9, 9}};
+    double app[3][4] = {{2e-12, -1e-12, 4e-12, -3e-12}, {6e-12, 0, -5e-12, 0}, {9, 9, 9, 9}};
+    double por[3][4] = {{0.8, 0.8, 0.6, 0.6}, {0.7, 0.7, 0.7, 0.7}, {0, 0, 0, 0}};
+    int32_t gain[3][4] = {{1, 0, 1, 0}, {1, 1, 0, 0}, {1, 1, 1, 1}};
+    int32_t clip[3][4] = {{0, 0, 0, 1}, {0, 0, 0, 0}, {0, 0, 0, 0}};
+    int64_t out[3][4] = {{1, 0, 0, 0}, {2, 4, 0, 0}, {0, 0, 0, 0}};
+    grow_series s[3];
+    memset(s, 0, sizeof s);
+    for (int k = 0; k < 3; k++) {
+        s[k].alpha = k < 2 ? 1e-3 : 1e-2;
+        s[k].n = k == 1 ? 2 : 4;   /* the second run stopped after two collisions */
+        s[k].speed = speed[k];
+        s[k].ke = ke[k];
+        s[k].dmass_pred = pred[k];
+        s[k].dmass = app[k];
+        s[k].porosity = por[k];
+        s[k].gain = gain[k];
+        s[k].clip = clip[k];
+        s[k].outside_mask = out[k];
+    }
+    err_t e = {0};
+    grow_mech m;
+    CHECK(grow_mechanism(s, 3, 1e-3, &m, &e) == ERR_OK, "grow_mechanism (%s)", e.msg);
+    /* six collisions: speeds 1 2 3 4 5 6; gains 2, 4, 6, 0 (1e-12 kg); losses -1, -3 */
+    CHECK(m.runs == 2 && m.collisions == 6, "two runs of alpha 1e-3, 6 collisions (%zu, %zu)",
+          m.runs, m.collisions);
+    CHECK_CLOSE(m.speed_mean, 3.5, 1e-15, 0, "mean speed");
+    CHECK_CLOSE(m.ke_median, 3.5e-15, 1e-12, 0, "median KE of 1 2 3 4 5 6 (1e-15 J)");
+    CHECK_CLOSE(m.loss_share, 2.0 / 6, 1e-15, 0, "2 of 6 called a loss");
+    CHECK_CLOSE(m.gain_mean, 3e-12, 1e-12, 0, "mean gain (2 + 4 + 6 + 0) / 4");
+    CHECK_CLOSE(m.loss_mean, -2e-12, 1e-12, 0, "mean loss (-1 - 3) / 2");
+    CHECK_CLOSE(m.net_mean, 8e-12 / 6, 1e-12, 0, "mean change per collision 8 / 6");
+    CHECK_CLOSE(m.clipped_share, 1.0 / 6, 1e-15, 0, "1 of 6 clipped");
+    CHECK_CLOSE(m.outside_share, 3.0 / 6, 1e-15, 0, "3 of 6 outside the training range");
+    CHECK_CLOSE(m.porosity_mean, (0.8 + 0.8 + 0.6 + 0.6 + 0.7 + 0.7) / 6, 1e-15, 0,
+                "mean porosity");
+    CHECK(grow_mechanism(s, 3, 1e-5, &m, &e) == ERR_OK && m.runs == 0 && m.collisions == 0 &&
+              isnan(m.loss_share) && isnan(m.gain_mean) && isnan(m.ke_median),
+          "an alpha without runs: 0 collisions, NaN means");
+    s[2].alpha = 1e-3;
+    gain[2][0] = gain[2][1] = gain[2][2] = gain[2][3] = 0;
+    CHECK(grow_mechanism(s, 3, 1e-3, &m, &e) == ERR_OK && m.collisions == 10 &&
+              fabs(m.loss_share - 0.6) < 1e-15,
+          "a third run of that alpha, all losses: 6 of 10 (%g)", m.loss_share);
+}
+
 int main(int argc, char **argv)
 {
     err_t e = {0};
@@ -381,5 +433,6 @@ int main(int argc, char **argv)
     }
     grow_library_free(&L);
     projectiles_free(&proj);
+    test_mechanism();
     CHECK_DONE();
 }

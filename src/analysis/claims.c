@@ -1,3 +1,4 @@
+#include <ctype.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -572,8 +573,8 @@ static void claims_why_one(const claims_row *r, size_t n, size_t c, const char *
     const claims_row *x = &r[c];
     const claims_def *d = x->def;
     const char *verb[] = {"agrees", "disagrees", "cannot be tested"};
-    fprintf(f, "\\paragraph{");
-    claims_tex_text(f, d->text);
+    fprintf(f, "\\paragraph{%c", toupper((unsigned char)d->text[0]));
+    claims_tex_text(f, d->text + 1);
     fprintf(f, ".} This run gives \\Claim%sOurs{} [\\Claim%sLo, \\Claim%sHi]", x->id, x->id,
             x->id);
     if (strcmp(d->units, "1") != 0) {
