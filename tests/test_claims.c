@@ -115,7 +115,7 @@ static void test_diagnose(const stats_params *p)
     CHECK(!strcmp(r[0].reason, "agrees"), "an agreeing row: agrees (%s)", r[0].reason);
     int known = 1;
     const char *codes[] = {"agrees", "few", "undefined", "straddles", "reading", "population",
-                           "duration", "size", "library", "domain", "stands"};
+                           "duration", "size", "proxy", "library", "domain", "stands"};
     for (size_t k = 0; k < sizeof codes / sizeof codes[0]; k++)
         known &= claims_reason_find(codes[k]) != NULL;
     CHECK(known && claims_nreasons == sizeof codes / sizeof codes[0] &&

@@ -55,7 +55,7 @@ int main(void)
         fin[i] = k <= 1 ? 20.0 : k >= 4 ? 1.0 : 5.0;
     }
     mlclaims_input in = {NC, correct, NG, NL, gy, gyh, ly, lyh, 4, feat, imp, 500,
-                         NR, alpha, rate, late, fin, 0, 0, NULL, NULL};
+                         NR, alpha, rate, late, fin, 0, 0, 0, NULL, NULL};
     claims_row r[CLAIMS_MAX], r2[CLAIMS_MAX];
     CHECK(mlclaims_evaluate(&p, &in, r, &e) == ERR_OK, "evaluate (%s)", e.msg);
 
@@ -177,6 +177,24 @@ int main(void)
         c = find(rd, "ErosionMidAlpha");
         CHECK(c && fabs(c->outside - 0.2) < 1e-12 && !strcmp(c->reason, "stands"),
               "40 of 200 queries outside, below 0.5: stands (%s)", c ? c->reason : "?");
+        c = find(rd, "GainMax");
+        CHECK(c && c->note && strstr(c->note, "\\MLClaimsGainMaxAllNg"),
+              "the disagreeing largest gain cites the whole table's largest gain");
+        /* the energy ranked second behind the speed, a factor of it: proxy;
+         * behind the porosity: not a factor, the campaign is large: stands */
+        double imp2[4] = {0.5, 0.3, 0.1, 0.1}, imp3[4] = {0.1, 0.3, 0.5, 0.1};
+        dg.importance = imp2;
+        CHECK(mlclaims_evaluate(&p, &dg, rd, &e) == ERR_OK, "evaluate");
+        c = find(rd, "KEFirst");
+        CHECK(c && c->ours == 2 && !strcmp(c->verdict, "disagrees") &&
+                  !strcmp(c->reason, "proxy") && c->note,
+              "ke second behind speed: proxy (%s)", c ? c->reason : "?");
+        dg.importance = imp3;
+        CHECK(mlclaims_evaluate(&p, &dg, rd, &e) == ERR_OK, "evaluate");
+        c = find(rd, "KEFirst");
+        CHECK(c && c->ours == 2 && !strcmp(c->reason, "stands"),
+              "ke second behind porosity0, 10000 rows: stands (%s)", c ? c->reason : "?");
+        dg.importance = imp;
         /* the library bound only where the heaviest projectile is lighter */
         dg.proj_mass_max = 54;
         CHECK(mlclaims_evaluate(&p, &dg, rd, &e) == ERR_OK, "evaluate");

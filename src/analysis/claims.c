@@ -392,6 +392,8 @@ const claims_reason claims_reasons[] = {
      "rims are judged before they settle"},
     {"size", "learning claims: the forests learnt from fewer impacts than the paper's "
      "claims.paper_collisions"},
+    {"proxy", "the impact energy's rank: a factor of it (the speed or the projectile's mass, "
+     "KE = m v^2 / 2) ranks first instead, so the forest splits on the factor"},
     {"library", "learning claims: no impact of the campaign could reach the paper's value "
      "(the largest projectile is lighter than the paper's largest gain)"},
     {"domain", "growth claims: the runs queried the forest outside its training range more "
@@ -604,6 +606,7 @@ static void claims_why_one(const claims_row *r, size_t n, size_t c, const char *
     if (isfinite(x->outside))
         fprintf(f, " Of the forest queries of these runs, \\Claim%sOutsidePct\\,\\%% lay outside "
                    "the forest's training range.", x->id);
+    if (x->note) fprintf(f, " %s", x->note);
     const char *why = x->reason ? x->reason : "";
     if (strcmp(why, "reading") == 0)
         fprintf(f, " The verdict therefore rests on which definition the specification meant.");
@@ -618,6 +621,11 @@ static void claims_why_one(const claims_row *r, size_t n, size_t c, const char *
         fprintf(f, " The first suspect is the size of the campaign: the forests learnt from "
                    "\\%sRows{} impacts, the specification's from about \\%sPaperCollisions.",
                 set, set);
+    else if (strcmp(why, "proxy") == 0)
+        fprintf(f, " The speed and the projectile's mass make up the impact energy, and "
+                   "impurity importances share the credit between correlated features: the "
+                   "rank says which of them the trees split on, not which the outcomes "
+                   "follow.");
     else if (strcmp(why, "library") == 0)
         fprintf(f, " No impact of this campaign can reach the specification's value: its "
                    "heaviest projectile has \\%sProjMassMaxNg~ng.", set);

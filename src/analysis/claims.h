@@ -102,6 +102,8 @@ typedef struct {
     double t_paper;             /* s, the paper's simulated time (claims.paper_t_end) */
     double outside;             /* 1, mlclaims growth rows: share of forest queries outside the
                                    training range in the claim's runs (NaN otherwise) */
+    const char *note;           /* a further sentence of evidence for the paper (LaTeX, its
+                                   numbers macros only), or NULL */
 } claims_row;
 
 /* Why a row has its verdict: a table of reasons, each with its code (a

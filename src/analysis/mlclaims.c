@@ -202,6 +202,26 @@ const size_t mlclaims_ndefs = sizeof mlclaims_defs / sizeof mlclaims_defs[0];
 
 /* ---- diagnosis ------------------------------------------------------------------ */
 
+/* The features the impact energy is computed from, KE = m v^2 / 2
+ * (record_ke): a forest may split on them instead of on the energy. */
+static const char *const mlclaims_ke_factors[] = {"speed", "proj_mass"};
+
+/* The name of the classifier's most important feature (NULL: none). */
+static const char *mlclaims_top_feature(const mlclaims_input *in)
+{
+    size_t top = 0;
+    for (size_t f = 1; f < in->n_features; f++)
+        if (in->importance[f] > in->importance[top]) top = f;
+    return in->n_features ? in->feature[top] : NULL;
+}
+
+static int mlclaims_is_factor(const char *name)
+{
+    for (size_t k = 0; name && k < sizeof mlclaims_ke_factors / sizeof *mlclaims_ke_factors; k++)
+        if (strcmp(name, mlclaims_ke_factors[k]) == 0) return 1;
+    return 0;
+}
+
 static void mlclaims_diagnose(const stats_params *p, const mlclaims_input *in, claims_row *out)
 {
     for (size_t c = 0; c < mlclaims_ndefs; c++) {
@@ -223,11 +243,18 @@ static void mlclaims_diagnose(const stats_params *p, const mlclaims_input *in, c
     for (size_t c = 0; c < mlclaims_ndefs; c++) {
         const mlclaims_def *d = &mlclaims_defs[c];
         claims_row *r = &out[c];
+        if (d->mass_bound && r->verdict[0] == 'd')
+            r->note = "Among all \\MLClaimsRows{} impacts of the campaign, not only the test "
+                      "rows, the largest gain is \\MLClaimsGainMaxAllNg~ng.";
         if (strcmp(r->reason, "stands") != 0) continue;
         if (d->sample == MLCLAIMS_RUNS) {
             if (r->outside > p->claims_max_outside) r->reason = "domain";
         } else if (d->mass_bound && in->proj_mass_max < d->def.paper) {
             r->reason = "library";
+        } else if (d->sample == MLCLAIMS_MODEL && mlclaims_is_factor(mlclaims_top_feature(in))) {
+            r->reason = "proxy";
+            r->note = "The classifier ranks \\texttt{\\MLClaimsTopFeature} first (importance "
+                      "\\MLClaimsTopImportance, the impact energy \\MLClaimsKEImportance).";
         } else if (in->n_rows < (size_t)p->claims_paper_collisions) {
             r->reason = "size";
         }

@@ -39,6 +39,8 @@ typedef struct {
     /* the diagnosis of a disagreeing row (claims_reasons) */
     size_t n_rows;                /* 1, impacts of the outcome table (the forests' data) */
     double proj_mass_max;         /* ng, the heaviest projectile among them */
+    double gain_max_all;          /* ng, the largest mass gain among them (all rows, not only
+                                     the test rows) */
     const double *run_collisions; /* 1, n_runs: collisions of each run (NULL: unknown) */
     const double *run_outside;    /* 1, n_runs: of those, forest queries outside the training
                                      range */
@@ -77,7 +79,9 @@ extern const size_t mlclaims_ndefs;
  * claims_diagnose; a disagreeing growth row is "domain" when more than
  * claims.max_outside of its runs' forest queries left the training range
  * (its share in the row's outside), a learning row "library" when its
- * statistic is bounded by a projectile lighter than the paper's value, else
+ * statistic is bounded by a projectile lighter than the paper's value, the
+ * impact energy's rank "proxy" when a factor of the energy (speed,
+ * proj_mass) has the largest importance, else
  * "size" when the outcome table holds fewer than claims.paper_collisions
  * impacts; anything else "stands". */
 int mlclaims_evaluate(const stats_params *p, const mlclaims_input *in, claims_row *out,

@@ -243,6 +243,8 @@ static int read_forest(const opts *o, inputs *s, err_t *e)
         in->n_rows++;
         if (!(s->rows[i].proj_mass * NG <= in->proj_mass_max))
             in->proj_mass_max = s->rows[i].proj_mass * NG;
+        if (s->rows[i].dmass > 0 && !(s->rows[i].dmass * NG <= in->gain_max_all))
+            in->gain_max_all = s->rows[i].dmass * NG;
     }
     in->n_features = F;
     in->feature = s->feature;
@@ -363,6 +365,25 @@ static int write_extra_macros(const stats_params *sp, const inputs *s, FILE *f, 
     texnum_macro(f, "MLClaimsProjMassMaxNg", in->proj_mass_max, &MECH_STYLE);
     texnum_macro(f, "MLClaimsMaxOutsidePct", 100 * sp->claims_max_outside, &MECH_STYLE);
     fprintf(f, "\\newcommand{\\MLClaimsRimModel}{%s}\n", s->rim_model);
+    texnum_macro(f, "MLClaimsGainMaxAllNg", in->gain_max_all, &MECH_STYLE);
+    {
+        /* the classifier's most important feature and the energy's importance */
+        size_t top = 0;
+        double ke = NAN;
+        for (size_t k = 0; k < in->n_features; k++) {
+            if (in->importance[k] > in->importance[top]) top = k;
+            if (strcmp(in->feature[k], "ke") == 0) ke = in->importance[k];
+        }
+        /* a record column's name into LaTeX text: underscores escaped */
+        fprintf(f, "\\newcommand{\\MLClaimsTopFeature}{");
+        for (const char *c = in->n_features ? in->feature[top] : "none"; *c; c++)
+            if (*c == '_') fputs("\\_", f);
+            else fputc(*c, f);
+        fprintf(f, "}\n");
+        texnum_macro(f, "MLClaimsTopImportance", in->n_features ? in->importance[top] : NAN,
+                     &MECH_STYLE);
+        texnum_macro(f, "MLClaimsKEImportance", ke, &MECH_STYLE);
+    }
     /* distinct alphas in run order (runs are alpha-major) */
     double alphas[GROW_MAX_ALPHA];
     size_t na = 0;
