@@ -85,6 +85,18 @@ static void test_diagnose(const stats_params *p)
     claims_diagnose(p, r, 1);
     CHECK(!strcmp(r[0].reason, "population"), "agrees under uniform speeds: population (%s)",
           r[0].reason);
+    /* agrees counting only rises beyond the resolution: resolution, after
+     * population and before duration */
+    r[0].law_verdict = "disagrees";
+    r[0].res_verdict = "agrees";
+    claims_diagnose(p, r, 1);
+    CHECK(!strcmp(r[0].reason, "resolution"), "agrees without sub-grain rises: resolution (%s)",
+          r[0].reason);
+    r[0].law_verdict = "agrees";
+    claims_diagnose(p, r, 1);
+    CHECK(!strcmp(r[0].reason, "population"), "and under uniform speeds: population first (%s)",
+          r[0].reason);
+    r[0].res_verdict = NULL;
     /* another reading of the claim agrees: reading, before population */
     r[1].verdict = "agrees";
     claims_diagnose(p, r, 2);
@@ -98,6 +110,13 @@ static void test_diagnose(const stats_params *p)
     claims_diagnose(p, r, 2);
     CHECK(!strcmp(r[0].reason, "duration"),
           "an untestable reading or law explains nothing: duration (%s)", r[0].reason);
+    /* the other reading agrees only without sub-grain rises: reading_resolution */
+    r[1].res_verdict = "agrees";
+    claims_diagnose(p, r, 2);
+    CHECK(!strcmp(r[0].reason, "reading_resolution"),
+          "the PileOnly reading agrees without sub-grain rises: reading_resolution (%s)",
+          r[0].reason);
+    r[1].res_verdict = NULL;
     /* untestable rows: few, straddles, undefined */
     r[0].verdict = "untestable";
     r[0].n = (size_t)p->claims_min_n - 1;
@@ -115,7 +134,9 @@ static void test_diagnose(const stats_params *p)
     CHECK(!strcmp(r[0].reason, "agrees"), "an agreeing row: agrees (%s)", r[0].reason);
     int known = 1;
     const char *codes[] = {"agrees", "few", "undefined", "straddles", "reading", "population",
-                           "duration", "size", "proxy", "library", "domain", "stands"};
+                           "resolution", "reading_resolution", "duration", "size", "proxy",
+                           "library", "domain",
+                           "stands"};
     for (size_t k = 0; k < sizeof codes / sizeof codes[0]; k++)
         known &= claims_reason_find(codes[k]) != NULL;
     CHECK(known && claims_nreasons == sizeof codes / sizeof codes[0] &&
@@ -156,6 +177,25 @@ static void test_reasons_evaluate(const stats_params *p0)
     c = find(r, "HeightUp");
     CHECK(c && !strcmp(c->reason, "stands") && !strcmp(c->law_verdict, "disagrees"),
           "the same share under both laws, 5 us: stands (%s)", c ? c->reason : "?");
+    /* the rises are 0.5 %, below the 1 % resolution, except 6 of 3 %:
+     * resolution (3 %) */
+    for (int i = 0; i < M; i++)
+        if (i % 2) rows[i].thickness1 = rows[i].thickness0 * (i < 12 ? 1.03 : 1.005);
+    for (int i = 0; i < M; i++) rows[i].thickness1_pile = rows[i].thickness1;
+    CHECK(claims_evaluate(&p, rows, M, r, &e) == ERR_OK, "evaluate (%s)", e.msg);
+    c = find(r, "HeightUp");
+    CHECK(c && !strcmp(c->verdict, "disagrees") && fabs(c->res_ours - 0.03) < 1e-12 &&
+              !strcmp(c->res_verdict, "agrees") && !strcmp(c->reason, "resolution"),
+          "94 of 100 rises are 0.5 %%: 3 %% beyond 1 %%: resolution (%s, %g)",
+          c ? c->reason : "?", c ? c->res_ours : NAN);
+    c = find(r, "LittleChange");
+    CHECK(c && c->res_verdict == NULL && isnan(c->res_ours),
+          "a claim without a resolution check has none");
+    for (int i = 0; i < M; i++) rows[i] = (record_t){0};
+    for (int i = 0; i < M; i++) {
+        rows[i] = mk(i, 3e-9, i % 2 ? 3 : -3, 0, 2, 1);
+        rows[i].t_stop = 5e-6;
+    }
     /* followed for 0.2 us only: duration */
     for (int i = 0; i < M; i++) rows[i].t_stop = i % 3 ? 1e-7 : 2e-7;
     CHECK(claims_evaluate(&p, rows, M, r, &e) == ERR_OK, "evaluate (%s)", e.msg);
@@ -405,7 +445,7 @@ int main(void)
         int nt = 0;
         for (char *t = strtok_r(line, " \n", &save); t && nt < 32; t = strtok_r(NULL, " \n", &save))
             tok[nt++] = t;
-        if (nt != 23) continue;
+        if (nt != 27) continue;
         has += !strcmp(tok[0], "HeightUpPileOnly") && !strcmp(tok[10], "agrees") &&
                !strcmp(tok[12], "PileOnly") && !strcmp(tok[13], "agrees");
         has += !strcmp(tok[0], "HeightUp") && !strcmp(tok[12], "default") &&
@@ -413,7 +453,7 @@ int main(void)
                !strcmp(tok[20], "PileOnly");
     }
     if (f) fclose(f);
-    CHECK(data == nr && has == 2, "claims.dat: %zu rows of 23 columns, the reading in column 13, "
+    CHECK(data == nr && has == 2, "claims.dat: %zu rows of 27 columns, the reading in column 13, "
                                   "the reason in 14, the other law in 15, the agreeing reading "
                                   "in 21", data);
     f = fopen(path, "w");

@@ -96,6 +96,20 @@ static double f_height_up(const claims_reading *rd, const record_t *r)
     double d = claims_dthick(rd, r);
     return isfinite(d) ? d > 0 : NAN;
 }
+/* The weighted share of impacts whose rim height rises by more than min_pct
+ * percent under the sample's reading. */
+static double claims_share_rise(const claims_sample *s, double min_pct)
+{
+    double sw = 0, swy = 0;
+    for (size_t i = 0; i < s->n; i++) {
+        double d = claims_dthick(s->rd, s->row[i]);
+        if (!isfinite(d)) continue;
+        sw += s->w[i];
+        swy += s->w[i] * (d > min_pct);
+    }
+    return sw > 0 ? swy / sw : NAN;
+}
+
 static double f_any_lost(const claims_reading *rd, const record_t *r) { return rd->lost(r) > 0; }
 static double f_size_ratio(const claims_reading *rd, const record_t *r)
 {
@@ -109,6 +123,11 @@ static double s_dpor(const claims_sample *s) { return claims_wmean(s, f_dpor); }
 static double s_por_up(const claims_sample *s) { return claims_wmean(s, f_por_up); }
 static double s_height_up(const claims_sample *s) { return claims_wmean(s, f_height_up); }
 static double s_any_lost(const claims_sample *s) { return claims_wmean(s, f_any_lost); }
+/* HeightUp's share counting only rises beyond claims.height_resolution. */
+static double s_height_up_resolved(const claims_sample *s)
+{
+    return claims_share_rise(s, 100 * s->p->claims_height_resolution);
+}
 static double s_size_ratio(const claims_sample *s) { return claims_wmean(s, f_size_ratio); }
 
 /* Weighted least-squares slope of the thickness change (%) against the
@@ -169,34 +188,34 @@ static double s_crossover(const claims_sample *s)
 const claims_def claims_defs[] = {
     {"LittleChange", "Sec. 3 / conclusions", "below 1e-12 J the rim hardly changes",
      "mean |thickness change|", "%", 0, 1e-12, CLAIMS_BELOW, 1.0, s_abs_dthick,
-     CLAIMS_USES_RIM, 0},
+     CLAIMS_USES_RIM, 0, NULL},
     {"CompactHeight", "Sec. 3", "1e-12 to 1e-10 J compacts the rim: its height falls",
-     "mean thickness change", "%", 1e-12, 1e-10, CLAIMS_BELOW, 0.0, s_dthick, CLAIMS_USES_RIM, 0},
+     "mean thickness change", "%", 1e-12, 1e-10, CLAIMS_BELOW, 0.0, s_dthick, CLAIMS_USES_RIM, 0, NULL},
     {"CompactPorosity", "Sec. 3", "1e-12 to 1e-10 J compacts the rim: its porosity falls",
-     "mean porosity change", "1", 1e-12, 1e-10, CLAIMS_BELOW, 0.0, s_dpor, CLAIMS_USES_RIM, 0},
+     "mean porosity change", "1", 1e-12, 1e-10, CLAIMS_BELOW, 0.0, s_dpor, CLAIMS_USES_RIM, 0, NULL},
     {"Disruption", "Sec. 3", "above 1e-8 J impacts disrupt the rim and expel grains",
      "share of impacts losing pile grains", "1", 1e-8, INFINITY, CLAIMS_ABOVE, 0.5, s_any_lost,
-     CLAIMS_USES_LOST, 1},
+     CLAIMS_USES_LOST, 1, NULL},
     {"CrushHeight", "Sec. 3", "above 2e-8 J more than 80 % of the rim height is lost",
      "mean thickness change", "%", 2e-8, INFINITY, CLAIMS_BELOW, -80.0, s_dthick,
-     CLAIMS_USES_RIM, 0},
+     CLAIMS_USES_RIM, 0, NULL},
     {"Crossover", "Sec. 3", "displaced grains outnumber lost ones above 5e-9 J",
      "KE where the displaced fraction overtakes the lost one", "J", 0, INFINITY, CLAIMS_EQUAL,
-     5e-9, s_crossover, CLAIMS_USES_LOST | CLAIMS_USES_DISPLACED | CLAIMS_USES_CROSSOVER, 0},
+     5e-9, s_crossover, CLAIMS_USES_LOST | CLAIMS_USES_DISPLACED | CLAIMS_USES_CROSSOVER, 0, NULL},
     {"LostLarger", "Sec. 3", "the grains lost are the larger ones (above 1e-11 J)",
-     "mean r_lost / r_kept", "1", 1e-11, INFINITY, CLAIMS_ABOVE, 1.0, s_size_ratio, 0, 0},
+     "mean r_lost / r_kept", "1", 1e-11, INFINITY, CLAIMS_ABOVE, 1.0, s_size_ratio, 0, 0, NULL},
     {"HeadOnCrush", "Sec. 3, Fig. 11", "head-on impacts crush most (above 1e-11 J)",
      "slope of thickness change against incidence angle", "%/deg", 1e-11, INFINITY,
-     CLAIMS_ABOVE, 0.0, s_angle_slope, CLAIMS_USES_RIM, 0},
+     CLAIMS_ABOVE, 0.0, s_angle_slope, CLAIMS_USES_RIM, 0, NULL},
     {"PorosityUp", "Sec. 3", "31 % of impacts above 1e-11 J raise the porosity",
      "share of impacts raising porosity", "1", 1e-11, INFINITY, CLAIMS_EQUAL, 0.31, s_por_up,
-     CLAIMS_USES_RIM, 1},
+     CLAIMS_USES_RIM, 1, NULL},
     {"HeightUp", "Sec. 3", "3 % of impacts above 1e-11 J raise the height",
      "share of impacts raising thickness", "1", 1e-11, INFINITY, CLAIMS_EQUAL, 0.03,
-     s_height_up, CLAIMS_USES_RIM, 1},
+     s_height_up, CLAIMS_USES_RIM, 1, s_height_up_resolved},
     {"AggregatesMore", "Sec. 3, Fig. 5", "below 1e-10 J aggregates remove more grains than "
      "monomers", "mean lost grains, aggregates minus monomers", "1", 0, 1e-10, CLAIMS_ABOVE, 0.0,
-     s_agg_minus_mono, CLAIMS_USES_LOST, 0},
+     s_agg_minus_mono, CLAIMS_USES_LOST, 0, NULL},
 };
 const size_t claims_ndefs = sizeof claims_defs / sizeof claims_defs[0];
 
@@ -286,7 +305,7 @@ void claims_judge(const stats_params *p, claims_row *r)
 
 /* Every row's statistic, interval and verdict under p's population. */
 static int claims_eval_rows(const stats_params *p, const record_t *rows, size_t n,
-                            claims_row *out, err_t *e)
+                            claims_row *out, int resolved, err_t *e)
 {
     const record_t **sel = malloc((n ? n : 1) * sizeof *sel);
     const record_t **res = malloc((n ? n : 1) * sizeof *res);
@@ -312,6 +331,10 @@ static int claims_eval_rows(const stats_params *p, const record_t *rows, size_t 
         r->def = d;
         r->reading = rd;
         snprintf(r->id, sizeof r->id, "%s%s", d->id, rd->name);
+        /* resolved: the statistic counting only changes beyond the
+         * resolution, for the claims that have one */
+        claims_stat stat = resolved ? d->stat_resolved : d->stat;
+        if (!stat) continue;
         size_t m = 0;
         double sw = 0, sw2 = 0;
         for (size_t i = 0; i < n; i++) {
@@ -331,7 +354,7 @@ static int claims_eval_rows(const stats_params *p, const record_t *rows, size_t 
         r->n = m;
         r->n_eff = sw2 > 0 ? sw * sw / sw2 : 0;
         claims_sample s = {sel, w, m, p, rd};
-        r->ours = m ? d->stat(&s) : NAN;
+        r->ours = m ? stat(&s) : NAN;
         r->lo = r->hi = NAN;
         if (m > 0) {
             /* Each claim its own stream: adding a claim changes no other. */
@@ -349,7 +372,7 @@ static int claims_eval_rows(const stats_params *p, const record_t *rows, size_t 
                     wr[i] = w[k];
                 }
                 claims_sample t = {res, wr, m, p, rd};
-                double v = d->stat(&t);
+                double v = stat(&t);
                 if (isfinite(v)) boot[nb++] = v;
             }
             gsl_rng_free(g);
@@ -388,6 +411,11 @@ const claims_reason claims_reasons[] = {
      "paper's definitions (docs/outcomes.md): the verdict rests on the definition"},
     {"population", "disagrees for the population of population.law but agrees weighted to the "
      "other speed law: the speed law decides it (docs/campaign.md)"},
+    {"resolution", "the share of impacts raising the height disagrees, but agrees when rises "
+     "smaller than claims.height_resolution of the height (on a 50 um rim the radius of the "
+     "smallest grains) are not counted as raised"},
+    {"reading_resolution", "agrees only under another reading and counting only rises beyond "
+     "claims.height_resolution, both together"},
     {"duration", "the campaign's impacts were followed for less than claims.paper_t_end: the "
      "rims are judged before they settle"},
     {"size", "learning claims: the forests learnt from fewer impacts than the paper's "
@@ -410,6 +438,16 @@ const claims_reason *claims_reason_find(const char *code)
     return NULL;
 }
 
+/* Does another reading of row c's claim agree counting only rises beyond
+ * the resolution? */
+static int claims_other_res_agrees(const claims_row *r, size_t n, size_t c)
+{
+    for (size_t k = 0; k < n; k++)
+        if (k != c && r[k].def == r[c].def && r[k].res_verdict && r[k].res_verdict[0] == 'a')
+            return 1;
+    return 0;
+}
+
 void claims_diagnose(const stats_params *p, claims_row *r, size_t n)
 {
     for (size_t c = 0; c < n; c++) {
@@ -427,6 +465,8 @@ void claims_diagnose(const stats_params *p, claims_row *r, size_t n)
                                                                                    : "undefined";
         else if (x->agrees_under) x->reason = "reading";
         else if (x->law_verdict && x->law_verdict[0] == 'a') x->reason = "population";
+        else if (x->res_verdict && x->res_verdict[0] == 'a') x->reason = "resolution";
+        else if (claims_other_res_agrees(r, n, c)) x->reason = "reading_resolution";
         else if (x->t_sim < x->t_paper) x->reason = "duration";
         else x->reason = "stands";
     }
@@ -435,7 +475,7 @@ void claims_diagnose(const stats_params *p, claims_row *r, size_t n)
 int claims_evaluate(const stats_params *p, const record_t *rows, size_t n, claims_row *out,
                     err_t *e)
 {
-    ERR_TRY(claims_eval_rows(p, rows, n, out, e));
+    ERR_TRY(claims_eval_rows(p, rows, n, out, 0, e));
     const size_t nrows = claims_nrows();
     /* the campaign's simulated time: its longest impact (runs end earlier only
      * through the quiet stop, docs/engine.md) */
@@ -445,16 +485,17 @@ int claims_evaluate(const stats_params *p, const record_t *rows, size_t n, claim
     const char *other = strcmp(p->population, "log") == 0       ? "uniform"
                         : strcmp(p->population, "uniform") == 0 ? "log"
                                                                 : NULL;
-    claims_row *alt = other ? malloc(nrows * sizeof *alt) : NULL;
-    if (other && !alt) return err_set(e, ERR_RUNTIME, "out of memory for the claims' diagnosis");
-    if (other) {
+    claims_row *alt = malloc(2 * nrows * sizeof *alt), *res = alt + nrows;
+    if (!alt) return err_set(e, ERR_RUNTIME, "out of memory for the claims' diagnosis");
+    int st = claims_eval_rows(p, rows, n, res, 1, e);
+    if (st == ERR_OK && other) {
         stats_params q = *p;
         snprintf(q.population, sizeof q.population, "%s", other);
-        int st = claims_eval_rows(&q, rows, n, alt, e);
-        if (st != ERR_OK) {
-            free(alt);
-            return st;
-        }
+        st = claims_eval_rows(&q, rows, n, alt, 0, e);
+    }
+    if (st != ERR_OK) {
+        free(alt);
+        return st;
     }
     for (size_t k = 0; k < nrows; k++) {
         claims_row *r = &out[k];
@@ -467,6 +508,12 @@ int claims_evaluate(const stats_params *p, const record_t *rows, size_t n, claim
         r->law_hi = other ? alt[k].hi : NAN;
         r->law_n_eff = other ? alt[k].n_eff : NAN;
         r->law_verdict = other ? alt[k].verdict : NULL;
+        int has = r->def->stat_resolved != NULL;
+        r->res_ours = has ? res[k].ours : NAN;
+        r->res_lo = has ? res[k].lo : NAN;
+        r->res_hi = has ? res[k].hi : NAN;
+        r->res_verdict = has ? res[k].verdict : NULL;
+        r->res_threshold = has ? p->claims_height_resolution : NAN;
     }
     free(alt);
     claims_diagnose(p, out, nrows);
@@ -501,7 +548,8 @@ int claims_write_table(const claims_row *r, size_t n, const char *label, const c
                "16 law_ours  17 law_lo95  18 law_hi95  19 law_n_eff  20 law_verdict  "
                "21 agrees_under (another reading that agrees, - none)  22 t_sim (s, longest "
                "simulated impact)  23 outside (share of forest queries outside the training "
-               "range, growth claims)\n");
+               "range, growth claims)  24 res_ours (counting only rises beyond claims.height_resolution)  "
+               "25 res_lo95  26 res_hi95  27 res_verdict (- none)\n");
     int alt = 0;
     for (size_t c = 0; c < n; c++) {
         alt |= r[c].reading->name[0] != 0;
@@ -536,7 +584,10 @@ int claims_write_table(const claims_row *r, size_t n, const char *label, const c
                 r[c].agrees_under ? r[c].agrees_under : "-");
         claims_put(f, r[c].t_sim);
         claims_put(f, r[c].outside);
-        fprintf(f, "\n");
+        claims_put(f, r[c].res_ours);
+        claims_put(f, r[c].res_lo);
+        claims_put(f, r[c].res_hi);
+        fprintf(f, " %s\n", r[c].res_verdict ? r[c].res_verdict : "-");
     }
     return stats_text_commit(&of, e);
 }
@@ -593,14 +644,29 @@ static void claims_why_one(const claims_row *r, size_t n, size_t c, const char *
         const char *v = r[k].verdict;
         fprintf(f, " Read with \\emph{");
         claims_tex_text(f, r[k].reading->label);
-        fprintf(f, "} it is \\Claim%sOurs{} [\\Claim%sLo, \\Claim%sHi] and %s.", r[k].id, r[k].id,
+        fprintf(f, "} it is \\Claim%sOurs{} [\\Claim%sLo, \\Claim%sHi] and %s", r[k].id, r[k].id,
                 r[k].id, v[0] == 'a' ? verb[0] : v[0] == 'd' ? verb[1] : verb[2]);
+        if (r[k].res_verdict) {
+            const char *u = r[k].res_verdict;
+            fprintf(f, "; without rises of less than \\%sHeightResolutionPct\\,\\%% of the "
+                       "height, \\Claim%sResOurs{} [\\Claim%sResLo, \\Claim%sResHi], and %s",
+                    set, r[k].id, r[k].id, r[k].id,
+                    u[0] == 'a' ? verb[0] : u[0] == 'd' ? verb[1] : verb[2]);
+        }
+        fprintf(f, ".");
     }
     if (x->law) {
         const char *v = x->law_verdict;
         fprintf(f, " Weighted to %s speeds it is \\Claim%sLawOurs{} [\\Claim%sLawLo, "
                    "\\Claim%sLawHi] (effective sample \\Claim%sLawNEff) and %s.",
                 strcmp(x->law, "log") == 0 ? "log-uniform" : x->law, x->id, x->id, x->id, x->id,
+                v[0] == 'a' ? verb[0] : v[0] == 'd' ? verb[1] : verb[2]);
+    }
+    if (x->res_verdict) {
+        const char *v = x->res_verdict;
+        fprintf(f, " Counting only rises of more than \\%sHeightResolutionPct\\,\\%% of the "
+                   "height (less than a grain on a typical rim), it is \\Claim%sResOurs{} [\\Claim%sResLo, "
+                   "\\Claim%sResHi] and %s.", set, x->id, x->id, x->id,
                 v[0] == 'a' ? verb[0] : v[0] == 'd' ? verb[1] : verb[2]);
     }
     if (isfinite(x->outside))
@@ -613,6 +679,12 @@ static void claims_why_one(const claims_row *r, size_t n, size_t c, const char *
     else if (strcmp(why, "population") == 0)
         fprintf(f, " The speed law of the population, which the specification does not state, "
                    "decides the verdict.");
+    else if (strcmp(why, "resolution") == 0)
+        fprintf(f, " Most of the rises are smaller than a grain: the verdict rests on whether "
+                   "the specification counted such a rise as a raised height.");
+    else if (strcmp(why, "reading_resolution") == 0)
+        fprintf(f, " Only the two together remove the difference: the verdict rests on the "
+                   "definitions, which grains make the rim after and how large a rise counts.");
     else if (strcmp(why, "duration") == 0)
         fprintf(f, " The impacts were followed for \\%sTSimUs~$\\mu$s, the specification's for "
                    "\\%sPaperTEndUs~$\\mu$s: the rims are judged before they settle, the first "
@@ -644,9 +716,10 @@ static void claims_why_one(const claims_row *r, size_t n, size_t c, const char *
  * they share. */
 static void claims_write_why(const claims_row *r, size_t n, const char *set, FILE *f)
 {
-    double t_sim = NAN, t_paper = NAN;
+    double t_sim = NAN, t_paper = NAN, res = NAN;
     const char *law = NULL;
     for (size_t c = 0; c < n; c++) {
+        if (isfinite(r[c].res_threshold)) res = r[c].res_threshold;
         if (isfinite(r[c].t_sim)) t_sim = r[c].t_sim;
         if (r[c].t_paper > 0) t_paper = r[c].t_paper;
         if (r[c].law) law = r[c].law;
@@ -657,6 +730,8 @@ static void claims_write_why(const claims_row *r, size_t n, const char *set, FIL
     snprintf(name, sizeof name, "%sPaperTEndUs", set);
     texnum_macro(f, name, t_paper * 1e6, &claims_tex_style);
     fprintf(f, "\\newcommand{\\%sOtherLaw}{%s}\n", set, law ? law : "none");
+    snprintf(name, sizeof name, "%sHeightResolutionPct", set);
+    texnum_macro(f, name, 100 * res, &claims_tex_style);
     fprintf(f, "\\newcommand{\\%sWhy}{%%\n", set);
     for (size_t c = 0; c < n; c++)
         if (!r[c].reading->name[0] && r[c].verdict[0] == 'd') claims_why_one(r, n, c, set, f);
@@ -687,6 +762,12 @@ void claims_write_macros_set(const claims_row *r, size_t n, const char *set, FIL
             fprintf(f, "\\newcommand{\\Claim%sLawVerdict}{%s}\n", id, r[c].law_verdict);
         }
         if (isfinite(r[c].outside)) claims_tex_macro(f, id, "OutsidePct", 100 * r[c].outside);
+        if (r[c].res_verdict) {
+            claims_tex_macro(f, id, "ResOurs", r[c].res_ours);
+            claims_tex_macro(f, id, "ResLo", r[c].res_lo);
+            claims_tex_macro(f, id, "ResHi", r[c].res_hi);
+            fprintf(f, "\\newcommand{\\Claim%sResVerdict}{%s}\n", id, r[c].res_verdict);
+        }
         if (r[c].reading->name[0]) continue;   /* the counts are the paper's claims' */
         agree += r[c].verdict[0] == 'a';
         disagree += r[c].verdict[0] == 'd';

@@ -79,6 +79,9 @@ typedef struct {
     unsigned uses;              /* CLAIMS_USES_*: the definitions the statistic depends on */
     int share;                  /* 1: the statistic is a (weighted) share of impacts; its
                                    interval is the Wilson score interval on n_eff */
+    claims_stat stat_resolved;  /* the statistic counting only changes beyond the resolution
+                                   claims.height_resolution (the diagnosis' "resolution"
+                                   check); NULL: no such check */
 } claims_def;
 
 typedef struct {
@@ -98,6 +101,10 @@ typedef struct {
     double law_ours, law_lo, law_hi; /* the statistic and interval under that law */
     double law_n_eff;           /* 1, effective sample size under that law */
     const char *law_verdict;    /* the verdict under that law; NULL: none */
+    double res_ours, res_lo, res_hi; /* the statistic and interval counting only changes beyond
+                                   claims.height_resolution (NaN: no such check) */
+    const char *res_verdict;    /* the verdict of that statistic; NULL: none */
+    double res_threshold;       /* 1, claims.height_resolution (NaN: no such check) */
     double t_sim;               /* s, longest simulated time of the campaign's impacts (NaN: none) */
     double t_paper;             /* s, the paper's simulated time (claims.paper_t_end) */
     double outside;             /* 1, mlclaims growth rows: share of forest queries outside the
@@ -147,7 +154,9 @@ void claims_judge(const stats_params *p, claims_row *r);
  * t_sim fields set): agrees -> "agrees"; untestable -> "few" (n below
  * claims.min_n), "undefined" (no value or interval) or "straddles"; a
  * disagreeing row -> "reading" when another reading of its claim agrees,
- * "population" when it agrees under the other speed law, "duration" when the
+ * "population" when it agrees under the other speed law, "resolution" when
+ * it agrees counting only rises beyond claims.height_resolution, "duration"
+ * when the
  * campaign's impacts were simulated for less than claims.paper_t_end, else
  * "stands". */
 void claims_diagnose(const stats_params *p, claims_row *r, size_t n);

@@ -156,7 +156,7 @@ static double s_erosion_mid(const mlclaims_input *in, const size_t *pick, size_t
 /* ---- the claims (the paper's sec. 4 and conclusions) ------------------------- */
 
 #define ML(id, where, text, stat_text, units, test, paper)                                       \
-    {id, where, text, stat_text, units, 0, INFINITY, test, paper, NULL, 0, 0}
+    {id, where, text, stat_text, units, 0, INFINITY, test, paper, NULL, 0, 0, NULL}
 #define MASS_BOUND 0, 0, 1
 const mlclaims_def mlclaims_defs[] = {
     {ML("ForestAccuracy", "Sec. 4", "the gain/loss classifier is right in 88 % of the test rows",
@@ -229,6 +229,7 @@ static void mlclaims_diagnose(const stats_params *p, const mlclaims_input *in, c
         claims_row *r = &out[c];
         r->t_sim = r->t_paper = r->outside = NAN;
         r->law_ours = r->law_lo = r->law_hi = r->law_n_eff = NAN;
+        r->res_ours = r->res_lo = r->res_hi = r->res_threshold = NAN;
         if (d->sample == MLCLAIMS_RUNS && in->run_collisions && in->run_outside) {
             double nc = 0, no = 0;
             for (size_t i = 0; i < in->n_runs; i++)

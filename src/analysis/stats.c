@@ -59,6 +59,11 @@ static const conf_key stats_keys[] = {
     {"claims", "paper_t_end", CONF_REAL, "s", "5e-6", 1e-12, 1, NULL, P(claims_paper_t_end),
      "the paper's simulated time per impact (5 us): a disagreeing claim of a campaign whose "
      "impacts were followed for less is diagnosed \"duration\" (docs/outcomes.md)"},
+    {"claims", "height_resolution", CONF_REAL, "1", "0.01", 0, 1, NULL,
+     P(claims_height_resolution),
+     "a rise of the rim height below this share of it (1 %: on a 50 um rim, the radius of the "
+     "smallest grains, 0.5 um) is not a raised height in the diagnosis' \"resolution\" check of "
+     "the share of impacts raising the height (docs/outcomes.md)"},
     {"claims", "paper_collisions", CONF_INT, "1", "6000", 1, 1e9, NULL,
      P(claims_paper_collisions),
      "the paper's campaign size (~6000 impacts): a disagreeing claim about the forests of a "

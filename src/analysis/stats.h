@@ -48,6 +48,8 @@ typedef struct {
     long claims_seed;            /* 1, seed of the bootstrap streams */
     long claims_min_n;           /* 1, fewer collisions in a claim's range: untestable */
     double claims_paper_t_end;   /* s, the paper's simulated time per impact (5 us) */
+    double claims_height_resolution; /* 1, share of the rim height below which a rise is not
+                                    counted by the diagnosis' "resolution" check */
     long claims_paper_collisions; /* 1, the paper's campaign size (~6000 impacts) */
     double claims_max_outside;   /* 1, share of forest queries outside the training range above
                                     which a growth claim's runs are called extrapolations */
