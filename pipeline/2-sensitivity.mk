@@ -22,7 +22,7 @@
 # sensitivity.h5 (schema dustrim-sensitivity v1), a table of the runs and
 # the macros of their cost: a grouped target.  The stats stage
 # (pipeline/3-stats.mk) reads sensitivity.h5 and judges every claim under
-# every variant (claims.dat's columns 14..).  Collisions run in parallel
+# every variant (claims.dat's columns 28..).  Collisions run in parallel
 # over OpenMP threads, one collision per thread.
 SENS_CONF := $(CONF)/sensitivity.conf
 SENS_OUT := $(DATA)/sensitivity.h5 $(DATA)/tables/sensitivity-runs.dat \

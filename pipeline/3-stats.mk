@@ -12,7 +12,7 @@
 SHARDS ?=
 STATS_INPUT ?= $(SHARDS)
 # The sensitivity stage's runs (pipeline/2-sensitivity.mk): every claim is
-# also judged under each model variant (claims.dat's columns 14..,
+# also judged under each model variant (claims.dat's columns 28..,
 # tables/claims-sensitivity.dat).  Empty (STATS_SYNTHETIC=1 sets it so): no
 # variant columns.
 STATS_SENS ?= $(DATA)/sensitivity.h5

@@ -325,14 +325,14 @@ if [ ${#diffs[@]} = 0 ]; then ok "-j1 and -j2 give the same outputs ($CMP_N file
 else notok "-j1 and -j2 give the same outputs" "${diffs[@]}"; fi
 rm -rf "$RUNDIR"; mv "$T/j2" "$RUNDIR"
 check "after a full build, make -q pipeline says up to date" "${MK[@]}" -q pipeline
-# claims.dat: the 13 columns of the claims, then one survival word per model
+# claims.dat: the 27 columns of the claims, then one survival word per model
 # variant of sensitivity.conf (docs/analysis.md, "Model sensitivity").
 case " $active " in *" sensitivity "*)
   nvar=$(grep -cE '^[[:space:]]*v[0-9]+[[:space:]]*=[[:space:]]*[A-Za-z0-9_-]+:' "$T/conf/sensitivity.conf")
-  bad=$(awk -v w=$((13 + nvar)) '!/^#/ {r++; if (NF != w) b++; for (k = 14; k <= NF; k++)
+  bad=$(awk -v w=$((27 + nvar)) '!/^#/ {r++; if (NF != w) b++; for (k = 28; k <= NF; k++)
           if ($k !~ /^(holds|(flips|unsure):(agrees|disagrees|untestable)|unmeasured)$/) b++}
           END {print (r ? b + 0 : "no rows")}' "$RUNDIR/data/tables/claims.dat")
-  same "claims.dat: 13 columns and one survival column per variant ($nvar) on every row" 0 "$bad";;
+  same "claims.dat: 27 columns and one survival column per variant ($nvar) on every row" 0 "$bad";;
 esac
 
 # ---------------------------------------------------------------------------

@@ -65,23 +65,23 @@ $P "${A[@]}" -o "$T/s5.h5" --cache "$T/c2.h5" --set 'v1=A_double: A*=3' > /dev/n
 check "a changed variant is rerun (its key is its resolved configuration)" \
   'grep -q "2 of 2 base runs and 2 of 4 variant runs from the cache" "$T/err5"'
 
-# The stats stage with the runs: one column per variant after the 13.
+# The stats stage with the runs: one column per variant after the 27.
 mkdir -p "$T/st" "$T/st0" "$T/st1"
 build/bin/dustrim-synth-shards --set synthetic.collisions=60 --set synthetic.shards=1 -o "$T/sh" 2> /dev/null
 $S -o "$T/st/outcomes.h5" --sensitivity "$T/s.h5" "$T/sh" > /dev/null 2> "$T/serr"
 check "dustrim-stats --sensitivity: exit 0" '[ $? = 0 ] && [ -f "$T/st/tables/claims.dat" ]'
-check "claims.dat: every row has 13 + 2 columns, words holds, flips:* or unmeasured" \
-  'awk "!/^#/ {if (NF != 15) b++; for (k = 14; k <= 15; k++) if (\$k !~ /^(holds|(flips|unsure):(agrees|disagrees|untestable)|unmeasured)\$/) b++; r++} END {exit !(r > 0 && b == 0)}" "$T/st/tables/claims.dat"'
-check "claims.dat's header names columns 14 and 15" \
-  'grep -q "^# 14 A_double: " "$T/st/tables/claims.dat" && grep -q "^# 15 eta_fixed: " "$T/st/tables/claims.dat"'
+check "claims.dat: every row has 27 + 2 columns, words holds, flips:*, unsure:* or unmeasured in 28-29" \
+  'awk "!/^#/ {if (NF != 29) b++; for (k = 28; k <= 29; k++) if (\$k !~ /^(holds|(flips|unsure):(agrees|disagrees|untestable)|unmeasured)\$/) b++; r++} END {exit !(r > 0 && b == 0)}" "$T/st/tables/claims.dat"'
+check "claims.dat's header names columns 28 and 29 after the 27 of the claims" \
+  'grep -q " 27 res_verdict (- none)\$" "$T/st/tables/claims.dat" && grep -q "^# 28 A_double: " "$T/st/tables/claims.dat" && grep -q "^# 29 eta_fixed: " "$T/st/tables/claims.dat"'
 check "claims-sensitivity.dat: one row per claims row and variant" \
   '[ "$(grep -vc "^#" "$T/st/tables/claims-sensitivity.dat")" = $((2 * $(grep -vc "^#" "$T/st/tables/claims.dat"))) ]'
 check "the macros: the table head and the variant count" \
   'grep -qF "SensitivityTableHead}{ & \\rotatebox{90}{\\scriptsize\\texttt{A\\_double}} & \\rotatebox{90}{\\scriptsize\\texttt{eta\\_fixed}}}" "$T/st/stats-macros.tex" &&
    grep -q "SensitivityNVariants}{2}" "$T/st/stats-macros.tex"'
 $S -o "$T/st0/outcomes.h5" "$T/sh" > /dev/null 2>&1
-check "without --sensitivity: 13 columns, and the sensitivity macros still defined" \
-  'awk "!/^#/ && NF != 13 {b++} END {exit b > 0}" "$T/st0/tables/claims.dat" && grep -q "SensitivityNVariants}{0}" "$T/st0/stats-macros.tex"'
+check "without --sensitivity: 27 columns, none named 28, and the sensitivity macros still defined" \
+  '! grep -q "^# 28 " "$T/st0/tables/claims.dat" && awk "!/^#/ && NF != 27 {b++} END {exit b > 0}" "$T/st0/tables/claims.dat" && grep -q "SensitivityNVariants}{0}" "$T/st0/stats-macros.tex"'
 $S -o "$T/st1/outcomes.h5" --sensitivity "$T/runs.dat" "$T/sh" > /dev/null 2> "$T/e1"
 rc=$?
 check "dustrim-stats --sensitivity with a file that is not one: exit 2, one line, nothing written" \

@@ -224,7 +224,7 @@ static int stats_main(int argc, char **argv, const char **inputs)
          .help = "FILE\tLaTeX macros (default: stats-macros.tex beside FILE)"},
         {"--sensitivity", CLI_STR, &sens_path,
          .help = "FILE\tsensitivity.h5 (dustrim-sensitivity): which claims survive\n"
-                 "each model variant (claims.dat columns 14..)"},
+                 "each model variant (claims.dat columns 28..)"},
         CLI_END,
     };
     cli_pos pos = {inputs, 0, 0};
@@ -398,7 +398,7 @@ static int stats_main(int argc, char **argv, const char **inputs)
     if (st == ERR_OK) st = claims_evaluate(&p, all, nrows, claims, &e);
     if (st == ERR_OK && sens_path) {
         /* Model sensitivity (issue 13): the survival of every claims row
-         * under each variant, as claims.dat's columns 14.. (the runs were
+         * under each variant, as claims.dat's columns 28.. (the runs were
          * read with the shards, before anything was written). */
         size_t nc = co.n * sens.nvar;
         if (st == ERR_OK) {
