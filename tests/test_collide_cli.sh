@@ -98,6 +98,7 @@ expect2 "out-of-range --set value" "outside the allowed range" $P --two-body --r
 expect2 "stiffness factor above 1" "outside the allowed range" $P --two-body --radius 1e-6 --speed 1 --set speed.stiffness=2
 expect2 "negative quiet_ke" "outside the allowed range" $P --two-body --radius 1e-6 --speed 1 --set speed.quiet_ke=-1
 expect2 "unknown law" "not one of" $P --two-body --radius 1e-6 --speed 1 --set law=lj
+expect2 "Hertz range above the overlap stop" "model.overlap_hertz = 0.7 must not exceed model.overlap_max = 0.6" $P --two-body --radius 1e-6 --speed 1 --set model.overlap_hertz=0.7
 expect2 "missing --radius" "--radius" $P --two-body --speed 1
 expect2 "sleep speed not below the wake speed" "speed.sleep_fraction = 0.01 must be below speed.wake_fraction" $P --two-body --radius 1e-6 --speed 1 --set speed.sleep_fraction=0.01
 expect2 "missing pile file" "$T/none.h5" $P --piles "$T/none.h5" --pile 0 --projectiles "$T/proj.h5" --projectile 0 --speed 1 --angle 0 --seed 1 -o "$T/x.h5"

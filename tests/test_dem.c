@@ -643,6 +643,22 @@ static void test_threads_and_extremes(void)
     CHECK(st == 0 && r1.status == DEM_FAIL_OVERLAP && strstr(r1.message, "overlap"),
           "overlap above the limit stops the run: '%s'", r1.message);
     collide_result_free(&r1);
+    /* beyond the Hertz range (model.overlap_hertz) but below the stop: the
+     * run goes on, the excursion is counted and its peak kept */
+    P.overlap_max = 0.6;
+    P.overlap_hertz = 1e-4;
+    st = collide_run(&P, &mat, &in, &r1, &e);
+    CHECK(st == 0 && r1.status == 0 && r1.overlap_beyond > 0 && r1.overlap_peak > 1e-4 &&
+              r1.overlap_peak < 0.6,
+          "an overlap beyond model.overlap_hertz is counted, not stopped (%ld samples, peak "
+          "%.3g R_red)", r1.overlap_beyond, r1.overlap_peak);
+    collide_result_free(&r1);
+    P.overlap_hertz = 0.3;
+    st = collide_run(&P, &mat, &in, &r1, &e);
+    CHECK(st == 0 && r1.status == 0 && r1.overlap_beyond == 0 && r1.overlap_peak > 0 &&
+              r1.overlap_peak < 0.3,
+          "within the Hertz range nothing is counted (peak %.3g R_red)", r1.overlap_peak);
+    collide_result_free(&r1);
     P.overlap_max = 0.3;
     collide_input bad = in;
     bad.pile = 3;

@@ -93,7 +93,7 @@ ok "every --help that states exit statuses says 0 ok first"
 $B/dustrim-benchscene --set n=120 --set pile_radius=10e-6 --set rmax=2e-6 \
   -o "$T/p.h5" --projectiles-out "$T/q.h5" > /dev/null
 out=$($B/dustrim-collide --piles "$T/p.h5" --pile 0 --projectiles "$T/q.h5" --projectile 1 --speed 50 \
-  --angle 0 --seed 3 --config pipeline/config/smoke/collide.conf --set t_end=4e-8 --set overlap_max=0.01 \
+  --angle 0 --seed 3 --config pipeline/config/smoke/collide.conf --set t_end=4e-8 --set overlap_hertz=0.01 --set overlap_max=0.01 \
   -o "$T/ov.h5" 2>&1); rc=$?
 if [ $rc -eq 1 ] && [[ "$out" == *"safety stop (status 4)"*"overlap"* ]] && [ ! -e "$T/ov.h5" ] &&
    grep -q 'column is then 4 (`DEM_FAIL_OVERLAP`)' README.md && grep -q 'exits with status 1' README.md; then

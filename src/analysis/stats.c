@@ -790,6 +790,9 @@ int stats_summarise(const stats_params *p, const record_t *rows, size_t n, stats
             continue;
         }
         s->used++;
+        /* runs that went beyond the Hertz range and were kept (docs/engine.md) */
+        if (r->overlap_beyond > 0) s->beyond_hertz++;
+        if (r->overlap_peak > s->overlap_peak || s->used == 1) s->overlap_peak = r->overlap_peak;
         double w = weighted ? stats_weight(p, r) : 1.0;
         if (!(w > 0 && isfinite(w)))
             return err_set(e, ERR_INPUT, "collision %lld: design weight w_%s = %g is not positive",
@@ -879,6 +882,8 @@ int stats_write_summary(const stats_params *p, const stats_summary *s,
     for (int k = 0; k < STATS_NSTOP; k++)
         fprintf(f, "stops_%s = %zu\n", stats_stop_names[k], s->stops[k]);
     stats_kv(f, "stops_ke_max", s->stop_ke_max);
+    fprintf(f, "beyond_hertz = %zu\n", s->beyond_hertz);
+    stats_kv(f, "overlap_peak_max", s->overlap_peak);
     fprintf(f, "rows_read = %zu\nduplicates = %zu\nconflicts = %zu\nmissing = %zu\n", m->rows_in,
             m->duplicates, m->conflicts, m->missing);
     fprintf(f, "population = %s\n", p->population);
@@ -915,6 +920,8 @@ int stats_write_macros(const stats_params *p, const stats_summary *s, int synthe
     fprintf(f, "\\newcommand{\\StatsSynthetic}{%s}\n", synthetic ? "1" : "0");
     fprintf(f, "\\newcommand{\\NCollisions}{%zu}\n", s->used);
     fprintf(f, "\\newcommand{\\NExcluded}{%zu}\n", s->excluded);
+    fprintf(f, "\\newcommand{\\NBeyondHertz}{%zu}\n", s->beyond_hertz);
+    fprintf(f, "\\newcommand{\\OverlapPeakMax}{%.2f}\n", s->overlap_peak);
     fprintf(f, "\\newcommand{\\PopulationLaw}{%s}\n", p->population);
     stats_tex_sci(f, "HighKECut", p->high_ke);
     fprintf(f, "\\newcommand{\\NHighKE}{%zu}\n", s->high_count);

@@ -156,6 +156,8 @@ typedef struct {
     size_t stops[STATS_NSTOP];   /* 1, those by kind (stats_stop_names: the engine's DEM_FAIL_*
                                     codes, then any other status) */
     double stop_ke_max;          /* J, the largest impact KE among them (NaN: none) */
+    size_t beyond_hertz;         /* 1, used rows whose run went beyond model.overlap_hertz */
+    double overlap_peak;         /* 1, the largest overlap_peak among the used rows */
     size_t high_count;           /* 1, used rows with KE > high_ke */
     double high_neff;            /* 1, their effective sample size under the population */
     double high_porosity_up;     /* 1, share of those whose porosity rose */

@@ -276,6 +276,8 @@ int campaign_record_result(const outcome_params *op, const collide_params *P,
     rec->cpu_s = res->cpu_s;
     rec->particle_steps = res->particle_steps;
     rec->energy_error = res->energy_error;
+    rec->overlap_peak = res->overlap_peak;
+    rec->overlap_beyond = res->overlap_beyond;
     _Static_assert((int)RECORD_OK == DEM_OK && (int)RECORD_STOP_NAN == DEM_FAIL_NAN &&
                        (int)RECORD_STOP_OVERLAP == DEM_FAIL_OVERLAP &&
                        (int)RECORD_STOP_DT == DEM_FAIL_DT && (int)RECORD_STOP_ENERGY == DEM_FAIL_ENERGY,

@@ -71,8 +71,15 @@ static const conf_key collide_keys[] = {
     {"model", "dt_max_fraction", CONF_REAL, "1", "0.1", 1e-5, 1, NULL,
      offsetof(collide_params, dt_max_fraction),
      "safety: stop when dt exceeds this fraction of the shortest contact time in the scene"},
-    {"model", "overlap_max", CONF_REAL, "1", "0.3", 1e-4, 1, NULL,
-     offsetof(collide_params, overlap_max), "safety: stop when an overlap exceeds this x R_red"},
+    {"model", "overlap_max", CONF_REAL, "1", "0.6", 1e-4, 1, NULL,
+     offsetof(collide_params, overlap_max),
+     "safety: stop when an overlap exceeds this x R_red (the contact circle is then "
+     "sqrt(0.6) = 0.77 of the smaller grain's radius; docs/engine.md, \"The overlap stops\")"},
+    {"model", "overlap_hertz", CONF_REAL, "1", "0.3", 1e-4, 1, NULL,
+     offsetof(collide_params, overlap_hertz),
+     "the Hertz law's range: the diagnostics samples whose largest overlap exceeds this x R_red "
+     "are counted (record column overlap_beyond; overlap_peak the largest sampled overlap); "
+     "at most model.overlap_max"},
     {"model", "dt_retries", CONF_INT, "1", "2", 0, 10, NULL, offsetof(collide_params, dt_retries),
      "a run stopped by a safety check for NaN, the timestep or the energy budget is rerun from "
      "the start with dt and eta_factor halved (the same friction eta), at most this many "
@@ -222,6 +229,10 @@ int collide_load(const char *path, const cli_sets *sets, collide_params *P, mate
         key[len] = 0;
         if (conf_find(&material_schema, key)) ERR_TRY(conf_set(&material_schema, mat, sets->sets[i], e));
     }
+    if (P->overlap_hertz > P->overlap_max)
+        return err_set(e, ERR_INPUT, "%s: model.overlap_hertz = %g must not exceed "
+                       "model.overlap_max = %g", path ? path : "defaults", P->overlap_hertz,
+                       P->overlap_max);
     /* a grain put to rest below the sleep speed must not be woken at once by
      * a neighbour that is just as slow */
     if (P->sleep_fraction > 0.0 && P->sleep_fraction >= P->wake_fraction)
@@ -317,6 +328,7 @@ int collide_two_body(const collide_params *P, const material_t *mat, double r1, 
     par.skin = r1 + r2;
     par.cell_extra = par.skin;
     par.overlap_max = P->overlap_max;
+    par.overlap_hertz = P->overlap_hertz;
     par.dt_max_fraction = P->dt_max_fraction;
     dem_t d;
     ERR_TRY(dem_init(&d, 2, pos, vel, NULL, rad, mass, NULL, &cm, &par, e));
@@ -877,6 +889,7 @@ static int collide_map(const collide_params *P, const material_t *mat, const col
     par.sort_every = P->sort_every;
     par.neigh_partial = P->neigh_partial;
     par.overlap_max = P->overlap_max;
+    par.overlap_hertz = P->overlap_hertz;
     par.dt_max_fraction = P->dt_max_fraction;
     par.wake_speed = P->wake_fraction * in->speed;
     par.sleep_speed = P->sleep_fraction * in->speed;
@@ -1182,6 +1195,8 @@ static int collide_loop(const collide_params *P, const collide_input *in, collid
     r->particle_steps = d->particle_steps;
     r->list_builds = d->rebuilds;
     r->partial_builds = d->partial_builds;
+    r->overlap_peak = d->overlap_peak;
+    r->overlap_beyond = d->overlap_beyond;
     r->wall_s = now_s() - w0;
     r->cpu_s = (double)(clock() - c0) / CLOCKS_PER_SEC;
     return ERR_OK;

@@ -33,6 +33,7 @@ typedef struct {
     double dt_factor;        /* 1, dt = dt_factor x shortest contact time */
     double dt_max_fraction;  /* 1, safety: stop if dt > this x shortest contact time */
     double overlap_max;      /* 1, safety: stop if delta / R_red exceeds this */
+    double overlap_hertz;    /* 1, samples with delta / R_red above this are counted (Hertz range) */
     long dt_retries;         /* 1, reruns at half the timestep after a safety stop */
     int dt_adapt;            /* 1, the timestep follows the live contacts (dem_live_contact_time) */
     long dt_adapt_every;     /* 1, steps between adaptive timestep updates */
@@ -178,6 +179,8 @@ typedef struct {
     double particle_steps;   /* 1 */
     long list_builds;        /* 1, pair-list builds (full and partial) */
     long partial_builds;     /* 1, of them built around the moved grains only (neigh_update) */
+    double overlap_peak;     /* 1, largest sampled overlap / R_red (pairs and the wall) */
+    long overlap_beyond;     /* 1, diagnostics samples with an overlap above overlap_hertz */
     double dt;               /* s */
     double ke;               /* J, impact kinetic energy */
     double energy_error;     /* 1, max |budget residual| over the run / E_scale, E_scale = max(impact

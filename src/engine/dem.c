@@ -1724,6 +1724,11 @@ int dem_check(dem_t *d, const dem_diag_t *g, err_t *e)
                            d->par.dt, d->par.dt_max_fraction, tc, (long long)d->id[pm], sqrt(best));
         }
     }
+    /* the Hertz range (par.overlap_hertz): an excursion beyond it is kept
+     * and counted, the run goes on; only overlap_max stops it */
+    if (g->max_overlap_ratio > d->overlap_peak) d->overlap_peak = g->max_overlap_ratio;
+    if (d->par.overlap_hertz > 0.0 && g->max_overlap_ratio > d->par.overlap_hertz)
+        d->overlap_beyond++;
     if (g->max_overlap_ratio > d->par.overlap_max) {
         const int c = d->cur;
         for (size_t k = 0; k < d->nl.np; k++)

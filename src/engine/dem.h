@@ -52,6 +52,7 @@ typedef struct {
                                 the last one (neigh_update, the same list) while they are at
                                 most this fraction of the scene (0: always a full build) */
     double overlap_max;      /* 1, stop when delta / R_red exceeds this */
+    double overlap_hertz;    /* 1, samples with delta / R_red above this are counted (0: none) */
     double dt_max_fraction;  /* 1, stop when dt exceeds this fraction of the shortest contact time */
     double wake_speed;       /* m/s, a frozen grain wakes when an active grain in contact with it
                                 moves faster than this (dem_freeze; 0: any contact wakes) */
@@ -150,6 +151,8 @@ typedef struct {
     uint8_t *wnear;          /* 1, within reach of the wall until the next list build */
     uint8_t *nmoved;         /* 1, moved since the last list build (build_list's scratch) */
     long partial_builds;     /* 1, list builds that searched only around moved grains */
+    double overlap_peak;     /* 1, largest overlap / R_red dem_check has seen */
+    long overlap_beyond;     /* 1, dem_check samples with an overlap above par.overlap_hertz */
     uint8_t *frozen;         /* 1, DEM_ACTIVE / DEM_FROZEN / DEM_PINNED (NULL: all active) */
     int32_t *wlist;          /* 1, grains to wake, DEM_CHUNK slots per pair chunk */
     int32_t *chunk_nw;       /* 1, used slots per chunk */

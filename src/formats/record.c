@@ -60,6 +60,9 @@ const record_column record_columns[] = {
     COL(status, I, "1", "0 ok, otherwise the engine's failure code"),
     COL(retries, I, "1", "reruns from the start at half the timestep after a safety stop "
                          "(model.dt_retries); the cost columns add up every attempt"),
+    COL(overlap_peak, F, "1", "largest sampled contact overlap over R_red (pairs and the wall)"),
+    COL(overlap_beyond, I, "1", "diagnostics samples with an overlap above model.overlap_hertz "
+                                "(the Hertz law's range; docs/engine.md)"),
 };
 const size_t record_ncolumns = sizeof record_columns / sizeof record_columns[0];
 
@@ -147,6 +150,8 @@ static const record_check_rule record_checks[] = {
     {"displaced_pile_radial", 0, INFINITY, 0, 1},
     {"thickness1_pile", 0, INFINITY, 0, 1},
     {"porosity1_pile", 0, 1, 0, 1},
+    {"overlap_peak", 0, INFINITY, 0, 0},
+    {"overlap_beyond", 0, INFINITY, 0, 0},
     {"steps", 0, INFINITY, 0, 0},
     {"cpu_s", 0, INFINITY, 0, 0},
 };

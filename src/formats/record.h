@@ -64,6 +64,8 @@ typedef struct {
     double energy_error;      /* 1, |energy budget residual| / impact KE */
     int64_t status;           /* 1, RECORD_OK, otherwise the engine's failure code (RECORD_STOP_*) */
     int64_t retries;          /* 1, reruns at half the timestep after safety stops (model.dt_retries) */
+    double overlap_peak;      /* 1, largest sampled overlap / R_red */
+    int64_t overlap_beyond;   /* 1, samples with an overlap above model.overlap_hertz */
 } record_t;
 
 /* The status column's codes: the engine's safety stops (DEM_FAIL_* of

@@ -156,6 +156,8 @@ static int write_macros(const opts *o, FILE *f, err_t *e)
     fprintf(f, "\\newcommand{\\MaterialName}{%s}\n", mat.name);
     fprintf(f, "\\newcommand{\\ContactLaw}{%s}\n", P.law);
     fprintf(f, "\\newcommand{\\SimTimeUs}{%.3g}\n", P.t_end * US);
+    fprintf(f, "\\newcommand{\\OverlapHertz}{%.3g}\n\\newcommand{\\OverlapStop}{%.3g}\n",
+            P.overlap_hertz, P.overlap_max);
     num(f, "TimestepFactor", P.dt_factor);
     num(f, "EtaFactor", P.eta_factor);
     num(f, "DragTauUs", P.drag_tau * US);
