@@ -79,7 +79,16 @@ export ASAN_OPTIONS := detect_leaks=1:abort_on_error=0:exitcode=86
 export UBSAN_OPTIONS := print_stacktrace=1:halt_on_error=1:exitcode=87
 export LSAN_OPTIONS := suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0
 endif
-FLAGS_ID := $(CC) $(CFLAGS) $(SAN_FLAGS)
+# The library's sources sit in one folder per layer (src/LAYER/*.c; which
+# layer may include which: docs/layers.md).  Every layer folder is on the
+# include path, so that a file names a header by its module alone.
+LAYERS := $(filter-out prog,$(notdir $(patsubst %/,%,$(sort $(dir $(wildcard src/*/*.c))))))
+LAYER_INC := $(patsubst %,-Isrc/%,$(LAYERS))
+# The include path is part of the flags: when headers move between layer
+# folders, the dependency files still name the old paths, and -MP makes
+# those phony targets that never force a rebuild (an object compiled against
+# a moved header's old layout would be linked silently).
+FLAGS_ID := $(CC) $(CFLAGS) $(SAN_FLAGS) $(LAYER_INC)
 ifneq ($(filter-out clean distclean help,$(or $(MAKECMDGOALS),all)),)
 $(shell mkdir -p $(BUILD); [ "$$(cat $(BUILD)/flags.stamp 2>/dev/null)" = '$(FLAGS_ID)' ] || \
   echo '$(FLAGS_ID)' > $(BUILD)/flags.stamp)
@@ -100,11 +109,6 @@ VERSION := $(shell cat VERSION)
 GIT_RECORD := $(BUILD)/git-describe
 $(shell mkdir -p $(BUILD) && { [ "$$(cat $(GIT_RECORD) 2>/dev/null)" = "$(DUSTRIM_GIT)" ] || echo "$(DUSTRIM_GIT)" > $(GIT_RECORD); })
 
-# The library's sources sit in one folder per layer (src/LAYER/*.c; which
-# layer may include which: docs/layers.md).  Every layer folder is on the
-# include path, so that a file names a header by its module alone.
-LAYERS := $(filter-out prog,$(notdir $(patsubst %/,%,$(sort $(dir $(wildcard src/*/*.c))))))
-LAYER_INC := $(patsubst %,-Isrc/%,$(LAYERS))
 LIB_SRC := $(sort $(foreach l,$(LAYERS),$(wildcard src/$(l)/*.c)))
 LIB_OBJ := $(patsubst src/%.c,$(OBJ)/%.o,$(LIB_SRC))
 LIB := $(BUILD)/libdustrim.a
