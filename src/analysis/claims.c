@@ -91,11 +91,6 @@ static double f_por_up(const claims_reading *rd, const record_t *r)
     double d = claims_dpor(rd, r);
     return isfinite(d) ? d > 0 : NAN;
 }
-static double f_height_up(const claims_reading *rd, const record_t *r)
-{
-    double d = claims_dthick(rd, r);
-    return isfinite(d) ? d > 0 : NAN;
-}
 /* The weighted share of impacts whose rim height rises by more than min_pct
  * percent under the sample's reading. */
 static double claims_share_rise(const claims_sample *s, double min_pct)
@@ -121,7 +116,7 @@ static double s_abs_dthick(const claims_sample *s) { return claims_wmean(s, f_ab
 static double s_dthick(const claims_sample *s) { return claims_wmean(s, f_dthick); }
 static double s_dpor(const claims_sample *s) { return claims_wmean(s, f_dpor); }
 static double s_por_up(const claims_sample *s) { return claims_wmean(s, f_por_up); }
-static double s_height_up(const claims_sample *s) { return claims_wmean(s, f_height_up); }
+static double s_height_up(const claims_sample *s) { return claims_share_rise(s, 0.0); }
 static double s_any_lost(const claims_sample *s) { return claims_wmean(s, f_any_lost); }
 /* HeightUp's share counting only rises beyond claims.height_resolution. */
 static double s_height_up_resolved(const claims_sample *s)

@@ -796,7 +796,7 @@ int stats_summarise(const stats_params *p, const record_t *rows, size_t n, stats
         s->used++;
         /* runs that went beyond the Hertz range and were kept (docs/engine.md) */
         if (r->overlap_beyond > 0) s->beyond_hertz++;
-        if (r->overlap_peak > s->overlap_peak || s->used == 1) s->overlap_peak = r->overlap_peak;
+        if (r->overlap_peak > s->overlap_peak) s->overlap_peak = r->overlap_peak;
         double w = weighted ? stats_weight(p, r) : 1.0;
         if (!(w > 0 && isfinite(w)))
             return err_set(e, ERR_INPUT, "collision %lld: design weight w_%s = %g is not positive",
