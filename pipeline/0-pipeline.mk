@@ -3,6 +3,18 @@
 # every stage, so `make RUN=name pipeline` builds them all.
 PIPELINE_OUT :=
 
+# The recipe of a figure drawn from one table: figures/NAME.gp run on the
+# rule's first prerequisite ($<), once for the PNG and once for the PDF,
+# then both checked.  Used as $(call FIG_FROM_TABLE,NAME) by the grow and
+# forest stages' figures (the section-3 figures read the whole tables
+# folder instead: pipeline/7-figures.mk).
+define FIG_FROM_TABLE
+@mkdir -p $(FIG)
+for fmt in png pdf; do gnuplot -e "in='$<'; out='$(FIG)/$(1)'; fmt='$$fmt'" \
+  figures/$(1).gp || exit 1; done
+$(FIGCHECK) $(FIG)/$(1).png $(FIG)/$(1).pdf
+endef
+
 # ---------------------------------------------------------------------------
 # The collide stage's configs, which the pile stage (seating check), the
 # campaign, the render replay and the paper read.

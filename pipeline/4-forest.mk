@@ -29,10 +29,7 @@ $(FOREST_OUT) &: $(BIN)/dustrim-forest $(CONF)/forest.conf $(DATA)/outcomes.h5
 # the extrapolation, and the mass regressors' errors.
 $(FIG)/learning-curve.png $(FIG)/learning-curve.pdf &: $(DATA)/tables/forest-learning.dat \
     figures/learning-curve.gp figures/style.gp
-	@mkdir -p $(FIG)
-	for fmt in png pdf; do gnuplot -e "in='$<'; out='$(FIG)/learning-curve'; fmt='$$fmt'" \
-	  figures/learning-curve.gp || exit 1; done
-	$(FIGCHECK) $(FIG)/learning-curve.png $(FIG)/learning-curve.pdf
+	$(call FIG_FROM_TABLE,learning-curve)
 
 # Input: outcomes.h5 of the stats stage (pipeline/3-stats.mk, read before
 # this file).  A synthetic outcome table for trying the stage alone is

@@ -37,31 +37,19 @@ $(DATA)/growth.h5 $(GROW_TABLES) &: $(DATA)/projectiles.h5 $(DATA)/forest.h5 $(C
 #    change per gain, per loss and per collision (docs/growth.md).
 $(FIG)/growth-collisions.png $(FIG)/growth-collisions.pdf &: $(DATA)/tables/growth-mass.dat \
     figures/growth-collisions.gp figures/style.gp
-	@mkdir -p $(FIG)
-	for fmt in png pdf; do gnuplot -e "in='$<'; out='$(FIG)/growth-collisions'; fmt='$$fmt'" \
-	  figures/growth-collisions.gp || exit 1; done
-	$(FIGCHECK) $(FIG)/growth-collisions.png $(FIG)/growth-collisions.pdf
+	$(call FIG_FROM_TABLE,growth-collisions)
 
 $(FIG)/growth-rate.png $(FIG)/growth-rate.pdf &: $(DATA)/tables/growth-rate.dat \
     figures/growth-rate.gp figures/style.gp
-	@mkdir -p $(FIG)
-	for fmt in png pdf; do gnuplot -e "in='$<'; out='$(FIG)/growth-rate'; fmt='$$fmt'" \
-	  figures/growth-rate.gp || exit 1; done
-	$(FIGCHECK) $(FIG)/growth-rate.png $(FIG)/growth-rate.pdf
+	$(call FIG_FROM_TABLE,growth-rate)
 
 $(FIG)/relative-velocity.png $(FIG)/relative-velocity.pdf &: $(DATA)/tables/growth-velocity.dat \
     figures/relative-velocity.gp figures/style.gp
-	@mkdir -p $(FIG)
-	for fmt in png pdf; do gnuplot -e "in='$<'; out='$(FIG)/relative-velocity'; fmt='$$fmt'" \
-	  figures/relative-velocity.gp || exit 1; done
-	$(FIGCHECK) $(FIG)/relative-velocity.png $(FIG)/relative-velocity.pdf
+	$(call FIG_FROM_TABLE,relative-velocity)
 
 $(FIG)/growth-mechanism.png $(FIG)/growth-mechanism.pdf &: $(DATA)/tables/growth-mechanism.dat \
     figures/growth-mechanism.gp figures/style.gp
-	@mkdir -p $(FIG)
-	for fmt in png pdf; do gnuplot -e "in='$<'; out='$(FIG)/growth-mechanism'; fmt='$$fmt'" \
-	  figures/growth-mechanism.gp || exit 1; done
-	$(FIGCHECK) $(FIG)/growth-mechanism.png $(FIG)/growth-mechanism.pdf
+	$(call FIG_FROM_TABLE,growth-mechanism)
 
 PIPELINE_OUT += $(DATA)/growth.h5 \
   $(foreach f,growth-collisions growth-rate relative-velocity growth-mechanism,$(FIG)/$(f).png $(FIG)/$(f).pdf)
