@@ -297,6 +297,59 @@ int main(void)
     CHECK(isnan(st3[0]) && isfinite(st3[1]), "a stratum with no case: NaN");
     free(hc);
 
+    /* The goal and its resolution per stratum, known answers: 3 cases in
+     * bin 1 (weights 1/4, 1/4, 1/2), the reference's displaced fraction 0.2
+     * in each, the setting's 0.24, 0.20, 0.22 (every other outcome equal).
+     * Mean difference 0.02 against a tolerance of 0.02 x 0.2: ratio 5; the
+     * differences' deviations 0.02, -0.02, 0: sigma_d^2 = 3/2 (2 x 1/16 x
+     * 4e-4) = 7.5e-5, noise 0.02 / (2 sigma_d) = 1.1547 (resolved). */
+    {
+        tradeoff_case g[3] = {{0, 0, 0, 1, 0, 1e-12, 0.25, 1, 1, 0},
+                              {0, 0, 0, 1, 0, 1e-12, 0.25, 1, 2, 0},
+                              {0, 0, 0, 1, 0, 1e-12, 0.5, 1, 3, 0}};
+        record_t gr[3], gx[3];
+        const long disp[3] = {24, 20, 22};
+        for (int i = 0; i < 3; i++) {
+            gr[i] = rec_with(100, 20, 0, 1, 1, 0.9, 0.9, 1, 0, 4, 400);
+            gx[i] = rec_with(100, disp[i], 0, 1, 1, 0.9, 0.9, 1, 0, 1, 100);
+        }
+        double se[2 * TRADEOFF_NQ] = {0}, ratio[2], noise[2];
+        tradeoff_stratum_goal(g, gr, gx, 3, 2, 0.02, 0.01, se, ratio, noise);
+        CHECK(isnan(ratio[0]) && isnan(noise[0]), "stratum goal: a stratum with no case is NaN");
+        CHECK_CLOSE(ratio[1], 5.0, 1e-9, 0, "stratum goal: 0.02 / (0.02 x 0.2)");
+        CHECK_CLOSE(noise[1], 0.02 / (2.0 * sqrt(7.5e-5)), 1e-9, 0,
+                    "stratum noise: the weighted paired standard error");
+        CHECK_CLOSE(tradeoff_goal_ratio(g, gr, gx, 3, 2, 0.02, 0.01, se), ratio[1], 1e-12, 0,
+                    "the largest stratum goal is the goal ratio");
+        se[TRADEOFF_NQ + 0] = 0.01; /* the campaign's error, wider than 2 % */
+        tradeoff_stratum_goal(g, gr, gx, 3, 2, 0.02, 0.01, se, ratio, noise);
+        CHECK_CLOSE(ratio[1], 2.0, 1e-9, 0, "stratum goal: within the campaign's error 0.01");
+        se[TRADEOFF_NQ + 0] = 0;
+        for (int i = 0; i < 3; i++) gx[i].displaced_pile = 22;
+        tradeoff_stratum_goal(g, gr, gx, 3, 2, 0.02, 0.01, se, ratio, noise);
+        CHECK(ratio[1] > 4.99 && isinf(noise[1]), "a difference without spread is resolved (%g)",
+              noise[1]);
+        gx[0].displaced_pile = 20 + 6, gx[1].displaced_pile = 20, gx[2].displaced_pile = 20;
+        tradeoff_stratum_goal(g, gr, gx, 3, 2, 0.02, 0.01, se, ratio, noise);
+        /* one case alone differs: d = 0.06, 0, 0 -> mean 0.015; deviations
+         * 0.045, -0.015, -0.015: sigma_d^2 = 3/2 (0.045^2 + 0.015^2 +
+         * 4 x 0.015^2) / 16 = 2.953125e-4 -> noise 0.4364 (not resolved) */
+        CHECK_CLOSE(noise[1], 0.015 / (2.0 * sqrt(2.953125e-4)), 1e-9, 0,
+                    "one outlier: not resolved, however large");
+        CHECK_CLOSE(ratio[1], 3.75, 1e-9, 0, "one outlier: ratio 0.015 / 0.004");
+        tradeoff_stratum_goal(g, gr, gr, 3, 2, 0.02, 0.01, se, ratio, noise);
+        CHECK(ratio[1] == 0 && noise[1] == 0, "the reference against itself: 0 and 0");
+        gx[2].status = 4;
+        tradeoff_stratum_goal(g, gr, gx, 3, 2, 0.02, 0.01, se, ratio, noise);
+        CHECK(isnan(ratio[1]) && isnan(noise[1]), "a failed run makes the stratum NaN");
+        gx[2].status = TRADEOFF_NOT_RUN;
+        tradeoff_stratum_goal(g, gr, gx, 3, 2, 0.02, 0.01, se, ratio, noise);
+        CHECK(isfinite(ratio[1]) && isfinite(noise[1]), "a case not run is left out");
+        gx[1].status = TRADEOFF_NOT_RUN;
+        tradeoff_stratum_goal(g, gr, gx, 3, 2, 0.02, 0.01, se, ratio, noise);
+        CHECK(isfinite(ratio[1]) && isnan(noise[1]), "one case: a ratio, no noise");
+    }
+
     /* Normalised outcomes. */
     record_t a = rec_with(100, 10, 5, 2e-5, 1.5e-5, 0.9, 0.8, 1e-12, 2e-13, 1, 100);
     double q[TRADEOFF_NQ];

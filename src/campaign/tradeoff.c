@@ -677,6 +677,55 @@ double tradeoff_goal_ratio(const tradeoff_case *cases, const record_t *ref, cons
     return worst;
 }
 
+void tradeoff_stratum_goal(const tradeoff_case *cases, const record_t *ref, const record_t *rows,
+                           size_t n, size_t nbins, double goal, double floor, const double *se,
+                           double *ratio, double *noise)
+{
+    char *mask = tradeoff_compared(ref, rows, n);
+    for (size_t b = 0; b < nbins; b++) {
+        ratio[b] = noise[b] = NAN;
+        if (mask == NULL) continue;
+        double w = 0, md[TRADEOFF_NQ] = {0}, mr[TRADEOFF_NQ] = {0};
+        size_t m = 0;
+        for (size_t i = 0; i < n; i++) {
+            if (cases[i].bin != (long)b || !mask[i]) continue;
+            double q[TRADEOFF_NQ], qr[TRADEOFF_NQ];
+            tradeoff_q(&rows[i], q);
+            tradeoff_q(&ref[i], qr);
+            for (int k = 0; k < TRADEOFF_NQ; k++) {
+                md[k] += cases[i].weight * (q[k] - qr[k]);
+                mr[k] += cases[i].weight * qr[k];
+            }
+            w += cases[i].weight;
+            m++;
+        }
+        if (m == 0 || !(w > 0)) continue;
+        double r = 0, z = 0, v[TRADEOFF_NQ] = {0};
+        for (int k = 0; k < TRADEOFF_NQ; k++) md[k] /= w, mr[k] /= w;
+        for (size_t i = 0; i < n; i++) {
+            if (cases[i].bin != (long)b || !mask[i]) continue;
+            double q[TRADEOFF_NQ], qr[TRADEOFF_NQ], u = cases[i].weight / w;
+            tradeoff_q(&rows[i], q);
+            tradeoff_q(&ref[i], qr);
+            for (int k = 0; k < TRADEOFF_NQ; k++) {
+                double d = q[k] - qr[k] - md[k];
+                v[k] += u * u * d * d;
+            }
+        }
+        for (int k = 0; k < TRADEOFF_NQ; k++) {
+            double tol = fmax(fmax(goal * fabs(mr[k]), se[b * TRADEOFF_NQ + k]), floor * goal);
+            /* a failed run's q is NaN, and so are the stratum's numbers */
+            r = tradeoff_nanmax(r, fabs(md[k]) / tol);
+            double sd = m > 1 ? sqrt(v[k] * (double)m / (double)(m - 1)) : NAN;
+            double x = m < 2 ? NAN : md[k] == 0.0 ? 0.0 : sd > 0 ? fabs(md[k]) / (2.0 * sd) : INFINITY;
+            z = tradeoff_nanmax(z, x);
+        }
+        ratio[b] = r;
+        noise[b] = isnan(r) ? NAN : z;
+    }
+    free(mask);
+}
+
 void tradeoff_pareto(const double *cost, const double *err, size_t n, int *front)
 {
     for (size_t i = 0; i < n; i++) {

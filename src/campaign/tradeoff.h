@@ -203,6 +203,23 @@ void tradeoff_bin_se(const tradeoff_case *cases, const record_t *ref, size_t n, 
 double tradeoff_goal_ratio(const tradeoff_case *cases, const record_t *ref, const record_t *rows,
                            size_t n, size_t nbins, double goal, double floor, const double *se);
 
+/* The goal and its resolution per KE stratum (issue 14), over the cases
+ * compared (tradeoff_summarise's).  ratio[b]: tradeoff_goal_ratio within
+ * stratum b (the largest over the outcomes of |mean - mean_ref| / max(goal
+ * |mean_ref|, se, floor x goal)).  noise[b]: the largest over the outcomes
+ * of |mean - mean_ref| / (2 sigma_d), sigma_d the standard error of the
+ * weighted mean of the paired differences q - q_ref over the stratum's
+ * cases (normalised weights w: sigma_d^2 = m / (m - 1) sum w^2 (d -
+ * mean d)^2, m cases); below 1 the reference set cannot tell the setting
+ * from the reference there, whatever ratio says (a chaotic outcome differs
+ * from run to run by more than any bias the set could show).  0 / 0 (no
+ * difference at all) is 0, a difference without spread INFINITY.  Both NaN
+ * where the stratum holds no compared case or a run of it failed; noise
+ * NaN with fewer than two cases. */
+void tradeoff_stratum_goal(const tradeoff_case *cases, const record_t *ref, const record_t *rows,
+                           size_t n, size_t nbins, double goal, double floor, const double *se,
+                           double *ratio, double *noise);
+
 /* Mark the Pareto front: minimise cost[i] and err[i] (NaN err is never on it). */
 void tradeoff_pareto(const double *cost, const double *err, size_t n, int *front);
 

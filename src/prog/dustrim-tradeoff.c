@@ -132,6 +132,8 @@ typedef struct {
     double *goal_ratio;                /* nset, tradeoff_goal_ratio (<= 1: the goal's error part met) */
     double *stratum_error;             /* nset x nbins, tradeoff_strata (NaN: failed or no case) */
     long *stratum_cases;               /* nset x nbins, cases of the stratum the setting ran */
+    double *stratum_goal;              /* nset x nbins, tradeoff_stratum_goal's ratio */
+    double *stratum_noise;             /* nset x nbins, tradeoff_stratum_goal's noise (< 1: unresolved) */
 } state_t;
 
 static int load_settings(const opts *o, state_t *S, err_t *e)
@@ -264,10 +266,14 @@ static void summarise(state_t *S)
             S->stratum_cases[s * S->nbins + b] = c;
         }
     }
-    for (size_t s = 0; s < S->nset; s++)
+    for (size_t s = 0; s < S->nset; s++) {
         S->goal_ratio[s] = S->sum[s].failures ? NAN
                          : tradeoff_goal_ratio(S->cases, S->rows, S->rows + s * S->n, S->n,
                                                S->nbins, S->T.goal_error, S->T.floor, S->bin_se);
+        tradeoff_stratum_goal(S->cases, S->rows, S->rows + s * S->n, S->n, S->nbins,
+                              S->T.goal_error, S->T.floor, S->bin_se,
+                              S->stratum_goal + s * S->nbins, S->stratum_noise + s * S->nbins);
+    }
     double cost[TRADEOFF_MAX_SLOTS + 2], err[TRADEOFF_MAX_SLOTS + 2];
     int front[TRADEOFF_MAX_SLOTS + 2];
     for (size_t s = 0; s < S->nset; s++) {
@@ -392,6 +398,15 @@ static int write_h5(const char *path, const state_t *S, const h5io_prov *prov, e
     ERR_TRY_GOTO(st, h5io_write(&f, "/settings/stratum_error", H5IO_F64, 2, dst, S->stratum_error,
                                 "1", "largest bin_error over the outcomes in each KE stratum (NaN: "
                                 "a run of it failed, or the setting ran no case of it)", e), fail);
+    ERR_TRY_GOTO(st, h5io_write(&f, "/settings/stratum_goal", H5IO_F64, 2, dst, S->stratum_goal,
+                                "1", "goal_ratio within each KE stratum (<= 1: the error goal met "
+                                "there; NaN: a run of it failed or no case)", e), fail);
+    ERR_TRY_GOTO(st, h5io_write(&f, "/settings/stratum_noise", H5IO_F64, 2, dst,
+                                S->stratum_noise, "1",
+                                "largest |mean - reference| / (2 x the standard error of the mean "
+                                "paired difference) in each KE stratum (< 1: not resolved by the "
+                                "reference set; NaN: fewer than 2 cases, a failed run or none)",
+                                e), fail);
     size_t de[1] = {nb + 1};
     ERR_TRY_GOTO(st, h5io_write(&f, "/ke_edges", H5IO_F64, 1, de, S->edges, "J",
                                 "edges of the KE bins", e), fail);
@@ -427,9 +442,16 @@ static int write_table(const char *path, const state_t *S, err_t *e)
     for (int q = 0; q < TRADEOFF_NQ; q++) fprintf(f, " mean_abs_%s", tradeoff_q_names[q]);
     fprintf(f, " pareto failures goal_ratio");
     for (size_t b = 0; b < S->nbins; b++) fprintf(f, " err_ke%zu", b);
+    for (size_t b = 0; b < S->nbins; b++) fprintf(f, " goal_ke%zu", b);
+    for (size_t b = 0; b < S->nbins; b++) fprintf(f, " noise_ke%zu", b);
     fprintf(f, "\n# strata %zu first_column %d (err_keK: the largest relative error of the "
                "binned statistics of stratum K, nan: a run of it failed, -: no case of it run)\n",
             S->nbins, 16);
+    fprintf(f, "# stratum_goal first_column %zu (goal_keK: goal_ratio within stratum K, <= 1: "
+               "met there)\n", 16 + S->nbins);
+    fprintf(f, "# stratum_noise first_column %zu (noise_keK: the stratum's largest difference "
+               "over 2 standard errors of the mean paired difference; < 1: the reference set "
+               "does not resolve it)\n", 16 + 2 * S->nbins);
     for (size_t b = 0; b < S->nbins; b++)
         fprintf(f, "# stratum %zu %g %g J\n", b, S->edges[b], S->edges[b + 1]);
     for (size_t s = 0; s < S->nset; s++) {
@@ -438,10 +460,12 @@ static int write_table(const char *path, const state_t *S, err_t *e)
                 u->speedup_cpu, u->speedup_ps, u->max_bin_error);
         for (int q = 0; q < TRADEOFF_NQ; q++) fprintf(f, " %.6g", u->mean_abs[q]);
         fprintf(f, " %d %ld %.6g", u->pareto, u->failures, S->goal_ratio[s]);
-        for (size_t b = 0; b < S->nbins; b++) {
-            if (S->stratum_cases[s * S->nbins + b] == 0) fprintf(f, " -");
-            else fprintf(f, " %.6g", S->stratum_error[s * S->nbins + b]);
-        }
+        const double *col[3] = {S->stratum_error, S->stratum_goal, S->stratum_noise};
+        for (int c = 0; c < 3; c++)
+            for (size_t b = 0; b < S->nbins; b++) {
+                if (S->stratum_cases[s * S->nbins + b] == 0) fprintf(f, " -");
+                else fprintf(f, " %.6g", col[c][s * S->nbins + b]);
+            }
         fprintf(f, "\n");
     }
     return ofile_commit(&out, e);
@@ -542,6 +566,48 @@ static void write_strata_macros(FILE *f, const state_t *S)
     }
     fprintf(f, "%s}\n", nbreak ? "" : "none");
     fprintf(f, "\\newcommand{\\TradeoffNTopStratumBreaks}{%ld}\n", nbreak);
+    /* The goal per stratum, and whether a miss is resolved by the reference
+     * set (tradeoff_stratum_goal): the default's, in order, then the misses
+     * of every setting, resolved or not. */
+    fprintf(f, "\\newcommand{\\TradeoffDefaultStrataGoal}{");
+    first = 1;
+    for (size_t k = 0; k < S->nbins; k++) {
+        if (S->stratum_cases[S->nbins + k] == 0) continue;
+        double r = S->stratum_goal[S->nbins + k], z = S->stratum_noise[S->nbins + k];
+        tradeoff_number_text(r, pct, sizeof pct);
+        texnum_format(b, sizeof b, S->edges[k], &tradeoff_tex_style1);
+        texnum_format(c, sizeof c, S->edges[k + 1], &tradeoff_tex_style1);
+        fprintf(f, "%s%s ($%s$--$%s$~J", first ? "" : ", ", pct, b, c);
+        if (r > 1) {
+            tradeoff_number_text(z, pct, sizeof pct);
+            fprintf(f, z < 1 ? ", not resolved: %s" : ", resolved: %s", pct);
+        }
+        fprintf(f, ")");
+        first = 0;
+    }
+    fprintf(f, "}\n");
+    long nun = 0, nres = 0;
+    fprintf(f, "\\newcommand{\\TradeoffResolvedMisses}{");
+    for (size_t s = 1; s < S->nset; s++)
+        for (size_t k = 0; k < S->nbins; k++) {
+            size_t i = s * S->nbins + k;
+            if (S->stratum_cases[i] == 0 || !(S->stratum_goal[i] > 1)) continue;
+            if (S->stratum_noise[i] < 1) {
+                nun++;
+                continue;
+            }
+            texnum_format(b, sizeof b, S->edges[k], &tradeoff_tex_style1);
+            texnum_format(c, sizeof c, S->edges[k + 1], &tradeoff_tex_style1);
+            fprintf(f, "%s\\texttt{", nres++ ? ", " : "");
+            for (const char *p = S->set[s].name; *p; p++) {
+                if (*p == '_') fputc('\\', f);
+                fputc(*p, f);
+            }
+            fprintf(f, "} ($%s$--$%s$~J)", b, c);
+        }
+    fprintf(f, "%s}\n", nres ? "" : "none");
+    fprintf(f, "\\newcommand{\\TradeoffNResolvedMisses}{%ld}\n", nres);
+    fprintf(f, "\\newcommand{\\TradeoffNUnresolvedMisses}{%ld}\n", nun);
 }
 
 static int write_macros(const char *path, const state_t *S, err_t *e)
@@ -730,8 +796,10 @@ static int run(const opts *o, err_t *e)
     S->goal_ratio = calloc(S->nset, sizeof *S->goal_ratio);
     S->stratum_error = calloc(S->nset * S->nbins + 1, sizeof *S->stratum_error);
     S->stratum_cases = calloc(S->nset * S->nbins + 1, sizeof *S->stratum_cases);
+    S->stratum_goal = calloc(S->nset * S->nbins + 1, sizeof *S->stratum_goal);
+    S->stratum_noise = calloc(S->nset * S->nbins + 1, sizeof *S->stratum_noise);
     if (!S->sum || !S->bin_value || !S->bin_error || !S->bin_se || !S->goal_ratio ||
-        !S->stratum_error || !S->stratum_cases) {
+        !S->stratum_error || !S->stratum_cases || !S->stratum_goal || !S->stratum_noise) {
         st = err_set(e, ERR_RUNTIME, "out of memory for the summaries");
         goto out;
     }
@@ -761,6 +829,8 @@ out:
     free(S->goal_ratio);
     free(S->stratum_error);
     free(S->stratum_cases);
+    free(S->stratum_goal);
+    free(S->stratum_noise);
     free(S);
     return st;
 }
