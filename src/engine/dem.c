@@ -909,8 +909,11 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
 
 /* The force sweep over the active set: the pair loop, then the per-grain
  * sums (with the closing half-kick fused in).  Chunks are fixed, so the
- * sums do not depend on the thread count; small active sets skip the
- * OpenMP start-up (and a caller's own parallel region is never joined). */
+ * sums do not depend on the thread count, nor on which thread runs which
+ * chunk: they are dealt out dynamically, so that a core slower than the
+ * other (a shared machine) does not hold the sweep back; small active sets
+ * skip the OpenMP start-up (and a caller's own parallel region is never
+ * joined). */
 static void force_sweep(dem_t *d, int init)
 {
     const size_t nchp = (d->np_list + DEM_CHUNK - 1) / DEM_CHUNK;
@@ -918,9 +921,9 @@ static void force_sweep(dem_t *d, int init)
     if (d->na_list > DEM_OMP_MIN) {
 #pragma omp parallel
         {
-#pragma omp for schedule(static)
+#pragma omp for schedule(dynamic, 1)
             for (size_t ch = 0; ch < nchp; ch++) pair_chunk(d, ch);
-#pragma omp for schedule(static)
+#pragma omp for schedule(dynamic, 1)
             for (size_t ch = 0; ch < nchg; ch++) grain_chunk(d, ch, init);
         }
     } else {
@@ -1330,7 +1333,8 @@ int dem_step(dem_t *d, err_t *e)
     const int32_t *alist = d->alist;
     const size_t na = d->na_list;
     if (na > DEM_OMP_MIN) {
-#pragma omp parallel for schedule(static) reduction(max : maxd2)
+        /* dynamic: see force_sweep; the largest move does not depend on the order */
+#pragma omp parallel for schedule(dynamic, 512) reduction(max : maxd2)
         for (size_t pp = 0; pp < na; pp++) {
             const size_t p = (size_t)alist[pp];
             if (fz && fz[p]) continue; /* at rest: x = xp = x0 stay */

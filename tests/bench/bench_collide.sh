@@ -86,10 +86,23 @@ cmp -s <(h5dump -d /final/position "$B/one.h5" | tail -n +2) <(h5dump -d /final/
   && same="bit-identical to 1 thread" || same="DIFFERS from 1 thread"
 echo "dustrim 2 threads (OMP_WAIT_POLICY=passive): $W2 s: speed-up $(awk -v a="$W1" -v b="$W2" 'BEGIN {printf "%.2f", a / b}')x" \
      "against the ceiling ${CEIL}x; final state $same"
-OMP_WAIT_POLICY=active OMP_NUM_THREADS=2 $BIN/dustrim-collide "${args[@]}" -o "$B/two-active.h5" \
-  --set dt="$DT" --set t_end="$TEND"
-W3=$(attr "$B/two-active.h5" wall_s)
-echo "dustrim 2 threads (OMP_WAIT_POLICY=active): $W3 s: speed-up $(awk -v a="$W1" -v b="$W3" 'BEGIN {printf "%.2f", a / b}')x"
+# libgomp's own policy (OMP_WAIT_POLICY unset): a thread spins a while at a
+# barrier, then sleeps.  Passive sleeps at once, and the engine's three
+# barriers per step then each cost a wake-up; the default policy is the one
+# to use for a single collision on an otherwise idle machine (the campaign's
+# shards are single-threaded, docs/engine.md "Two threads").
+W3=""
+for rep in $(seq "$REPS"); do
+  env -u OMP_WAIT_POLICY OMP_NUM_THREADS=2 $BIN/dustrim-collide "${args[@]}" -o "$B/two-default.h5" \
+    --set dt="$DT" --set t_end="$TEND"
+  w=$(attr "$B/two-default.h5" wall_s)
+  if [ -z "$W3" ] || awk -v a="$w" -v b="$W3" 'BEGIN {exit !(a < b)}'; then W3=$w; fi
+done
+S3=$(awk -v a="$W1" -v b="$W3" 'BEGIN {printf "%.2f", a / b}')
+cmp -s <(h5dump -d /final/position "$B/one.h5" | tail -n +2) \
+  <(h5dump -d /final/position "$B/two-default.h5" | tail -n +2) || echo "# 2 threads (policy unset): final state DIFFERS from 1 thread"
+echo "dustrim 2 threads (OMP_WAIT_POLICY unset, best of $REPS): $W3 s: speed-up ${S3}x," \
+     "$(awk -v s="$S3" -v c="$CEIL" 'BEGIN {printf "%.2f", s / c}') of the ceiling ${CEIL}x"
 # Time to solution: the whole 5 us collision of the same scene at the default
 # run's settings (active set, re-freezing, quiet stop: docs/engine.md) against
 # LAMMPS, which integrates every grain at every step (its 5 us cost is its
