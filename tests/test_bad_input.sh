@@ -368,7 +368,7 @@ if mount -t tmpfs -o size=16k tmpfs "$FULL" 2> /dev/null; then
   full "export" "e\.(h5|xdmf|dump): write failed: $NOSPC" -- $B/dustrim-export -o "$FULL/e" "$IN/c.h5"
   # the campaign: the shard does not fit; its checkpoint stays, to resume
   rm -rf "${FULL:?}"/*
-  $B/dustrim-campaign "${CAMP[@]}" --set collisions=3 --set shards=1 --set run.t_end=1e-8 \
+  $B/dustrim-campaign "${CAMP[@]}" --set collisions=3 --set strata_ke=none --set strata_counts=none --set shards=1 --set run.t_end=1e-8 \
     --piles "$IN/piles.h5" --projectiles "$IN/proj.h5" --shard 0 -o "$FULL/s.h5" > /dev/null 2> "$T/stderr"
   rc=$?
   if [ $rc = 2 ] && tail -1 "$T/stderr" | grep -qE "s\.h5(\.part)?: (write failed|cannot append to the checkpoint): No space left" &&

@@ -20,7 +20,7 @@ check() { if eval "$2"; then ok "$1"; else bad "$1"; fi; }
 $b/dustrim-pile --config $c/pile.conf --set library.count=2 -o "$T/piles.h5" 2> /dev/null
 $b/dustrim-agg --config $c/agg.conf -o "$T/proj.h5" 2> /dev/null
 R=(--config $c/collide.conf --campaign $c/campaign.conf --piles "$T/piles.h5" --projectiles "$T/proj.h5")
-out=$($b/dustrim-cost --estimate "${R[@]}" --cores 1,2,1000 --set collisions=40 --set shards=4 2>&1); rc=$?
+out=$($b/dustrim-cost --estimate "${R[@]}" --cores 1,2,1000 --set collisions=40 --set strata_ke=none --set strata_counts=none --set shards=4 2>&1); rc=$?
 echo "$out" | sed 's/^/# /'
 check "estimate runs (exit 0)" '[ $rc = 0 ]'
 check "estimate names the held-out error and the fitted records" '[[ "$out" == *"held-out error ("*" records, every 4th): rms "* ]]'
@@ -44,7 +44,7 @@ check "1000 cores, 4 shards: the wall is at least the costliest collision ($w3 s
 
 # --fit from a shard and a checkpoint (the .part rows count)
 mkdir -p "$T/run/collisions"; cp "$T/piles.h5" "$T/proj.h5" "$T/run/"; mv "$T/run/proj.h5" "$T/run/projectiles.h5"
-S=(--set run.t_end=5e-8 --set collisions=24 --set shards=2 --set balance=interleave)
+S=(--set run.t_end=5e-8 --set collisions=24 --set strata_ke=none --set strata_counts=none --set shards=2 --set balance=interleave)
 $b/dustrim-campaign "${R[@]}" "${S[@]}" --shard 0 -o "$T/run/collisions/shard-0.h5" 2> /dev/null
 $b/dustrim-campaign "${R[@]}" "${S[@]}" --shard 1 --stop-after 5 -o "$T/run/collisions/shard-1.h5" 2> /dev/null
 mkdir -p "$T/conf"; cp $c/collide.conf "$T/conf/"; sed -i 's/^t_end = .*/t_end = 5e-8/' "$T/conf/collide.conf"

@@ -42,7 +42,7 @@ CONF
 $B/dustrim-pile --config "$T/pile.conf" -o "$T/piles.h5" 2> /dev/null
 $B/dustrim-agg --config pipeline/config/smoke/agg.conf -o "$T/proj.h5" --table "$T/proj.dat" 2> /dev/null
 ARGS=(--config pipeline/config/smoke/collide.conf --campaign pipeline/config/smoke/campaign.conf
-      --set collisions=40 --set shards=1 --set run.t_end=4e-8 --set campaign.balance=interleave
+      --set collisions=40 --set strata_ke=none --set strata_counts=none --set shards=1 --set run.t_end=4e-8 --set campaign.balance=interleave
       --piles "$T/piles.h5" --projectiles "$T/proj.h5" --shard 0)
 $B/dustrim-campaign "${ARGS[@]}" -o "$T/whole.h5" 2> /dev/null
 check "the uninterrupted shard is written" '[ -s "$T/whole.h5" ]'

@@ -13,7 +13,7 @@ set -e
 $b/dustrim-pile --config $c/pile.conf --set library.count=2 -o "$tmp/piles.h5" 2> /dev/null
 $b/dustrim-agg --config $c/agg.conf -o "$tmp/proj.h5" 2> /dev/null
 S=(--set run.t_end=3e-7)
-K=(--set collisions=2 --set shards=2 --set speed_min=60 --set speed_max=100 --set monomer_fraction=0
+K=(--set collisions=2 --set strata_ke=none --set strata_counts=none --set shards=2 --set speed_min=60 --set speed_max=100 --set monomer_fraction=0
    --set balance=interleave)
 $b/dustrim-campaign --config $c/collide.conf --campaign $c/campaign.conf "${S[@]}" "${K[@]}" \
   --piles "$tmp/piles.h5" --projectiles "$tmp/proj.h5" --shard 0 -o "$tmp/shard.h5" 2> /dev/null
@@ -32,7 +32,7 @@ build/tests/test_outcome "$tmp/c.h5" "$tmp/shard.h5" 0 || exit 1
 # the campaign's, outcome columns included (dustrim-collide -o runs the same
 # outcome analysis), but for the collision index, the CPU time and the
 # campaign design's stratum and weights (a lone collision belongs to no design).
-K6=(--set collisions=6 --set shards=1 --set balance=interleave)
+K6=(--set collisions=6 --set strata_ke=none --set strata_counts=none --set shards=1 --set balance=interleave)
 $b/dustrim-campaign --config $c/collide.conf --campaign $c/campaign.conf "${S[@]}" "${K6[@]}" \
   --piles "$tmp/piles.h5" --projectiles "$tmp/proj.h5" --shard 0 -o "$tmp/six.h5" 2> /dev/null
 # every /collisions column of a file, one line each: name v0 v1 ... (exact, %a)

@@ -71,7 +71,7 @@ case $mat_src in /*) ;; *) mat_src=pipeline/config/smoke/$mat_src;; esac  # rela
 MAT=$T/mat/$(basename "$mat_src")
 mkdir -p "$T/mat"; cp -p "$mat_src" "$MAT" || { echo "not ok 1 - the smoke material file $mat_src is readable"; exit 1; }
 sed -i -E "s|^([[:space:]]*material[[:space:]]*=[[:space:]]*)[^[:space:]#]*|\1$MAT|; s|^t_end = .*|t_end = 1e-7|" "$T/conf/collide.conf"
-sed -i -E 's/^collisions = .*/collisions = 36/; s/^speed_min = .*/speed_min = 1/' "$T/conf/campaign.conf"
+sed -i -E 's/^collisions = .*/collisions = 36/; s/^speed_min = .*/speed_min = 1/; /^strata_(ke|counts) = /d' "$T/conf/campaign.conf"
 sed -i -E 's/^realisations = .*/realisations = 1/; s/^collisions = .*/collisions = 100/' "$T/conf/grow.conf"
 conf_path() { if [ "$1" = material ]; then echo "$MAT"; else echo "$T/conf/$1"; fi; }
 RUNDIR=$T/run

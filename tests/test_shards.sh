@@ -21,7 +21,7 @@ check() { if eval "$2"; then ok "$1"; else bad "$1"; fi; }
 $b/dustrim-pile --config $c/pile.conf --set library.count=2 -o "$T/piles.h5" 2> /dev/null
 $b/dustrim-agg --config $c/agg.conf -o "$T/proj.h5" 2> /dev/null
 L=(--piles "$T/piles.h5" --projectiles "$T/proj.h5")
-S=(--set run.t_end=5e-8 --set collisions=16 --set speed_min=1 --set speed_max=30)
+S=(--set run.t_end=5e-8 --set collisions=16 --set strata_ke=none --set strata_counts=none --set speed_min=1 --set speed_max=30)
 run() { # run K THREADS DIR: plan and run every shard, merge
   local k=$1 th=$2 d=$3
   mkdir -p "$d"
