@@ -19,6 +19,17 @@ estimate: $(BIN)/dustrim-cost $(COLLIDE_CONF) $(CAMPAIGN_CONF) $(DATA)/piles.h5 
 	  --piles $(DATA)/piles.h5 --projectiles $(DATA)/projectiles.h5 --cores $(ESTIMATE_CORES) \
 	  $(if $(ESTIMATE_SHARDS),--shards $(ESTIMATE_SHARDS))
 
+# The cost after the run: the measured CPU of the run's collisions (finished
+# shards and checkpoints) by decade of impact energy, and the price of the
+# strata of campaign.conf at those means (issue 13, item 7; the README's
+# "Cost per KE stratum").  A stratified design can be priced from an
+# unstratified run's records: MEASURED_CAMPAIGN names its campaign.conf.
+MEASURED_CAMPAIGN ?= $(CAMPAIGN_CONF)
+.PHONY: measured-cost
+## measured-cost: the run's measured CPU by KE decade, and a stratified design priced at it (MEASURED_CAMPAIGN)
+measured-cost: $(BIN)/dustrim-cost
+	@$(BIN)/dustrim-cost --measured --data $(DATA) --campaign $(MEASURED_CAMPAIGN)
+
 # Refit the shipped cost model to the records of earlier runs (COST_TRAIN:
 # CONFDIR:DATADIR pairs; the finished shards and the checkpoints of
 # DATADIR/collisions are read).  The model file is

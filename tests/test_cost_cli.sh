@@ -17,6 +17,7 @@ n=0 fail=0
 ok() { n=$((n + 1)); echo "ok $n - $1"; }
 bad() { n=$((n + 1)); fail=1; echo "not ok $n - $1"; }
 check() { if eval "$2"; then ok "$1"; else bad "$1"; fi; }
+err1() { local o rc; o=$("$@" 2>&1); rc=$?; [ $rc = 2 ] && [ "$(wc -l <<< "$o")" = 1 ] && echo "$o"; }
 $b/dustrim-pile --config $c/pile.conf --set library.count=2 -o "$T/piles.h5" 2> /dev/null
 $b/dustrim-agg --config $c/agg.conf -o "$T/proj.h5" 2> /dev/null
 R=(--config $c/collide.conf --campaign $c/campaign.conf --piles "$T/piles.h5" --projectiles "$T/proj.h5")
@@ -53,6 +54,26 @@ check "fit reads the shard and the checkpoint: 17 records ($line)" '[ $rc = 0 ] 
 out2=$($b/dustrim-cost --estimate "${R[@]}" --model "$T/cost.conf" --cores 2 2>&1)
 check "the refit model prices a campaign" '[[ "$out2" == *"predicted CPU:"* ]]'
 
+# --measured: the same records by KE decade, and a design priced at their means
+out3=$($b/dustrim-cost --measured --data "$T/run" 2>&1); rc=$?
+echo "$out3" | sed 's/^/# /'
+tot=$(echo "$out3" | sed -n 's/^# .*: \([0-9]*\) collisions, \([0-9.e+-]*\) CPU s in all.*/\1 \2/p')
+rows=$(echo "$out3" | awk -F'|' '$2 ~ /1e/ {n += $3 + $4} END {print n + 0}')
+check "measured: 17 records (shard and checkpoint), the decade rows add up to them ($tot; $rows)" \
+  '[ $rc = 0 ] && [ "${tot%% *}" = 17 ] && [ "$rows" = 17 ]'
+check "measured: an unstratified campaign has no design to price" \
+  '$b/dustrim-cost --measured --data "$T/run" --campaign $c/campaign.conf --set strata_ke=none --set strata_counts=none | grep -q "is not stratified"'
+out4=$($b/dustrim-cost --measured --data "$T/run" --campaign $c/campaign.conf --set collisions=64 \
+  --set "strata_ke=1e-30 1" --set strata_counts=64 2>&1)
+price=$(echo "$out4" | sed -n 's/^# the design.s price: \([0-9.e+-]*\) CPU s.*/\1/p')
+check "measured: one stratum over every KE costs 64 x the mean CPU ($price against 64 x ${tot#* } / 17)" \
+  'awk -v p="$price" -v t="${tot#* }" "BEGIN {q = 64 * t / 17; exit !(p > 0 && (p - q)^2 < (2e-3 * q)^2)}"'
+out5=$($b/dustrim-cost --measured --data "$T/run" --campaign $c/campaign.conf --set collisions=64 \
+  --set "strata_ke=1e-30 1 2" --set "strata_counts=32 32" 2>&1)
+check "measured: a stratum without a record makes the price a lower bound" \
+  '[[ "$out5" == *"price: at least "*"left out"* ]]'
+check "measured: a folder without records refused" 'err1 $b/dustrim-cost --measured --data "$T/conf" | grep -q "no records"'
+
 # Slurm resources from cluster.conf and the plan
 $b/dustrim-campaign "${R[@]}" --make-plan -o "$T/plan.txt" 2> /dev/null
 res=$($b/dustrim-cost --print-slurm --campaign $c/campaign.conf --plan "$T/plan.txt" --cluster $c/cluster.conf)
@@ -88,8 +109,7 @@ got=$("${MKV[@]}" pt-shards 2>&1); rc=$?
 check "make: shards = 0x64 stops make with the parser's message, nothing half-written" \
   '[ $rc != 0 ] && [[ "$got" == *"campaign.shards: '"'0x64'"': numbers are decimal"* ]] && [ ! -e "$T/mkdata/collisions/collide.mk.tmp" ]'
 
-# Errors: exit 2, one line.
-err1() { local o rc; o=$("$@" 2>&1); rc=$?; [ $rc = 2 ] && [ "$(wc -l <<< "$o")" = 1 ] && echo "$o"; }
+# Errors: exit 2, one line (err1 above).
 check "print-make: shards = 0x64 refused" 'err1 $b/dustrim-campaign --config $c/collide.conf --campaign $c/campaign.conf --print-make --set shards=0x64 | grep -q "numbers are decimal"'
 check "--cores 2,,3 refused" 'err1 $b/dustrim-cost --estimate "${R[@]}" --cores 2,,3 | grep -q "comma list of core counts"'
 check "--cores 0 refused" 'err1 $b/dustrim-cost --estimate "${R[@]}" --cores 0 | grep -q "comma list"'

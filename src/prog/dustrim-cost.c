@@ -5,7 +5,10 @@
  *   --status     one line for the whole campaign (all shards, checkpoints
  *                included) with a cost-weighted ETA;
  *   --print-slurm  the resources of the Slurm job array (cluster.conf and
- *                the plan's costliest shard) as shell assignments. */
+ *                the plan's costliest shard) as shell assignments;
+ *   --measured   the measured CPU of a run's collisions by KE decade, and
+ *                the price of a stratified design from those measurements
+ *                (issue 13, item 7). */
 #include <glob.h>
 #include <math.h>
 #include <stdio.h>
@@ -76,7 +79,7 @@ typedef struct {
 } train_run;
 
 typedef struct {
-    int fit, estimate, status, print_slurm;
+    int fit, estimate, status, print_slurm, measured;
     const char *config, *campaign, *piles, *projs, *model, *out, *plan, *data, *cluster, *cores;
     long shards;
     int have_shards;
@@ -91,6 +94,7 @@ static void usage(void)
            "       %s --estimate RUN [--cores 2,64,512] [--shards K]\n"
            "       %s --status --campaign campaign.conf --plan plan.txt --data DIR [--cores N]\n"
            "       %s --print-slurm --campaign campaign.conf --plan plan.txt --cluster cluster.conf\n"
+           "       %s --measured --data DIR [--campaign campaign.conf]\n"
            "       %s --config-doc | --help\n"
            "where RUN is --config collide.conf --campaign campaign.conf --piles piles.h5\n"
            "  --projectiles projectiles.h5 [--model cost.conf (default: campaign.cost_model)]\n\n"
@@ -99,8 +103,11 @@ static void usage(void)
            "%dth record held out and writes it (the plan: dustrim-campaign --make-plan).\n"
            "--estimate prints\n"
            "the CPU hours and the wall time on each core count, without running anything.\n"
+           "--measured reads DIR/collisions/shard-*.h5 (and checkpoints) and prints, per decade\n"
+           "of impact energy, the collisions, stops, and the median, mean and largest CPU s of\n"
+           "those that ran to the end; with --campaign, the price of its strata at those means.\n"
            "Exit status: 0 ok, 1 runtime failure, 2 bad input.\n",
-           PROG, PROG, PROG, PROG, PROG, COST_HOLD);
+           PROG, PROG, PROG, PROG, PROG, PROG, COST_HOLD);
 }
 
 static int add_train(void *target, const char *v, err_t *e)
@@ -134,6 +141,7 @@ static int parse(int argc, char **argv, opts *o, int *done, err_t *e)
         {"--estimate", CLI_FLAG, .target = &o->estimate},
         {"--status", CLI_FLAG, .target = &o->status},
         {"--print-slurm", CLI_FLAG, .target = &o->print_slurm},
+        {"--measured", CLI_FLAG, .target = &o->measured},
         {"--train", CLI_CALL, .target = o, .call = add_train},
         {"--config", CLI_STR, .target = &o->config},
         {"--campaign", CLI_STR, .target = &o->campaign},
@@ -160,15 +168,16 @@ static int parse(int argc, char **argv, opts *o, int *done, err_t *e)
         *done = 1;
         return ERR_OK;
     }
-    int modes = o->fit + o->estimate + o->status + o->print_slurm;
+    int modes = o->fit + o->estimate + o->status + o->print_slurm + o->measured;
     if (modes != 1)
         return err_set(e, ERR_INPUT, "give exactly one of --fit, --estimate, --status, "
-                       "--print-slurm (see --help)");
+                       "--print-slurm, --measured (see --help)");
     const char *miss = NULL;
     if (o->fit) miss = o->ntrain == 0 ? "--train" : !o->out ? "-o" : NULL;
     else if (o->status) miss = !o->campaign ? "--campaign" : !o->plan ? "--plan" : !o->data ? "--data" : NULL;
     else if (o->print_slurm)
         miss = !o->campaign ? "--campaign" : !o->plan ? "--plan" : !o->cluster ? "--cluster" : NULL;
+    else if (o->measured) miss = !o->data ? "--data" : NULL;
     else
         miss = !o->campaign ? "--campaign" : !o->piles ? "--piles" : !o->projs ? "--projectiles"
              : NULL;
@@ -581,6 +590,153 @@ static int do_status(const opts *o, err_t *e)
     return ERR_OK;
 }
 
+/* --- Measured cost by KE (--measured) ---------------------------------------- */
+
+/* The records of DIR/collisions: finished shards and the checkpoints of
+ * unfinished ones (a finished shard's checkpoint is removed, so no row is
+ * read twice).  *rows malloc'd. */
+static int measured_rows(const char *dir, record_t **all, size_t *nall, err_t *e)
+{
+    char path[H5IO_PATH_MAX];
+    glob_t g;
+    *all = NULL;
+    *nall = 0;
+    snprintf(path, sizeof path, "%s/collisions/shard-*.h5", dir);
+    int gr = glob(path, 0, NULL, &g);
+    snprintf(path, sizeof path, "%s/collisions/shard-*.h5.part", dir);
+    gr = glob(path, gr == 0 ? GLOB_APPEND : 0, NULL, &g) == 0 ? 0 : gr;
+    if (gr != 0) return err_set(e, ERR_INPUT, "--data %s: no records (%s)", dir, path);
+    int st = ERR_OK;
+    for (size_t q = 0; q < g.gl_pathc && st == ERR_OK; q++) {
+        record_t *rows = NULL;
+        size_t nr = 0;
+        const char *gp = g.gl_pathv[q];
+        size_t gl = strlen(gp);
+        if (gl > 5 && !strcmp(gp + gl - 5, ".part")) {
+            st = campaign_part_read(gp, &rows, &nr, e);
+        } else {
+            h5io_file f;
+            st = h5io_open(&f, gp, CAMPAIGN_SHARD_SCHEMA, CAMPAIGN_SHARD_VERSION, e);
+            if (st == ERR_OK) {
+                st = record_read(&f, &rows, &nr, e);
+                h5io_close(&f);
+            }
+        }
+        if (st == ERR_OK && nr > 0) {
+            record_t *grown = realloc(*all, (*nall + nr) * sizeof *grown);
+            if (grown == NULL) st = err_set(e, ERR_RUNTIME, "out of memory for the records");
+            else {
+                memcpy(grown + *nall, rows, nr * sizeof *rows);
+                *all = grown;
+                *nall += nr;
+            }
+        }
+        free(rows);
+    }
+    globfree(&g);
+    return st;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* n, median, mean and largest CPU of the rows with KE in [lo, hi) that ran
+ * to the end; *stops counts the others. */
+static int measured_band(const record_t *r, size_t n, double lo, double hi, long *count,
+                         long *stops, double *median, double *mean, double *max, err_t *e)
+{
+    double *c = err_malloc(e, n ? n : 1, sizeof *c, "--measured");
+    if (c == NULL) return e->code;
+    long m = 0;
+    *stops = 0;
+    double sum = 0;
+    *max = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (!(r[i].ke >= lo && r[i].ke < hi)) continue;
+        if (r[i].status != 0) {
+            (*stops)++;
+            continue;
+        }
+        c[m++] = r[i].cpu_s;
+        sum += r[i].cpu_s;
+        if (r[i].cpu_s > *max) *max = r[i].cpu_s;
+    }
+    qsort(c, (size_t)m, sizeof *c, cmp_double);
+    *count = m;
+    *median = m == 0 ? NAN : m % 2 ? c[m / 2] : 0.5 * (c[m / 2 - 1] + c[m / 2]);
+    *mean = m ? sum / (double)m : NAN;
+    if (m == 0) *max = NAN;
+    free(c);
+    return ERR_OK;
+}
+
+static int do_measured(const opts *o, err_t *e)
+{
+    record_t *r;
+    size_t n;
+    ERR_TRY(measured_rows(o->data, &r, &n, e));
+    int st = ERR_OK;
+    design_t D = {0};
+    if (o->campaign) {
+        campaign_params C;
+        cli_sets camp, coll;
+        st = route_sets(&o->sets, &camp, &coll, e);
+        if (st == ERR_OK) st = campaign_load(o->campaign, &camp, &C, e);
+        if (st == ERR_OK) D = C.design;
+        if (st) goto out;
+    }
+    double lo_ke = INFINITY, hi_ke = 0, total = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (r[i].ke > 0 && r[i].ke < lo_ke) lo_ke = r[i].ke;
+        if (r[i].ke > hi_ke) hi_ke = r[i].ke;
+        total += r[i].cpu_s;
+    }
+    printf("# %s: %zu collisions, %.6g CPU s in all (one thread each, as measured)\n", o->data, n,
+           total);
+    printf("| KE decade (J) | collisions | stops | median CPU (s) | mean CPU (s) | largest (s) |\n"
+           "|---|---|---|---|---|---|\n");
+    if (n > 0 && hi_ke > 0)
+        for (int dec = (int)floor(log10(lo_ke)); dec <= (int)floor(log10(hi_ke)); dec++) {
+            long m, stops;
+            double med, mean, max;
+            st = measured_band(r, n, pow(10.0, dec), pow(10.0, dec + 1), &m, &stops, &med, &mean,
+                               &max, e);
+            if (st) goto out;
+            if (m + stops == 0) continue;
+            printf("| 1e%d..1e%d | %ld | %ld | %.3g | %.3g | %.4g |\n", dec, dec + 1, m, stops, med,
+                   mean, max);
+        }
+    if (o->campaign && D.nstrata == 0)
+        printf("# %s is not stratified: no design to price\n", o->campaign);
+    if (o->campaign && D.nstrata > 0) {
+        double price = 0;
+        int lower = 0;
+        printf("\n# the strata of %s at the measured mean CPU of each:\n", o->campaign);
+        printf("| stratum (J) | collisions | measured there | mean CPU (s) | CPU s |\n"
+               "|---|---|---|---|---|\n");
+        for (size_t s = 0; s < D.nstrata; s++) {
+            long m, stops;
+            double med, mean, max;
+            st = measured_band(r, n, D.ke_edge[s], D.ke_edge[s + 1], &m, &stops, &med, &mean, &max,
+                               e);
+            if (st) goto out;
+            if (m == 0) lower = 1;
+            else price += (double)D.count[s] * mean;
+            printf("| %g..%g | %ld | %ld | %.3g | %.4g |\n", D.ke_edge[s], D.ke_edge[s + 1],
+                   D.count[s], m, mean, m ? (double)D.count[s] * mean : NAN);
+        }
+        printf("# the design's price: %s%.4g CPU s (%.3g CPU h)%s\n", lower ? "at least " : "",
+               price, price / COST_S_PER_H,
+               lower ? "; a stratum without a measured collision is left out" : "");
+    }
+out:
+    free(r);
+    return st;
+}
+
 /* --- Slurm resources -------------------------------------------------------- */
 
 /* Slurm's H:MM:SS of max(s, min_s) seconds, rounded up to whole minutes. */
@@ -643,6 +799,7 @@ int main(int argc, char **argv)
         if (o.fit) st = do_fit(&o, &e);
         else if (o.estimate) st = do_estimate(&o, &e);
         else if (o.status) st = do_status(&o, &e);
+        else if (o.measured) st = do_measured(&o, &e);
         else st = do_print_slurm(&o, &e);
     }
     for (int r = 0; r < o.ntrain; r++) free((char *)o.train[r].conf);
