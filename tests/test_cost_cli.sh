@@ -72,6 +72,11 @@ out5=$($b/dustrim-cost --measured --data "$T/run" --campaign $c/campaign.conf --
   --set "strata_ke=1e-30 1 2" --set "strata_counts=32 32" 2>&1)
 check "measured: a stratum without a record makes the price a lower bound" \
   '[[ "$out5" == *"price: at least "*"left out"* ]]'
+cp "$T/run/collisions/shard-0.h5" "$T/run/collisions/shard-1.h5"  # an earlier run's shard 1, being rerun
+out6=$($b/dustrim-cost --measured --data "$T/run" 2>&1)
+check "measured: a shard being rerun counts its checkpoint, not the earlier file (17 records)" \
+  '[[ "$out6" == *": 17 collisions, "* ]]'
+rm "$T/run/collisions/shard-1.h5"
 check "measured: a folder without records refused" 'err1 $b/dustrim-cost --measured --data "$T/conf" | grep -q "no records"'
 
 # Slurm resources from cluster.conf and the plan

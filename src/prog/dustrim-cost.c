@@ -206,6 +206,19 @@ static int parse_cores(const char *text, long *cores, int *n, err_t *e)
 
 /* --- fit ------------------------------------------------------------------ */
 
+/* A shard file whose checkpoint (PATH.part) exists is the output of an
+ * earlier run that the shard's rerun in progress will replace: its rows are
+ * the checkpoint's, and the old file is skipped. */
+static int superseded(const char *path)
+{
+    size_t l = strlen(path);
+    if (l > 5 && !strcmp(path + l - 5, ".part")) return 0;
+    char part[H5IO_PATH_MAX + 8];
+    struct stat sb;
+    snprintf(part, sizeof part, "%s.part", path);
+    return stat(part, &sb) == 0;
+}
+
 static int fit_run(const train_run *t, cost_sample **s, size_t *n, size_t *cap, long *nrec,
                    err_t *e)
 {
@@ -239,6 +252,7 @@ static int fit_run(const train_run *t, cost_sample **s, size_t *n, size_t *cap, 
         record_t *rows = NULL;
         size_t nr = 0;
         const char *gp = g.gl_pathv[q];
+        if (superseded(gp)) continue;
         size_t gl = strlen(gp);
         if (gl > 5 && !strcmp(gp + gl - 5, ".part")) {
             ERR_TRY_GOTO(st, campaign_part_read(gp, &rows, &nr, e), done);
@@ -545,7 +559,7 @@ static int do_status(const opts *o, err_t *e)
         long d = 0;
         double cpu = 0;
         struct stat sb;
-        if (stat(path, &sb) == 0) {
+        if (stat(path, &sb) == 0 && !superseded(path)) {
             h5io_file f;
             record_t *rows = NULL;
             size_t nr = 0;
@@ -611,6 +625,7 @@ static int measured_rows(const char *dir, record_t **all, size_t *nall, err_t *e
         record_t *rows = NULL;
         size_t nr = 0;
         const char *gp = g.gl_pathv[q];
+        if (superseded(gp)) continue;
         size_t gl = strlen(gp);
         if (gl > 5 && !strcmp(gp + gl - 5, ".part")) {
             st = campaign_part_read(gp, &rows, &nr, e);
