@@ -77,6 +77,8 @@ out6=$($b/dustrim-cost --measured --data "$T/run" 2>&1)
 check "measured: a shard being rerun counts its checkpoint, not the earlier file (17 records)" \
   '[[ "$out6" == *": 17 collisions, "* ]]'
 rm "$T/run/collisions/shard-1.h5"
+check "measured: a key that is no campaign key refused" 'err1 $b/dustrim-cost --measured --data "$T/run" --campaign $c/campaign.conf --set strata_cnts=3 | grep -q "strata_cnts=3: not a campaign key"'
+check "measured: --set without --campaign refused" 'err1 $b/dustrim-cost --measured --data "$T/run" --set collisions=3 | grep -q "needs --campaign"'
 check "measured: a folder without records refused" 'err1 $b/dustrim-cost --measured --data "$T/conf" | grep -q "no records"'
 
 # Slurm resources from cluster.conf and the plan

@@ -335,8 +335,31 @@ int main(void)
          * 0.045, -0.015, -0.015: sigma_d^2 = 3/2 (0.045^2 + 0.015^2 +
          * 4 x 0.015^2) / 16 = 2.953125e-4 -> noise 0.4364 (not resolved) */
         CHECK_CLOSE(noise[1], 0.015 / (2.0 * sqrt(2.953125e-4)), 1e-9, 0,
-                    "one outlier: not resolved, however large");
+                    "one outlier (equal weights would give 1/2): not resolved");
         CHECK_CLOSE(ratio[1], 3.75, 1e-9, 0, "one outlier: ratio 0.015 / 0.004");
+        /* the same miss, and a tiny steady difference of the lost fraction
+         * (0.1 -> 0.1001 everywhere: within the goal, no spread): the noise
+         * is that of the outcome that misses, not the steady one's INFINITY */
+        for (int i = 0; i < 3; i++) {
+            gr[i].pile_count = gx[i].pile_count = 100000;
+            gr[i].displaced_pile = 20000, gr[i].lost_pile = 10000;
+            gx[i].displaced_pile = i == 0 ? 26000 : 20000, gx[i].lost_pile = 10010;
+        }
+        tradeoff_stratum_goal(g, gr, gx, 3, 2, 0.02, 0.01, se, ratio, noise);
+        CHECK_CLOSE(noise[1], 0.015 / (2.0 * sqrt(2.953125e-4)), 1e-9, 0,
+                    "the noise of the outcome that misses, not of one within the goal");
+        /* one case carrying almost all the weight: less than two cases' worth
+         * (Kish 1 / sum w^2 = 1.23), no noise */
+        tradeoff_case gk[3] = {g[0], g[1], g[2]};
+        gk[0].weight = 0.9, gk[1].weight = gk[2].weight = 0.05;
+        tradeoff_stratum_goal(gk, gr, gx, 3, 2, 0.02, 0.01, se, ratio, noise);
+        CHECK(ratio[1] > 1 && isnan(noise[1]), "one case with 90 %% of the weight: no noise (%g)",
+              noise[1]);
+        for (int i = 0; i < 3; i++) {
+            gr[i] = rec_with(100, 20, 0, 1, 1, 0.9, 0.9, 1, 0, 4, 400);
+            gx[i] = rec_with(100, 20, 0, 1, 1, 0.9, 0.9, 1, 0, 1, 100);
+        }
+        gx[0].displaced_pile = 26;
         tradeoff_stratum_goal(g, gr, gr, 3, 2, 0.02, 0.01, se, ratio, noise);
         CHECK(ratio[1] == 0 && noise[1] == 0, "the reference against itself: 0 and 0");
         gx[2].status = 4;

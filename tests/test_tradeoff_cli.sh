@@ -105,9 +105,9 @@ check "the selection and outcomes do not depend on the thread count (/cases, /ru
 check "the table has a per-stratum error column for each of the 2 strata" \
   'grep -q "^# strata 2 first_column 16" "$T/hi.dat" && grep -q " err_ke0 err_ke1 goal_ke0 goal_ke1 noise_ke0 noise_ke1$" "$T/hi.dat" && grep -q "^# stratum 1 1e-13 1 J" "$T/hi.dat"'
 check "the per-stratum goal and noise columns start where the header says (the reference: 0; noise nan in stratum 0, one case)" \
-  'grep -q "^# stratum_goal first_column 18 " "$T/hi.dat" && grep -q "^# stratum_noise first_column 20 " "$T/hi.dat" && awk "\$2 == \"reference\" {exit !(\$18 == 0 && \$19 == 0 && \$20 == \"nan\" && \$21 == 0)}" "$T/hi.dat"'
+  'grep -q "^# stratum_goal first_column 18 " "$T/hi.dat" && grep -q "^# stratum_noise first_column 20 " "$T/hi.dat" && awk "\$2 == \"reference\" {f = 1; ok = \$18 == 0 && \$19 == 0 && \$20 == \"nan\" && \$21 == 0} END {exit !(f && ok)}" "$T/hi.dat"'
 check "dt04 ran no high-KE case: '-' in its top stratum; adapt and the default have a number" \
-  'awk "\$2 == \"dt04\" {exit !(\$17 == \"-\" && \$16 != \"-\" && \$19 == \"-\" && \$21 == \"-\")}" "$T/hi.dat" && awk "\$2 == \"adapt\" || \$2 == \"default\" {n++; if (\$17 == \"-\" || \$19 == \"-\" || NF != 21) exit 1} END {exit n != 2}" "$T/hi.dat"'
+  'awk "\$2 == \"dt04\" {f = 1; ok = \$17 == \"-\" && \$16 != \"-\" && \$19 == \"-\" && \$21 == \"-\"} END {exit !(f && ok)}" "$T/hi.dat" && awk "\$2 == \"adapt\" || \$2 == \"default\" {n++; if (\$17 == \"-\" || \$19 == \"-\" || NF != 21) exit 1} END {exit n != 2}" "$T/hi.dat"'
 check "the runs table marks dt04's high-KE runs not run (status -1), no others" \
   '[ "$(awk "!/^#/ && \$9 == -1 {printf \"%s:%s \", \$2, \$3}" "$T/hi.runs")" = "dt04:1 dt04:2 " ]'
 check "macros: 2 high-KE collisions, 2 settings run there (default, adapt)" \

@@ -700,26 +700,38 @@ void tradeoff_stratum_goal(const tradeoff_case *cases, const record_t *ref, cons
             m++;
         }
         if (m == 0 || !(w > 0)) continue;
-        double r = 0, z = 0, v[TRADEOFF_NQ] = {0};
+        double v[TRADEOFF_NQ] = {0}, wsq = 0;
         for (int k = 0; k < TRADEOFF_NQ; k++) md[k] /= w, mr[k] /= w;
         for (size_t i = 0; i < n; i++) {
             if (cases[i].bin != (long)b || !mask[i]) continue;
             double q[TRADEOFF_NQ], qr[TRADEOFF_NQ], u = cases[i].weight / w;
             tradeoff_q(&rows[i], q);
             tradeoff_q(&ref[i], qr);
+            wsq += u * u;
             for (int k = 0; k < TRADEOFF_NQ; k++) {
                 double d = q[k] - qr[k] - md[k];
                 v[k] += u * u * d * d;
             }
         }
+        /* the noise needs two cases' worth of weight (Kish: 1 / sum u^2) */
+        const int spread = m > 1 && 1.0 / wsq >= 2.0 - 1e-12;
+        double rk[TRADEOFF_NQ], zk[TRADEOFF_NQ], r = 0;
+        int worst = 0;
         for (int k = 0; k < TRADEOFF_NQ; k++) {
             double tol = fmax(fmax(goal * fabs(mr[k]), se[b * TRADEOFF_NQ + k]), floor * goal);
             /* a failed run's q is NaN, and so are the stratum's numbers */
-            r = tradeoff_nanmax(r, fabs(md[k]) / tol);
-            double sd = m > 1 ? sqrt(v[k] * (double)m / (double)(m - 1)) : NAN;
-            double x = m < 2 ? NAN : md[k] == 0.0 ? 0.0 : sd > 0 ? fabs(md[k]) / (2.0 * sd) : INFINITY;
-            z = tradeoff_nanmax(z, x);
+            rk[k] = fabs(md[k]) / tol;
+            r = tradeoff_nanmax(r, rk[k]);
+            if (rk[k] > rk[worst]) worst = k;
+            double sd = spread ? sqrt(v[k] * (double)m / (double)(m - 1)) : NAN;
+            zk[k] = !spread ? NAN : md[k] == 0.0 ? 0.0 : sd > 0 ? fabs(md[k]) / (2.0 * sd) : INFINITY;
         }
+        /* the resolution of the outcomes that miss (a miss is resolved when
+         * one of them is); with none missing, that of the worst outcome */
+        double z = zk[worst];
+        int any = 0;
+        for (int k = 0; k < TRADEOFF_NQ; k++)
+            if (rk[k] > 1) z = any++ ? tradeoff_nanmax(z, zk[k]) : zk[k];
         ratio[b] = r;
         noise[b] = isnan(r) ? NAN : z;
     }

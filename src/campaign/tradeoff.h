@@ -206,16 +206,18 @@ double tradeoff_goal_ratio(const tradeoff_case *cases, const record_t *ref, cons
 /* The goal and its resolution per KE stratum (issue 14), over the cases
  * compared (tradeoff_summarise's).  ratio[b]: tradeoff_goal_ratio within
  * stratum b (the largest over the outcomes of |mean - mean_ref| / max(goal
- * |mean_ref|, se, floor x goal)).  noise[b]: the largest over the outcomes
- * of |mean - mean_ref| / (2 sigma_d), sigma_d the standard error of the
- * weighted mean of the paired differences q - q_ref over the stratum's
- * cases (normalised weights w: sigma_d^2 = m / (m - 1) sum w^2 (d -
- * mean d)^2, m cases); below 1 the reference set cannot tell the setting
- * from the reference there, whatever ratio says (a chaotic outcome differs
- * from run to run by more than any bias the set could show).  0 / 0 (no
- * difference at all) is 0, a difference without spread INFINITY.  Both NaN
- * where the stratum holds no compared case or a run of it failed; noise
- * NaN with fewer than two cases. */
+ * |mean_ref|, se, floor x goal)).  noise[b]: |mean - mean_ref| / (2
+ * sigma_d), sigma_d the standard error of the weighted mean of the paired
+ * differences q - q_ref over the stratum's cases (normalised weights w:
+ * sigma_d^2 = m / (m - 1) sum w^2 (d - mean d)^2, m cases), the largest
+ * over the outcomes that miss the goal (ratio > 1), or that of the
+ * outcome with the largest ratio when none misses; below 1 the reference
+ * set cannot tell the setting from the reference there, whatever ratio
+ * says (a chaotic outcome differs from run to run by more than any bias
+ * the set could show).  0 / 0 (no difference at all) is 0, a difference
+ * without spread INFINITY.  Both NaN where the stratum holds no compared
+ * case or a run of it failed; noise NaN with less than two cases' worth of
+ * weight (1 / sum w^2 < 2, Kish's effective number). */
 void tradeoff_stratum_goal(const tradeoff_case *cases, const record_t *ref, const record_t *rows,
                            size_t n, size_t nbins, double goal, double floor, const double *se,
                            double *ratio, double *noise);

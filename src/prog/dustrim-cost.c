@@ -695,10 +695,18 @@ static int do_measured(const opts *o, err_t *e)
     ERR_TRY(measured_rows(o->data, &r, &n, e));
     int st = ERR_OK;
     design_t D = {0};
+    if (o->sets.nsets > 0 && !o->campaign) {
+        st = err_set(e, ERR_INPUT, "--measured: --set %s needs --campaign (its keys are campaign "
+                     "keys)", o->sets.sets[0]);
+        goto out;
+    }
     if (o->campaign) {
         campaign_params C;
         cli_sets camp, coll;
         st = route_sets(&o->sets, &camp, &coll, e);
+        if (st == ERR_OK && coll.nsets > 0)
+            st = err_set(e, ERR_INPUT, "--measured: --set %s: not a campaign key (only the "
+                         "campaign's keys price a design)", coll.sets[0]);
         if (st == ERR_OK) st = campaign_load(o->campaign, &camp, &C, e);
         if (st == ERR_OK) D = C.design;
         if (st) goto out;
@@ -714,7 +722,9 @@ static int do_measured(const opts *o, err_t *e)
     printf("| KE decade (J) | collisions | stops | median CPU (s) | mean CPU (s) | largest (s) |\n"
            "|---|---|---|---|---|---|\n");
     if (n > 0 && hi_ke > 0)
-        for (int dec = (int)floor(log10(lo_ke)); dec <= (int)floor(log10(hi_ke)); dec++) {
+        /* one decade below and above the extremes' logarithms: pow(10, dec)
+         * and log10 may round a KE next to a power of ten either way */
+        for (int dec = (int)floor(log10(lo_ke)) - 1; dec <= (int)floor(log10(hi_ke)) + 1; dec++) {
             long m, stops;
             double med, mean, max;
             st = measured_band(r, n, pow(10.0, dec), pow(10.0, dec + 1), &m, &stops, &med, &mean,

@@ -580,13 +580,15 @@ static void write_strata_macros(FILE *f, const state_t *S)
         fprintf(f, "%s%s ($%s$--$%s$~J", first ? "" : ", ", pct, b, c);
         if (r > 1) {
             tradeoff_number_text(z, pct, sizeof pct);
-            fprintf(f, z < 1 ? ", not resolved: %s" : ", resolved: %s", pct);
+            if (isnan(z)) fprintf(f, ", one case: not decidable");
+            else if (isinf(z)) fprintf(f, ", resolved: no spread");
+            else fprintf(f, z < 1 ? ", not resolved: %s" : ", resolved: %s", pct);
         }
         fprintf(f, ")");
         first = 0;
     }
     fprintf(f, "}\n");
-    long nun = 0, nres = 0;
+    long nun = 0, nres = 0, nund = 0;
     fprintf(f, "\\newcommand{\\TradeoffResolvedMisses}{");
     for (size_t s = 1; s < S->nset; s++)
         for (size_t k = 0; k < S->nbins; k++) {
@@ -594,6 +596,10 @@ static void write_strata_macros(FILE *f, const state_t *S)
             if (S->stratum_cases[i] == 0 || !(S->stratum_goal[i] > 1)) continue;
             if (S->stratum_noise[i] < 1) {
                 nun++;
+                continue;
+            }
+            if (isnan(S->stratum_noise[i])) { /* one case's worth of weight */
+                nund++;
                 continue;
             }
             texnum_format(b, sizeof b, S->edges[k], &tradeoff_tex_style1);
@@ -608,6 +614,7 @@ static void write_strata_macros(FILE *f, const state_t *S)
     fprintf(f, "%s}\n", nres ? "" : "none");
     fprintf(f, "\\newcommand{\\TradeoffNResolvedMisses}{%ld}\n", nres);
     fprintf(f, "\\newcommand{\\TradeoffNUnresolvedMisses}{%ld}\n", nun);
+    fprintf(f, "\\newcommand{\\TradeoffNUndecidedMisses}{%ld}\n", nund);
 }
 
 static int write_macros(const char *path, const state_t *S, err_t *e)
