@@ -221,6 +221,33 @@ int main(void)
     CHECK(tradeoff_cases(&T, &C, &pl, &pr, &hc2, &nhc2, &e) == ERR_OK && nhc2 == nhc &&
               memcmp(hc, hc2, nhc * sizeof *hc) == 0, "the selection is deterministic");
     free(hc2);
+    /* Replicates: the 16 cases three times; the first 16 keep their seeds
+     * and inputs (so their cached runs stay valid) with a third of their
+     * weights, each copy has the original's inputs and a seed of its own. */
+    cli_sets hr = {{"porosity_q=0 1", "thickness_q=1", "monomer_q=0 1", "aggregate_q=0.5",
+                    "speeds=2", "ke_edges=1e-30 1e-17 1e-3", "high_aggregate_q=1",
+                    "high_speeds=20 100", "high_max_pile_grains=3", "replicates=3"}, 10};
+    CHECK(tradeoff_load(NULL, &hr, &T, &e) == ERR_OK, "replicates config (%s)", e.msg);
+    CHECK(tradeoff_cases(&T, &C, &pl, &pr, &hc2, &nhc2, &e) == ERR_OK && nhc2 == 48,
+          "3 replicates of 16 cases: 48 (%zu)", nhc2);
+    int rep_ok = 1;
+    double wrep = 0, wsum1 = 0;
+    for (size_t i = 0; i < 48; i++) {
+        const tradeoff_case *o = &hc[i % 16];
+        rep_ok &= hc2[i].pile == o->pile && hc2[i].projectile == o->projectile &&
+                  hc2[i].speed == o->speed && hc2[i].bin == o->bin && hc2[i].high == o->high &&
+                  fabs(hc2[i].weight - o->weight / 3) < 1e-15 * o->weight;
+        rep_ok &= i < 16 ? hc2[i].seed == o->seed : hc2[i].seed != o->seed;
+        for (size_t j = 0; j < i; j++) rep_ok &= hc2[j].seed != hc2[i].seed;
+        wrep += hc2[i].weight;
+    }
+    for (size_t i = 0; i < 16; i++) wsum1 += hc[i].weight;
+    CHECK(rep_ok && fabs(wrep - wsum1) < 1e-12, "replicates: the originals' seeds, new seeds for "
+          "the copies, a third of the weight each (weights sum %g, %g without)", wrep, wsum1);
+    free(hc2);
+    cli_sets hr0 = {{"replicates=0"}, 1};
+    CHECK(tradeoff_load(NULL, &hr0, &T, FRESH) == ERR_INPUT && strstr(e.msg, "select.replicates"),
+          "replicates = 0 is refused (%s)", e.msg);
     cli_sets hcap = {{"high_aggregate_q=1", "high_max_pile_grains=0"}, 2};
     CHECK(tradeoff_load(NULL, &hcap, &T, FRESH) == ERR_INPUT &&
               strstr(e.msg, "select.high_max_pile_grains"), "a cap of 0 is refused (%s)", e.msg);

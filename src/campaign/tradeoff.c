@@ -49,6 +49,10 @@ static const conf_key tradeoff_keys[] = {
        "impact speeds of the high-KE part (inside the campaign's speed_min..speed_max)"),
     TK("select", "high_max_pile_grains", CONF_INT, "1", "1000000000", 1, 1e9, high_max_pile_grains,
        "the high-KE part's pile cap: only piles of at most this many grains are candidates"),
+    TK("select", "replicates", CONF_INT, "1", "1", 1, 16, replicates,
+       "runs of every case (grid and high-KE) at distinct seeds, i.e. projectile orientations and "
+       "azimuths, each with a 1/replicates share of the case's weight: the chaos of an "
+       "energetic impact then shows in the paired differences (noise_keK)"),
     TK("select", "high_settings", CONF_STR, "", "all", 0, 0, high_settings,
        "names of the settings run on the high-KE part besides the reference and the default "
        "(all = every setting, none = only those two)"),
@@ -413,6 +417,30 @@ int tradeoff_cases(const tradeoff_params *T, const campaign_params *C, const pil
                     return e->code;
                 }
             }
+    /* Replicates (issue 14): copies of every case after the first n, case i's
+     * r-th copy at index n (r - 1) + i, each with its own engine stream
+     * (tradeoff_case_finish at that index), so that the first n cases, their
+     * seeds and their cached runs stay what they are without replicates. */
+    if (T->replicates > 1) {
+        size_t R = (size_t)T->replicates;
+        tradeoff_case *g = realloc(c, n * R * sizeof *g);
+        if (g == NULL) {
+            free(c);
+            return err_set(e, ERR_RUNTIME, "out of memory for %zu tradeoff cases", n * R);
+        }
+        c = g;
+        for (size_t k = 0; k < n; k++) c[k].weight /= (double)R;
+        for (size_t r = 1; r < R; r++)
+            for (size_t k = 0; k < n; k++) {
+                size_t m = n * r + k;
+                c[m] = c[k];
+                if (tradeoff_case_finish(T, edges, ne, &c[m], m, e)) {
+                    free(c);
+                    return e->code;
+                }
+            }
+        n *= R;
+    }
     *cases = c;
     *ncases = n;
     return ERR_OK;

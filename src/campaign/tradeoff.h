@@ -66,6 +66,7 @@ typedef struct {
     char high_aggregate_q[CONF_STR_MAX]; /* 1, mass quantiles among the aggregates ("none": no part) */
     char high_speeds[CONF_STR_MAX];  /* m/s, list of impact speeds of the high-KE part */
     long high_max_pile_grains;       /* 1, pile cap of the high-KE part */
+    long replicates;                 /* 1, runs of every case at distinct seeds (1: once) */
     char high_settings[CONF_STR_MAX]; /* text, names of the settings run there ("all": every one) */
     /* [reference] */
     char reference[CONF_STR_MAX];    /* text, the reference --set list */

@@ -255,6 +255,10 @@ static int run(const char *conf, const char *tconf, const char *collide, const c
     int st = ERR_OK;
     ERR_TRY_GOTO(st, sensrun_load(conf, s_sets, &X->S, e), out);
     ERR_TRY_GOTO(st, tradeoff_load(tconf, NULL, &X->T, e), out);
+    /* Each reference case once: the variants' claims are judged by their own
+     * paired bootstrap, and the trade-off's replicates (select.replicates)
+     * would multiply the stage's cost for that test only. */
+    X->T.replicates = 1;
     ERR_TRY_GOTO(st, campaign_load(campaign, NULL, &X->C, e), out);
     ERR_TRY_GOTO(st, load_runs(collide, c_sets, X, e), out);
     ERR_TRY_GOTO(st, piles_read(&X->piles, piles, e), out);
