@@ -71,7 +71,7 @@ if [ -n "$LMP" ]; then
   done
   [ -n "$best" ] && echo "ratio dustrim / best LAMMPS (one core each): $(awk -v a="$R1" -v b="$best" 'BEGIN {printf "%.2f", a / b}')"
 else
-  echo "# lmp not found: LAMMPS comparison skipped"
+  echo "LAMMPS (lmp) not found: the comparison with LAMMPS is skipped; install it with: apt-get install lammps" | tee /dev/stderr
 fi
 # two independent single-threaded runs side by side, then 2 threads
 run 1 "$B/sa.h5" & p1=$!
