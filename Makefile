@@ -46,6 +46,13 @@ $(CHECK_STAMP): pipeline/deps.sh
 	@pipeline/deps.sh check
 	@touch $@
 
+# The peers `make bench` compares with (LAMMPS, scikit-learn, hyperfine).
+PEERS_STAMP := $(BUILD)/deps-peers.stamp
+$(PEERS_STAMP): pipeline/deps.sh
+	@mkdir -p $(@D)
+	@pipeline/deps.sh peers
+	@touch $@
+
 # Stage recipes run through pipeline/stage.sh, which skips a stage whose
 # prerequisites changed in time stamp but not in content.
 STAGE := pipeline/stage.sh
@@ -293,7 +300,7 @@ check-unit: $(PROGS) $(TEST_PROGS) $(TESTS) $(BUILD)/tests/h5edit
 	@tests/run.sh $(TESTS) tests/test_bad_input.sh
 
 ## bench: speed and memory benchmarks (tests/bench/bench_*.sh), not timed tests
-bench: $(PROGS) $(TESTS)
+bench: $(PROGS) $(TESTS) | $(PEERS_STAMP)
 	@for b in $(sort $(wildcard tests/bench/bench_*.sh)); do echo "== $$b"; bash $$b || exit 1; done
 
 ## stress: numerical stability at the extremes (tests/stress/stress_*.sh)
