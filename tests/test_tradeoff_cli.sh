@@ -108,6 +108,8 @@ check "the per-stratum goal and noise columns start where the header says (the r
   'grep -q "^# stratum_goal first_column 18 " "$T/hi.dat" && grep -q "^# stratum_noise first_column 20 " "$T/hi.dat" && awk "\$2 == \"reference\" {f = 1; ok = \$18 == 0 && \$19 == 0 && \$20 == \"nan\" && \$21 == 0} END {exit !(f && ok)}" "$T/hi.dat"'
 check "dt04 ran no high-KE case: '-' in its top stratum; adapt and the default have a number" \
   'awk "\$2 == \"dt04\" {f = 1; ok = \$17 == \"-\" && \$16 != \"-\" && \$19 == \"-\" && \$21 == \"-\"} END {exit !(f && ok)}" "$T/hi.dat" && awk "\$2 == \"adapt\" || \$2 == \"default\" {n++; if (\$17 == \"-\" || \$19 == \"-\" || NF != 21) exit 1} END {exit n != 2}" "$T/hi.dat"'
+check "the best setting, dt04, is said to have skipped the high-KE part" \
+  'grep -q "TradeoffBestName}{dt04}" "$T/hi.tex" && grep -q "TradeoffBestSentence}{.*it was not run on the high-energy part" "$T/hi.tex"'
 check "the runs table marks dt04's high-KE runs not run (status -1), no others" \
   '[ "$(awk "!/^#/ && \$9 == -1 {printf \"%s:%s \", \$2, \$3}" "$T/hi.runs")" = "dt04:1 dt04:2 " ]'
 check "macros: 2 high-KE collisions, 2 settings run there (default, adapt)" \

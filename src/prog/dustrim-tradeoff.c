@@ -684,10 +684,16 @@ static int write_macros(const char *path, const state_t *S, err_t *e)
         fprintf(f, "\\newcommand{\\TradeoffBestSpeedupPS}{%.2f}\n", S->sum[best].speedup_ps);
         tradeoff_percent_text(S->sum[best].max_bin_error, pct, sizeof pct);
         fprintf(f, "\\newcommand{\\TradeoffBestMaxBinError}{%s}\n", pct);
+        /* a setting that skipped the high-KE part is judged without it */
+        int skipped = 0;
+        for (size_t k = 0; k < S->nbins; k++)
+            skipped |= S->stratum_cases[k] > S->stratum_cases[(size_t)best * S->nbins + k];
         fprintf(f, "\\newcommand{\\TradeoffBestSentence}{The cheapest setting that stays "
                    "within that tolerance is \\texttt{%s}, at %.2f times fewer particle-steps than the "
-                   "reference and an error of %s\\,\\%%.}\n", S->set[best].name,
-                S->sum[best].speedup_ps, pct);
+                   "reference and an error of %s\\,\\%%%s.}\n", S->set[best].name,
+                S->sum[best].speedup_ps, pct,
+                skipped ? ", judged on the impacts it ran (it was not run on the high-energy part)"
+                        : "");
     }
     fprintf(f, "\\newcommand{\\TradeoffReferenceSets}{");
     for (const char *p = S->set[0].text; *p; p++) {
