@@ -219,6 +219,53 @@ static int superseded(const char *path)
     return stat(part, &sb) == 0;
 }
 
+/* The records of DIR/collisions: finished shards and the checkpoints of
+ * unfinished ones (a finished shard's checkpoint is removed, so no row is
+ * read twice; a shard being rerun counts its checkpoint, superseded).
+ * what names the folder in the error.  *all malloc'd. */
+static int run_rows(const char *dir, const char *what, record_t **all, size_t *nall, err_t *e)
+{
+    char path[H5IO_PATH_MAX];
+    glob_t g;
+    *all = NULL;
+    *nall = 0;
+    snprintf(path, sizeof path, "%s/collisions/shard-*.h5", dir);
+    int gr = glob(path, 0, NULL, &g);
+    snprintf(path, sizeof path, "%s/collisions/shard-*.h5.part", dir);
+    gr = glob(path, gr == 0 ? GLOB_APPEND : 0, NULL, &g) == 0 ? 0 : gr;
+    if (gr != 0) return err_set(e, ERR_INPUT, "%s: no records (%s)", what, path);
+    int st = ERR_OK;
+    for (size_t q = 0; q < g.gl_pathc && st == ERR_OK; q++) {
+        record_t *rows = NULL;
+        size_t nr = 0;
+        const char *gp = g.gl_pathv[q];
+        if (superseded(gp)) continue;
+        size_t gl = strlen(gp);
+        if (gl > 5 && !strcmp(gp + gl - 5, ".part")) {
+            st = campaign_part_read(gp, &rows, &nr, e);
+        } else {
+            h5io_file f;
+            st = h5io_open(&f, gp, CAMPAIGN_SHARD_SCHEMA, CAMPAIGN_SHARD_VERSION, e);
+            if (st == ERR_OK) {
+                st = record_read(&f, &rows, &nr, e);
+                h5io_close(&f);
+            }
+        }
+        if (st == ERR_OK && nr > 0) {
+            record_t *grown = realloc(*all, (*nall + nr) * sizeof *grown);
+            if (grown == NULL) st = err_set(e, ERR_RUNTIME, "out of memory for the records");
+            else {
+                memcpy(grown + *nall, rows, nr * sizeof *rows);
+                *all = grown;
+                *nall += nr;
+            }
+        }
+        free(rows);
+    }
+    globfree(&g);
+    return st;
+}
+
 static int fit_run(const train_run *t, cost_sample **s, size_t *n, size_t *cap, long *nrec,
                    err_t *e)
 {
@@ -237,61 +284,36 @@ static int fit_run(const train_run *t, cost_sample **s, size_t *n, size_t *cap, 
         piles_free(&piles);
         return st;
     }
-    /* Finished shards and the checkpoints of unfinished ones (a finished
-     * shard's checkpoint is removed, so no row is read twice). */
-    glob_t g;
-    snprintf(path, sizeof path, "%s/collisions/shard-*.h5", t->data);
-    int gr = glob(path, 0, NULL, &g);
-    snprintf(path, sizeof path, "%s/collisions/shard-*.h5.part", t->data);
-    gr = glob(path, gr == 0 ? GLOB_APPEND : 0, NULL, &g) == 0 ? 0 : gr;
-    if (gr != 0) {
-        st = err_set(e, ERR_INPUT, "--train %s:%s: no records (%s)", t->conf, t->data, path);
-        goto out;
-    }
-    for (size_t q = 0; q < g.gl_pathc && st == ERR_OK; q++) {
-        record_t *rows = NULL;
-        size_t nr = 0;
-        const char *gp = g.gl_pathv[q];
-        if (superseded(gp)) continue;
-        size_t gl = strlen(gp);
-        if (gl > 5 && !strcmp(gp + gl - 5, ".part")) {
-            ERR_TRY_GOTO(st, campaign_part_read(gp, &rows, &nr, e), done);
-        } else {
-            h5io_file f;
-            ERR_TRY_GOTO(st, h5io_open(&f, gp, CAMPAIGN_SHARD_SCHEMA, CAMPAIGN_SHARD_VERSION, e),
-                         done);
-            st = record_read(&f, &rows, &nr, e);
-            h5io_close(&f);
-            if (st) goto done;
-        }
-        for (size_t i = 0; i < nr && st == ERR_OK; i++) {
-            if (rows[i].status != 0) continue;  /* a failed run's cost is not a price */
-            if (*n == *cap) {
-                size_t nc = *cap ? 2 * *cap : 256;
-                cost_sample *ns = realloc(*s, nc * sizeof *ns);
-                if (ns == NULL) {
-                    st = err_set(e, ERR_RUNTIME, "out of memory for the records");
-                    break;
-                }
-                *s = ns;
-                *cap = nc;
-            }
-            cost_sample *c = &(*s)[*n];
-            st = cost_features_of(&P, &mat, &piles, &proj, &rows[i], &c->f, e);
-            if (st) {
-                err_prefix(e, "%s: ", g.gl_pathv[q]);
+    record_t *rows = NULL;
+    size_t nr = 0;
+    char what[2 * H5IO_PATH_MAX + 16];
+    snprintf(what, sizeof what, "--train %s:%s", t->conf, t->data);
+    ERR_TRY_GOTO(st, run_rows(t->data, what, &rows, &nr, e), out);
+    for (size_t i = 0; i < nr && st == ERR_OK; i++) {
+        if (rows[i].status != 0) continue;  /* a failed run's cost is not a price */
+        if (*n == *cap) {
+            size_t nc = *cap ? 2 * *cap : 256;
+            cost_sample *ns = realloc(*s, nc * sizeof *ns);
+            if (ns == NULL) {
+                st = err_set(e, ERR_RUNTIME, "out of memory for the records");
                 break;
             }
-            c->cpu_s = rows[i].cpu_s;
-            c->particle_steps = rows[i].particle_steps;
-            c->index = rows[i].index;
-            (*n)++;
-            (*nrec)++;
+            *s = ns;
+            *cap = nc;
         }
-    done:
-        free(rows);
+        cost_sample *c = &(*s)[*n];
+        st = cost_features_of(&P, &mat, &piles, &proj, &rows[i], &c->f, e);
+        if (st) {
+            err_prefix(e, "%s/collisions, collision %lld: ", t->data, (long long)rows[i].index);
+            break;
+        }
+        c->cpu_s = rows[i].cpu_s;
+        c->particle_steps = rows[i].particle_steps;
+        c->index = rows[i].index;
+        (*n)++;
+        (*nrec)++;
     }
-    globfree(&g);
+    free(rows);
 out:
     piles_free(&piles);
     projectiles_free(&proj);
@@ -606,52 +628,6 @@ static int do_status(const opts *o, err_t *e)
 
 /* --- Measured cost by KE (--measured) ---------------------------------------- */
 
-/* The records of DIR/collisions: finished shards and the checkpoints of
- * unfinished ones (a finished shard's checkpoint is removed, so no row is
- * read twice).  *rows malloc'd. */
-static int measured_rows(const char *dir, record_t **all, size_t *nall, err_t *e)
-{
-    char path[H5IO_PATH_MAX];
-    glob_t g;
-    *all = NULL;
-    *nall = 0;
-    snprintf(path, sizeof path, "%s/collisions/shard-*.h5", dir);
-    int gr = glob(path, 0, NULL, &g);
-    snprintf(path, sizeof path, "%s/collisions/shard-*.h5.part", dir);
-    gr = glob(path, gr == 0 ? GLOB_APPEND : 0, NULL, &g) == 0 ? 0 : gr;
-    if (gr != 0) return err_set(e, ERR_INPUT, "--data %s: no records (%s)", dir, path);
-    int st = ERR_OK;
-    for (size_t q = 0; q < g.gl_pathc && st == ERR_OK; q++) {
-        record_t *rows = NULL;
-        size_t nr = 0;
-        const char *gp = g.gl_pathv[q];
-        if (superseded(gp)) continue;
-        size_t gl = strlen(gp);
-        if (gl > 5 && !strcmp(gp + gl - 5, ".part")) {
-            st = campaign_part_read(gp, &rows, &nr, e);
-        } else {
-            h5io_file f;
-            st = h5io_open(&f, gp, CAMPAIGN_SHARD_SCHEMA, CAMPAIGN_SHARD_VERSION, e);
-            if (st == ERR_OK) {
-                st = record_read(&f, &rows, &nr, e);
-                h5io_close(&f);
-            }
-        }
-        if (st == ERR_OK && nr > 0) {
-            record_t *grown = realloc(*all, (*nall + nr) * sizeof *grown);
-            if (grown == NULL) st = err_set(e, ERR_RUNTIME, "out of memory for the records");
-            else {
-                memcpy(grown + *nall, rows, nr * sizeof *rows);
-                *all = grown;
-                *nall += nr;
-            }
-        }
-        free(rows);
-    }
-    globfree(&g);
-    return st;
-}
-
 static int cmp_double(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
@@ -692,7 +668,9 @@ static int do_measured(const opts *o, err_t *e)
 {
     record_t *r;
     size_t n;
-    ERR_TRY(measured_rows(o->data, &r, &n, e));
+    char what[H5IO_PATH_MAX + 16];
+    snprintf(what, sizeof what, "--data %s", o->data);
+    ERR_TRY(run_rows(o->data, what, &r, &n, e));
     int st = ERR_OK;
     design_t D = {0};
     if (o->sets.nsets > 0 && !o->campaign) {
