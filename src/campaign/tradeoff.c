@@ -682,25 +682,24 @@ void tradeoff_bin_se(const tradeoff_case *cases, const record_t *ref, size_t n, 
 double tradeoff_goal_ratio(const tradeoff_case *cases, const record_t *ref, const record_t *rows,
                            size_t n, size_t nbins, double goal, double floor, const double *se)
 {
-    size_t nb = nbins * TRADEOFF_NQ;
-    double *vr = malloc((nb ? nb : 1) * sizeof *vr), *vs = malloc((nb ? nb : 1) * sizeof *vs);
-    double worst = 0;
+    /* the largest stratum goal (tradeoff_stratum_goal) over the strata that
+     * hold a compared case: an empty one is skipped, a failed run's NaN kept */
+    double *ratio = malloc((nbins ? nbins : 1) * sizeof *ratio);
+    double *noise = malloc((nbins ? nbins : 1) * sizeof *noise);
     char *mask = tradeoff_compared(ref, rows, n);
-    if (vr == NULL || vs == NULL || mask == NULL) worst = NAN;
+    double worst = 0;
+    if (ratio == NULL || noise == NULL || mask == NULL) worst = NAN;
     else {
-        tradeoff_bins_mask(cases, ref, mask, n, nbins, vr);
-        tradeoff_bins_mask(cases, rows, mask, n, nbins, vs);
-        for (size_t b = 0; b < nb; b++) {
-            int empty = 1;  /* no case of the bin compared */
-            for (size_t i = 0; i < n; i++)
-                if (cases[i].bin == (long)(b / TRADEOFF_NQ) && mask[i]) empty = 0;
-            if (empty) continue;
-            double tol = fmax(fmax(goal * fabs(vr[b]), se[b]), floor * goal);
-            worst = tradeoff_nanmax(worst, fabs(vs[b] - vr[b]) / tol);
+        tradeoff_stratum_goal(cases, ref, rows, n, nbins, goal, floor, se, ratio, noise);
+        for (size_t b = 0; b < nbins; b++) {
+            int empty = 1;
+            for (size_t i = 0; i < n && empty; i++)
+                if (cases[i].bin == (long)b && mask[i]) empty = 0;
+            if (!empty) worst = tradeoff_nanmax(worst, ratio[b]);
         }
     }
-    free(vr);
-    free(vs);
+    free(ratio);
+    free(noise);
     free(mask);
     return worst;
 }

@@ -503,6 +503,17 @@ static const texnum_style tradeoff_tex_style = {"%.2g", 1e-3, 1e4, "%.2g", 0, 0,
 /* one significant digit (the KE edges) */
 static const texnum_style tradeoff_tex_style1 = {"%.1g", 1e-3, 1e4, "%.1g", 0, 0, "\\text{n/a}"};
 
+/* A setting's name as \texttt{...}, its underscores escaped. */
+static void write_tt_name(FILE *f, const char *name)
+{
+    fprintf(f, "\\texttt{");
+    for (const char *p = name; *p; p++) {
+        if (*p == '_') fputc('\\', f);
+        fputc(*p, f);
+    }
+    fprintf(f, "}");
+}
+
 /* The high-KE part and the per-stratum errors (issue 14). */
 static void write_strata_macros(FILE *f, const state_t *S)
 {
@@ -558,12 +569,8 @@ static void write_strata_macros(FILE *f, const state_t *S)
         if (S->stratum_cases[k] == 0) continue;
         double x = S->stratum_error[k];
         if (isnan(x) || x > S->T.goal_error) {
-            fprintf(f, "%s\\texttt{", nbreak++ ? ", " : "");
-            for (const char *p = S->set[s].name; *p; p++) {
-                if (*p == '_') fputc('\\', f);
-                fputc(*p, f);
-            }
-            fprintf(f, "}");
+            fprintf(f, "%s", nbreak++ ? ", " : "");
+            write_tt_name(f, S->set[s].name);
         }
     }
     fprintf(f, "%s}\n", nbreak ? "" : "none");
@@ -606,12 +613,9 @@ static void write_strata_macros(FILE *f, const state_t *S)
             }
             texnum_format(b, sizeof b, S->edges[k], &tradeoff_tex_style1);
             texnum_format(c, sizeof c, S->edges[k + 1], &tradeoff_tex_style1);
-            fprintf(f, "%s\\texttt{", nres++ ? ", " : "");
-            for (const char *p = S->set[s].name; *p; p++) {
-                if (*p == '_') fputc('\\', f);
-                fputc(*p, f);
-            }
-            fprintf(f, "} ($%s$--$%s$~J)", b, c);
+            fprintf(f, "%s", nres++ ? ", " : "");
+            write_tt_name(f, S->set[s].name);
+            fprintf(f, " ($%s$--$%s$~J)", b, c);
         }
     fprintf(f, "%s}\n", nres ? "" : "none");
     fprintf(f, "\\newcommand{\\TradeoffNResolvedMisses}{%ld}\n", nres);
