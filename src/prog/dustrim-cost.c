@@ -10,6 +10,8 @@
  *                the price of a stratified design from those measurements
  *                (issue 13, item 7). */
 #include <glob.h>
+#include <gsl/gsl_sort.h>
+#include <gsl/gsl_statistics_double.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -628,12 +630,6 @@ static int do_status(const opts *o, err_t *e)
 
 /* --- Measured cost by KE (--measured) ---------------------------------------- */
 
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
 /* n, median, mean and largest CPU of the rows with KE in [lo, hi) that ran
  * to the end; *stops counts the others. */
 static int measured_band(const record_t *r, size_t n, double lo, double hi, long *count,
@@ -655,9 +651,9 @@ static int measured_band(const record_t *r, size_t n, double lo, double hi, long
         sum += r[i].cpu_s;
         if (r[i].cpu_s > *max) *max = r[i].cpu_s;
     }
-    qsort(c, (size_t)m, sizeof *c, cmp_double);
+    gsl_sort(c, 1, (size_t)m);
     *count = m;
-    *median = m == 0 ? NAN : m % 2 ? c[m / 2] : 0.5 * (c[m / 2 - 1] + c[m / 2]);
+    *median = m == 0 ? NAN : gsl_stats_median_from_sorted_data(c, 1, (size_t)m);
     *mean = m ? sum / (double)m : NAN;
     if (m == 0) *max = NAN;
     free(c);
