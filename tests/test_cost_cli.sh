@@ -127,4 +127,18 @@ check "--train of a folder without records refused" 'err1 $b/dustrim-cost --fit 
 printf '[cluster]\ncpus = 0\n' > "$T/bad.conf"
 check "cluster.cpus = 0 refused with file and line" 'err1 $b/dustrim-cost --print-slurm --campaign $c/campaign.conf --plan "$T/plan.txt" --cluster "$T/bad.conf" | grep -q "bad.conf:2: cluster.cpus"'
 check "a plan for another shard count refused by print-slurm" 'err1 $b/dustrim-cost --print-slurm --campaign $c/campaign.conf --set shards=3 --plan "$T/plan.txt" --cluster $c/cluster.conf | grep -q "campaign has"'
+# --size-classes: one row per pile of the library, gains between 1 and the
+# continuous bound, the all-grains row weighted by the piles' grains.
+sc=$($b/dustrim-cost --size-classes --piles "$T/piles.h5" 2>&1); rc=$?
+echo "$sc" | sed 's/^/# /'
+check "size-classes runs (exit 0)" '[ $rc = 0 ]'
+check "size-classes: one row per pile (2)" '[ "$(echo "$sc" | grep -vc "^#")" = 2 ]'
+check "size-classes: 1 <= gain with classes <= continuous, share in [0, 1]" \
+  'echo "$sc" | awk "!/^#/ {if (\$6 < 1 || \$6 > \$7 || \$5 < 0 || \$5 > 1) bad = 1; n++} END {exit bad || n != 2}"'
+check "size-classes: the all-grains row" '[[ "$sc" == *"# all "*" grains: share in the finest class "*", gain with classes "* ]]'
+sc3=$($b/dustrim-cost --size-classes --piles "$T/piles.h5" --class-ratio 1e3 | grep -v "^#" | awk "{print \$6}" | sort -u)
+check "size-classes at ratio 1e3: one class, no gain (got $sc3)" '[ "$sc3" = "1.0000" ]'
+check "--class-ratio 1 refused" 'err1 $b/dustrim-cost --size-classes --piles "$T/piles.h5" --class-ratio 1 | grep -q "must be > 1"'
+check "--size-classes without --piles refused" 'err1 $b/dustrim-cost --size-classes | grep -q "piles is required"'
+check "--size-classes of a missing file refused, naming it" 'err1 $b/dustrim-cost --size-classes --piles "$T/none.h5" | grep -q "none.h5"'
 exit $fail

@@ -8,7 +8,9 @@
  *                the plan's costliest shard) as shell assignments;
  *   --measured   the measured CPU of a run's collisions by KE decade, and
  *                the price of a stratified design from those measurements
- *                (issue 13, item 7). */
+ *                (issue 13, item 7);
+ *   --size-classes  the most that per-size-class time steps could save on
+ *                each pile of a library (src/campaign/stepclass.h; issue 14). */
 #include <glob.h>
 #include <gsl/gsl_sort.h>
 #include <gsl/gsl_statistics_double.h>
@@ -24,6 +26,7 @@
 #include "cost.h"
 #include "h5io.h"
 #include "progress.h"
+#include "stepclass.h"
 
 static const char *PROG = "dustrim-cost";
 
@@ -32,6 +35,8 @@ static const char *PROG = "dustrim-cost";
 #define COST_S_PER_H 3600.0
 #define COST_BAD_EXTRAP_DEX 0.5 /* warn when the nominal work leaves the fitted range by this */
 #define COST_CORES_MAX 10000000L /* the largest core count --cores takes */
+#define COST_M_PER_UM 1e-6 /* --size-classes prints radii in micrometres */
+#define COST_CLASS_RATIO 2.0 /* --size-classes: nested classes, each step twice the next finer */
 
 /* [cluster] of cluster.conf: the Slurm resources (docs/pipeline.md). */
 typedef struct {
@@ -81,7 +86,9 @@ typedef struct {
 } train_run;
 
 typedef struct {
-    int fit, estimate, status, print_slurm, measured;
+    int fit, estimate, status, print_slurm, measured, size_classes;
+    double class_ratio;          /* 1, --size-classes: the ratio of neighbouring class steps */
+    int have_ratio;
     const char *config, *campaign, *piles, *projs, *model, *out, *plan, *data, *cluster, *cores;
     long shards;
     int have_shards;
@@ -97,6 +104,7 @@ static void usage(void)
            "       %s --status --campaign campaign.conf --plan plan.txt --data DIR [--cores N]\n"
            "       %s --print-slurm --campaign campaign.conf --plan plan.txt --cluster cluster.conf\n"
            "       %s --measured --data DIR [--campaign campaign.conf]\n"
+           "       %s --size-classes --piles piles.h5 [--class-ratio 2]\n"
            "       %s --config-doc | --help\n"
            "where RUN is --config collide.conf --campaign campaign.conf --piles piles.h5\n"
            "  --projectiles projectiles.h5 [--model cost.conf (default: campaign.cost_model)]\n\n"
@@ -108,8 +116,11 @@ static void usage(void)
            "--measured reads DIR/collisions/shard-*.h5 (and checkpoints) and prints, per decade\n"
            "of impact energy, the collisions, stops, and the median, mean and largest CPU s of\n"
            "those that ran to the end; with --campaign, the price of its strata at those means.\n"
+           "--size-classes prints, per pile, the most that a time step per size class (steps\n"
+           "RATIO apart) could save in grain-steps: every grain at the Hertz contact time of\n"
+           "a pair of its own size, which no real scheme beats (docs/engine.md).\n"
            "Exit status: 0 ok, 1 runtime failure, 2 bad input.\n",
-           PROG, PROG, PROG, PROG, PROG, PROG, COST_HOLD);
+           PROG, PROG, PROG, PROG, PROG, PROG, PROG, COST_HOLD);
 }
 
 static int add_train(void *target, const char *v, err_t *e)
@@ -144,6 +155,8 @@ static int parse(int argc, char **argv, opts *o, int *done, err_t *e)
         {"--status", CLI_FLAG, .target = &o->status},
         {"--print-slurm", CLI_FLAG, .target = &o->print_slurm},
         {"--measured", CLI_FLAG, .target = &o->measured},
+        {"--size-classes", CLI_FLAG, .target = &o->size_classes},
+        {"--class-ratio", CLI_REAL, &o->class_ratio, .seen = &o->have_ratio},
         {"--train", CLI_CALL, .target = o, .call = add_train},
         {"--config", CLI_STR, .target = &o->config},
         {"--campaign", CLI_STR, .target = &o->campaign},
@@ -170,20 +183,25 @@ static int parse(int argc, char **argv, opts *o, int *done, err_t *e)
         *done = 1;
         return ERR_OK;
     }
-    int modes = o->fit + o->estimate + o->status + o->print_slurm + o->measured;
+    int modes = o->fit + o->estimate + o->status + o->print_slurm + o->measured + o->size_classes;
     if (modes != 1)
         return err_set(e, ERR_INPUT, "give exactly one of --fit, --estimate, --status, "
-                       "--print-slurm, --measured (see --help)");
+                       "--print-slurm, --measured, --size-classes (see --help)");
     const char *miss = NULL;
     if (o->fit) miss = o->ntrain == 0 ? "--train" : !o->out ? "-o" : NULL;
     else if (o->status) miss = !o->campaign ? "--campaign" : !o->plan ? "--plan" : !o->data ? "--data" : NULL;
     else if (o->print_slurm)
         miss = !o->campaign ? "--campaign" : !o->plan ? "--plan" : !o->cluster ? "--cluster" : NULL;
     else if (o->measured) miss = !o->data ? "--data" : NULL;
+    else if (o->size_classes) miss = !o->piles ? "--piles" : NULL;
     else
         miss = !o->campaign ? "--campaign" : !o->piles ? "--piles" : !o->projs ? "--projectiles"
              : NULL;
     if (miss) return err_set(e, ERR_INPUT, "%s is required (see --help)", miss);
+    if (!o->have_ratio) o->class_ratio = COST_CLASS_RATIO;
+    else if (!(o->class_ratio > 1.0))
+        return err_set(e, ERR_INPUT, "--class-ratio %g: must be > 1 (the ratio of two classes' steps)",
+                       o->class_ratio);
     return ERR_OK;
 }
 
@@ -786,6 +804,48 @@ static int do_print_slurm(const opts *o, err_t *e)
     return ERR_OK;
 }
 
+/* --- Per-size-class time steps (--size-classes) ---------------------------- */
+
+/* One row per pile of the library and a last row for all its grains together
+ * (grain-steps summed over the piles: a campaign that hits every pile alike). */
+static int do_size_classes(const opts *o, err_t *e)
+{
+    piles_t L;
+    piles_init(&L);
+    int st = piles_read(&L, o->piles, e);
+    if (st) {
+        piles_free(&L);
+        return st;
+    }
+    printf("# %s: per-size-class time steps, classes %g apart: the most they could save\n"
+           "# (every grain at the contact time of a pair of its own size; docs/engine.md)\n"
+           "# pile grains r_min_um r_median_um share_finest gain_classes gain_continuous\n",
+           o->piles, o->class_ratio);
+    double n_all = 0.0, s_classes = 0.0, s_cont = 0.0, first = 0.0;
+    for (size_t k = 0; k < L.npiles && !st; k++) {
+        stepclass_bound b;
+        st = stepclass_of(L.radius + L.offset[k], (size_t)L.count[k], o->class_ratio, &b, e);
+        if (st) {
+            char why[sizeof e->msg];
+            snprintf(why, sizeof why, "%s", e->msg);
+            err_set(e, st, "%s: pile %zu: %s", o->piles, k, why);
+            break;
+        }
+        printf("%zu %zu %.4g %.4g %.4f %.4f %.4f\n", k, b.n, b.r_min / COST_M_PER_UM, b.r_median / COST_M_PER_UM,
+               b.share_first, b.gain_classes, b.gain_continuous);
+        n_all += (double)b.n;
+        s_classes += (double)b.n / b.gain_classes;
+        s_cont += (double)b.n / b.gain_continuous;
+        first += b.share_first * (double)b.n;
+    }
+    if (!st && !(n_all > 0.0)) st = err_set(e, ERR_INPUT, "%s: no piles", o->piles);
+    if (!st)
+        printf("# all %.0f grains: share in the finest class %.4f, gain with classes %.4f, "
+               "continuous %.4f\n", n_all, first / n_all, n_all / s_classes, n_all / s_cont);
+    piles_free(&L);
+    return st;
+}
+
 int main(int argc, char **argv)
 {
     int begin = cli_begin(PROG, &argc, &argv); /* --version, --opt=value */
@@ -799,6 +859,7 @@ int main(int argc, char **argv)
         else if (o.estimate) st = do_estimate(&o, &e);
         else if (o.status) st = do_status(&o, &e);
         else if (o.measured) st = do_measured(&o, &e);
+        else if (o.size_classes) st = do_size_classes(&o, &e);
         else st = do_print_slurm(&o, &e);
     }
     for (int r = 0; r < o.ntrain; r++) free((char *)o.train[r].conf);
