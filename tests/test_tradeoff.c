@@ -341,23 +341,34 @@ int main(void)
             gx[i] = rec_with(100, disp[i], 0, 1, 1, 0.9, 0.9, 1, 0, 1, 100);
         }
         double se[2 * TRADEOFF_NQ] = {0}, ratio[2], noise[2];
-        tradeoff_stratum_goal(g, gr, gx, 3, 2, 0.02, 0.01, se, ratio, noise);
+        tradeoff_stratum_goal(g, gr, gx, 3, 2, 0.02, 0.01, se, ratio, noise, NULL);
         CHECK(isnan(ratio[0]) && isnan(noise[0]), "stratum goal: a stratum with no case is NaN");
         CHECK_CLOSE(ratio[1], 5.0, 1e-9, 0, "stratum goal: 0.02 / (0.02 x 0.2)");
         CHECK_CLOSE(noise[1], 0.02 / (2.0 * sqrt(7.5e-5)), 1e-9, 0,
                     "stratum noise: the weighted paired standard error");
         CHECK_CLOSE(tradeoff_goal_ratio(g, gr, gx, 3, 2, 0.02, 0.01, se), ratio[1], 1e-12, 0,
                     "the largest stratum goal is the goal ratio");
+        long ncmp[2];
+        tradeoff_stratum_goal(g, gr, gx, 3, 2, 0.02, 0.01, se, ratio, noise, ncmp);
+        CHECK(ncmp[0] == 0 && ncmp[1] == 3, "stratum goal: cases compared per stratum (%ld, %ld)",
+              ncmp[0], ncmp[1]);
+        CHECK_CLOSE(tradeoff_goal_of_strata(ratio, ncmp, 2), ratio[1], 0, 0,
+                    "goal of the strata: the empty stratum's NaN skipped");
+        const long nc_full[2] = {1, 3}, nc_none[2] = {0, 0};
+        CHECK(isnan(tradeoff_goal_of_strata(ratio, nc_full, 2)),
+              "goal of the strata: a NaN stratum with a case kept");
+        CHECK(tradeoff_goal_of_strata(ratio, nc_none, 2) == 0.0,
+              "goal of the strata: no stratum with a case gives 0");
         se[TRADEOFF_NQ + 0] = 0.01; /* the campaign's error, wider than 2 % */
-        tradeoff_stratum_goal(g, gr, gx, 3, 2, 0.02, 0.01, se, ratio, noise);
+        tradeoff_stratum_goal(g, gr, gx, 3, 2, 0.02, 0.01, se, ratio, noise, NULL);
         CHECK_CLOSE(ratio[1], 2.0, 1e-9, 0, "stratum goal: within the campaign's error 0.01");
         se[TRADEOFF_NQ + 0] = 0;
         for (int i = 0; i < 3; i++) gx[i].displaced_pile = 22;
-        tradeoff_stratum_goal(g, gr, gx, 3, 2, 0.02, 0.01, se, ratio, noise);
+        tradeoff_stratum_goal(g, gr, gx, 3, 2, 0.02, 0.01, se, ratio, noise, NULL);
         CHECK(ratio[1] > 4.99 && isinf(noise[1]), "a difference without spread is resolved (%g)",
               noise[1]);
         gx[0].displaced_pile = 20 + 6, gx[1].displaced_pile = 20, gx[2].displaced_pile = 20;
-        tradeoff_stratum_goal(g, gr, gx, 3, 2, 0.02, 0.01, se, ratio, noise);
+        tradeoff_stratum_goal(g, gr, gx, 3, 2, 0.02, 0.01, se, ratio, noise, NULL);
         /* one case alone differs: d = 0.06, 0, 0 -> mean 0.015; deviations
          * 0.045, -0.015, -0.015: sigma_d^2 = 3/2 (0.045^2 + 0.015^2 +
          * 4 x 0.015^2) / 16 = 2.953125e-4 -> noise 0.4364 (not resolved) */
@@ -372,14 +383,14 @@ int main(void)
             gr[i].displaced_pile = 20000, gr[i].lost_pile = 10000;
             gx[i].displaced_pile = i == 0 ? 26000 : 20000, gx[i].lost_pile = 10010;
         }
-        tradeoff_stratum_goal(g, gr, gx, 3, 2, 0.02, 0.01, se, ratio, noise);
+        tradeoff_stratum_goal(g, gr, gx, 3, 2, 0.02, 0.01, se, ratio, noise, NULL);
         CHECK_CLOSE(noise[1], 0.015 / (2.0 * sqrt(2.953125e-4)), 1e-9, 0,
                     "the noise of the outcome that misses, not of one within the goal");
         /* one case carrying almost all the weight: less than two cases' worth
          * (Kish 1 / sum w^2 = 1.23), no noise */
         tradeoff_case gk[3] = {g[0], g[1], g[2]};
         gk[0].weight = 0.9, gk[1].weight = gk[2].weight = 0.05;
-        tradeoff_stratum_goal(gk, gr, gx, 3, 2, 0.02, 0.01, se, ratio, noise);
+        tradeoff_stratum_goal(gk, gr, gx, 3, 2, 0.02, 0.01, se, ratio, noise, NULL);
         CHECK(ratio[1] > 1 && isnan(noise[1]), "one case with 90 %% of the weight: no noise (%g)",
               noise[1]);
         for (int i = 0; i < 3; i++) {
@@ -387,16 +398,16 @@ int main(void)
             gx[i] = rec_with(100, 20, 0, 1, 1, 0.9, 0.9, 1, 0, 1, 100);
         }
         gx[0].displaced_pile = 26;
-        tradeoff_stratum_goal(g, gr, gr, 3, 2, 0.02, 0.01, se, ratio, noise);
+        tradeoff_stratum_goal(g, gr, gr, 3, 2, 0.02, 0.01, se, ratio, noise, NULL);
         CHECK(ratio[1] == 0 && noise[1] == 0, "the reference against itself: 0 and 0");
         gx[2].status = 4;
-        tradeoff_stratum_goal(g, gr, gx, 3, 2, 0.02, 0.01, se, ratio, noise);
+        tradeoff_stratum_goal(g, gr, gx, 3, 2, 0.02, 0.01, se, ratio, noise, NULL);
         CHECK(isnan(ratio[1]) && isnan(noise[1]), "a failed run makes the stratum NaN");
         gx[2].status = TRADEOFF_NOT_RUN;
-        tradeoff_stratum_goal(g, gr, gx, 3, 2, 0.02, 0.01, se, ratio, noise);
+        tradeoff_stratum_goal(g, gr, gx, 3, 2, 0.02, 0.01, se, ratio, noise, NULL);
         CHECK(isfinite(ratio[1]) && isfinite(noise[1]), "a case not run is left out");
         gx[1].status = TRADEOFF_NOT_RUN;
-        tradeoff_stratum_goal(g, gr, gx, 3, 2, 0.02, 0.01, se, ratio, noise);
+        tradeoff_stratum_goal(g, gr, gx, 3, 2, 0.02, 0.01, se, ratio, noise, NULL);
         CHECK(isfinite(ratio[1]) && isnan(noise[1]), "one case: a ratio, no noise");
     }
 

@@ -679,38 +679,40 @@ void tradeoff_bin_se(const tradeoff_case *cases, const record_t *ref, size_t n, 
     }
 }
 
+double tradeoff_goal_of_strata(const double *ratio, const long *ncompared, size_t nbins)
+{
+    /* an empty stratum is skipped, a failed run's NaN kept */
+    double worst = 0;
+    for (size_t b = 0; b < nbins; b++)
+        if (ncompared[b] != 0) worst = tradeoff_nanmax(worst, ratio[b]);
+    return worst;
+}
+
 double tradeoff_goal_ratio(const tradeoff_case *cases, const record_t *ref, const record_t *rows,
                            size_t n, size_t nbins, double goal, double floor, const double *se)
 {
-    /* the largest stratum goal (tradeoff_stratum_goal) over the strata that
-     * hold a compared case: an empty one is skipped, a failed run's NaN kept */
-    double *ratio = malloc((nbins ? nbins : 1) * sizeof *ratio);
-    double *noise = malloc((nbins ? nbins : 1) * sizeof *noise);
-    char *mask = tradeoff_compared(ref, rows, n);
-    double worst = 0;
-    if (ratio == NULL || noise == NULL || mask == NULL) worst = NAN;
-    else {
-        tradeoff_stratum_goal(cases, ref, rows, n, nbins, goal, floor, se, ratio, noise);
-        for (size_t b = 0; b < nbins; b++) {
-            int empty = 1;
-            for (size_t i = 0; i < n && empty; i++)
-                if (cases[i].bin == (long)b && mask[i]) empty = 0;
-            if (!empty) worst = tradeoff_nanmax(worst, ratio[b]);
-        }
+    size_t m = nbins ? nbins : 1;
+    double *ratio = malloc(m * sizeof *ratio), *noise = malloc(m * sizeof *noise);
+    long *nc = malloc(m * sizeof *nc);
+    double worst = NAN;
+    if (ratio && noise && nc) {
+        tradeoff_stratum_goal(cases, ref, rows, n, nbins, goal, floor, se, ratio, noise, nc);
+        worst = tradeoff_goal_of_strata(ratio, nc, nbins);
     }
     free(ratio);
     free(noise);
-    free(mask);
+    free(nc);
     return worst;
 }
 
 void tradeoff_stratum_goal(const tradeoff_case *cases, const record_t *ref, const record_t *rows,
                            size_t n, size_t nbins, double goal, double floor, const double *se,
-                           double *ratio, double *noise)
+                           double *ratio, double *noise, long *ncompared)
 {
     char *mask = tradeoff_compared(ref, rows, n);
     for (size_t b = 0; b < nbins; b++) {
         ratio[b] = noise[b] = NAN;
+        if (ncompared) ncompared[b] = mask == NULL ? -1 : 0;
         if (mask == NULL) continue;
         double w = 0, md[TRADEOFF_NQ] = {0}, mr[TRADEOFF_NQ] = {0};
         size_t m = 0;
@@ -726,6 +728,7 @@ void tradeoff_stratum_goal(const tradeoff_case *cases, const record_t *ref, cons
             w += cases[i].weight;
             m++;
         }
+        if (ncompared) ncompared[b] = (long)m;
         if (m == 0 || !(w > 0)) continue;
         double v[TRADEOFF_NQ] = {0}, wsq = 0;
         for (int k = 0; k < TRADEOFF_NQ; k++) md[k] /= w, mr[k] /= w;

@@ -218,10 +218,17 @@ double tradeoff_goal_ratio(const tradeoff_case *cases, const record_t *ref, cons
  * the set could show).  0 / 0 (no difference at all) is 0, a difference
  * without spread INFINITY.  Both NaN where the stratum holds no compared
  * case or a run of it failed; noise NaN with less than two cases' worth of
- * weight (1 / sum w^2 < 2, Kish's effective number). */
+ * weight (1 / sum w^2 < 2, Kish's effective number).  ncompared[b] (when
+ * not NULL): the stratum's cases compared, -1 for every stratum when the
+ * comparison could not be made (out of memory; ratio and noise NaN). */
 void tradeoff_stratum_goal(const tradeoff_case *cases, const record_t *ref, const record_t *rows,
                            size_t n, size_t nbins, double goal, double floor, const double *se,
-                           double *ratio, double *noise);
+                           double *ratio, double *noise, long *ncompared);
+
+/* tradeoff_goal_ratio from tradeoff_stratum_goal's ratio and ncompared:
+ * the largest ratio over the strata with a compared case (NaN if one of
+ * them is NaN, 0 if none holds a case). */
+double tradeoff_goal_of_strata(const double *ratio, const long *ncompared, size_t nbins);
 
 /* Mark the Pareto front: minimise cost[i] and err[i] (NaN err is never on it). */
 void tradeoff_pareto(const double *cost, const double *err, size_t n, int *front);

@@ -134,6 +134,7 @@ typedef struct {
     long *stratum_cases;               /* nset x nbins, cases of the stratum the setting ran */
     double *stratum_goal;              /* nset x nbins, tradeoff_stratum_goal's ratio */
     double *stratum_noise;             /* nset x nbins, tradeoff_stratum_goal's noise (< 1: unresolved) */
+    long *stratum_compared;            /* nset x nbins, cases of the stratum compared with the reference */
 } state_t;
 
 static int load_settings(const opts *o, state_t *S, err_t *e)
@@ -267,12 +268,13 @@ static void summarise(state_t *S)
         }
     }
     for (size_t s = 0; s < S->nset; s++) {
-        S->goal_ratio[s] = S->sum[s].failures ? NAN
-                         : tradeoff_goal_ratio(S->cases, S->rows, S->rows + s * S->n, S->n,
-                                               S->nbins, S->T.goal_error, S->T.floor, S->bin_se);
+        const size_t o = s * S->nbins;
         tradeoff_stratum_goal(S->cases, S->rows, S->rows + s * S->n, S->n, S->nbins,
-                              S->T.goal_error, S->T.floor, S->bin_se,
-                              S->stratum_goal + s * S->nbins, S->stratum_noise + s * S->nbins);
+                              S->T.goal_error, S->T.floor, S->bin_se, S->stratum_goal + o,
+                              S->stratum_noise + o, S->stratum_compared + o);
+        S->goal_ratio[s] = S->sum[s].failures ? NAN
+                         : tradeoff_goal_of_strata(S->stratum_goal + o, S->stratum_compared + o,
+                                                   S->nbins);
     }
     double cost[TRADEOFF_MAX_SLOTS + 2], err[TRADEOFF_MAX_SLOTS + 2];
     int front[TRADEOFF_MAX_SLOTS + 2];
@@ -821,8 +823,10 @@ static int run(const opts *o, err_t *e)
     S->stratum_cases = calloc(S->nset * S->nbins + 1, sizeof *S->stratum_cases);
     S->stratum_goal = calloc(S->nset * S->nbins + 1, sizeof *S->stratum_goal);
     S->stratum_noise = calloc(S->nset * S->nbins + 1, sizeof *S->stratum_noise);
+    S->stratum_compared = calloc(S->nset * S->nbins + 1, sizeof *S->stratum_compared);
     if (!S->sum || !S->bin_value || !S->bin_error || !S->bin_se || !S->goal_ratio ||
-        !S->stratum_error || !S->stratum_cases || !S->stratum_goal || !S->stratum_noise) {
+        !S->stratum_error || !S->stratum_cases || !S->stratum_goal || !S->stratum_noise ||
+        !S->stratum_compared) {
         st = err_set(e, ERR_RUNTIME, "out of memory for the summaries");
         goto out;
     }
@@ -854,6 +858,7 @@ out:
     free(S->stratum_cases);
     free(S->stratum_goal);
     free(S->stratum_noise);
+    free(S->stratum_compared);
     free(S);
     return st;
 }
