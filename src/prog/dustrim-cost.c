@@ -226,13 +226,19 @@ static int parse_cores(const char *text, long *cores, int *n, err_t *e)
 
 /* --- fit ------------------------------------------------------------------ */
 
+/* A shard's checkpoint: PATH ends in ".part". */
+static int is_checkpoint(const char *path)
+{
+    size_t l = strlen(path);
+    return l > 5 && !strcmp(path + l - 5, ".part");
+}
+
 /* A shard file whose checkpoint (PATH.part) exists is the output of an
  * earlier run that the shard's rerun in progress will replace: its rows are
  * the checkpoint's, and the old file is skipped. */
 static int superseded(const char *path)
 {
-    size_t l = strlen(path);
-    if (l > 5 && !strcmp(path + l - 5, ".part")) return 0;
+    if (is_checkpoint(path)) return 0;
     char part[H5IO_PATH_MAX + 8];
     struct stat sb;
     snprintf(part, sizeof part, "%s.part", path);
@@ -260,8 +266,7 @@ static int run_rows(const char *dir, const char *what, record_t **all, size_t *n
         size_t nr = 0;
         const char *gp = g.gl_pathv[q];
         if (superseded(gp)) continue;
-        size_t gl = strlen(gp);
-        if (gl > 5 && !strcmp(gp + gl - 5, ".part")) {
+        if (is_checkpoint(gp)) {
             st = campaign_part_read(gp, &rows, &nr, e);
         } else {
             h5io_file f;
@@ -831,8 +836,8 @@ static int do_size_classes(const opts *o, err_t *e)
             err_set(e, st, "%s: pile %zu: %s", o->piles, k, why);
             break;
         }
-        printf("%zu %zu %.4g %.4g %.4f %.4f %.4f\n", k, b.n, b.r_min / COST_M_PER_UM, b.r_median / COST_M_PER_UM,
-               b.share_first, b.gain_classes, b.gain_continuous);
+        printf("%zu %zu %.4g %.4g %.4f %.4f %.4f\n", k, b.n, b.r_min / COST_M_PER_UM,
+               b.r_median / COST_M_PER_UM, b.share_first, b.gain_classes, b.gain_continuous);
         n_all += (double)b.n;
         s_classes += (double)b.n / b.gain_classes;
         s_cont += (double)b.n / b.gain_continuous;
