@@ -5,6 +5,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <omp.h>
+
 #include "dem.h"
 #include "unionfind.h"
 
@@ -15,6 +17,14 @@
 /* Below this many grains the loops run on one thread (OpenMP start-up costs
  * more than the work; results are the same either way). */
 #define DEM_OMP_MIN 2000
+/* Whether a loop over n active grains runs on several threads: not below
+ * DEM_OMP_MIN, nor when there is one thread (or the caller's parallel region
+ * would give the loop one), so that one thread skips the OpenMP start-up and
+ * the force sweep takes its one-thread path. */
+static int dem_threaded(size_t n)
+{
+    return n > DEM_OMP_MIN && !omp_in_parallel() && omp_get_max_threads() > 1;
+}
 /* Moment of inertia of a solid sphere: I = (2/5) m r^2. */
 static const double SPHERE_INERTIA = 0.4;
 
@@ -625,7 +635,7 @@ static inline int regime(const contact_model *cm, int stateful, double delta, do
 /* One chunk of the pair loop: forces of the active set's pairs into the
  * grains' incidence slots, the chunk's dissipated power, first pile-projectile
  * contact and grains to wake; in blocks of DEM_LANES pairs (see above). */
-static void pair_chunk(dem_t *d, size_t ch)
+static void pair_chunk(dem_t *d, size_t ch, int direct)
 {
     const int o = d->cur, c = o ^ 1;
     const contact_model *cm = &d->cm;
@@ -642,7 +652,7 @@ static void pair_chunk(dem_t *d, size_t ch)
     const double *const pdo = d->pdelta[o];
     double *const pdc = d->pdelta[c], *const pgc = d->pfcons[c];
     const int32_t *const slot = d->nl.slot;
-    double *const incft = d->incft;
+    double *const incft = d->incft, *const acc = d->acc;
     const uint8_t *const pso = d->ps[o], *const origin = d->origin;
     uint8_t *const psc = d->ps[c], *const pact = d->pact, *const pcross = d->pcross;
     uint8_t *const sact = d->sact;
@@ -690,7 +700,7 @@ static void pair_chunk(dem_t *d, size_t ch)
             pdc[k] = delta;
             psc[k] = (uint8_t)s;
             pact[k] = (uint8_t)act;
-            sact[slot[2 * k]] = sact[slot[2 * k + 1]] = (uint8_t)act;
+            if (!direct) sact[slot[2 * k]] = sact[slot[2 * k + 1]] = (uint8_t)act;
             pcross[k] = (uint8_t)crossed;
             if (crossed) xl[nx++] = k; /* for the jump correction, in pair order */
             if (fz && (fz[i] == DEM_FROZEN || fz[j] == DEM_FROZEN) && (act || crossed)) {
@@ -721,20 +731,51 @@ static void pair_chunk(dem_t *d, size_t ch)
             if (origin[i] != origin[j] && (first < 0 || (int64_t)k < first)) first = (int64_t)k;
         }
         lanes_force(cm, ecoord, &b);
+        /* one thread (direct): each pair is added to both grains' sums at
+         * once, in pair order, which is the order the incidence slots would
+         * be summed in.  The pairs come sorted by their grain i, and no pair
+         * of i's run has i as its j, so i's sum stays in registers for the
+         * run (loaded at its start, stored at its end). */
+        int32_t ri = -1;
+        double r0 = 0.0, r1 = 0.0, r2 = 0.0, r3 = 0.0, r4 = 0.0, r5 = 0.0, r6 = 0.0;
         for (int l = 0; l < b.n; l++) { /* in pair order */
-            /* the force and torque on each grain at its incidence slot (on j
-             * the force is -f: a - b and a + (-b) round alike) */
             const size_t k = (size_t)b.k[l];
-            double *si = incft + 6 * (size_t)slot[2 * k], *sj = incft + 6 * (size_t)slot[2 * k + 1];
-            si[0] = b.fx[l], si[1] = b.fy[l], si[2] = b.fz[l];
-            si[3] = b.tix[l], si[4] = b.tiy[l], si[5] = b.tiz[l];
-            sj[0] = -b.fx[l], sj[1] = -b.fy[l], sj[2] = -b.fz[l];
-            sj[3] = b.tjx[l], sj[4] = b.tjy[l], sj[5] = b.tjz[l];
+            if (direct) {
+                if (pi[k] != ri) {
+                    if (ri >= 0) {
+                        double *a = acc + DEM_ACC * (size_t)ri;
+                        a[0] = r0, a[1] = r1, a[2] = r2, a[3] = r3, a[4] = r4, a[5] = r5, a[6] = r6;
+                    }
+                    ri = pi[k];
+                    const double *a = acc + DEM_ACC * (size_t)ri;
+                    r0 = a[0], r1 = a[1], r2 = a[2], r3 = a[3], r4 = a[4], r5 = a[5], r6 = a[6];
+                }
+                r0 += b.fx[l], r1 += b.fy[l], r2 += b.fz[l];
+                r3 += b.tix[l], r4 += b.tiy[l], r5 += b.tiz[l];
+                r6 += 1.0;
+                double *aj = acc + DEM_ACC * (size_t)pj[k];
+                aj[0] += -b.fx[l], aj[1] += -b.fy[l], aj[2] += -b.fz[l];
+                aj[3] += b.tjx[l], aj[4] += b.tjy[l], aj[5] += b.tjz[l];
+                aj[6] += 1.0;
+            } else {
+                /* the force and torque on each grain at its incidence slot
+                 * (on j the force is -f: a - b and a + (-b) round alike) */
+                double *si = incft + 6 * (size_t)slot[2 * k],
+                       *sj = incft + 6 * (size_t)slot[2 * k + 1];
+                si[0] = b.fx[l], si[1] = b.fy[l], si[2] = b.fz[l];
+                si[3] = b.tix[l], si[4] = b.tiy[l], si[5] = b.tiz[l];
+                sj[0] = -b.fx[l], sj[1] = -b.fy[l], sj[2] = -b.fz[l];
+                sj[3] = b.tjx[l], sj[4] = b.tjy[l], sj[5] = b.tjz[l];
+            }
             pgc[k] = b.fcons[l];
             P[DEM_DISS_NORMAL] += b.pdamp[l];
             P[DEM_DISS_SLIDE] += b.pslide[l];
             P[DEM_DISS_ROLL] += b.proll[l];
             P[DEM_DISS_TWIST] += b.ptwist[l];
+        }
+        if (ri >= 0) {
+            double *a = acc + DEM_ACC * (size_t)ri;
+            a[0] = r0, a[1] = r1, a[2] = r2, a[3] = r3, a[4] = r4, a[5] = r5, a[6] = r6;
         }
     }
     memcpy(d->chunk_p + ch * DEM_NDISS, P, sizeof P);
@@ -747,7 +788,7 @@ static void pair_chunk(dem_t *d, size_t ch)
  * in pair order, its wall contact and drag, the closing half-kick; in blocks
  * of DEM_LANES grains, whose wall contacts go through the lanes like the
  * pairs' (the wall is a partner at rest: zero velocity and spin). */
-static void grain_chunk(dem_t *d, size_t ch, int init)
+static void grain_chunk(dem_t *d, size_t ch, int init, int direct)
 {
     const int o = d->cur, c = o ^ 1;
     const double h = 0.5 * d->par.dt;
@@ -763,7 +804,7 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
     const uint8_t *fz = d->frozen;
     const int ecoord = d->par.eta_coordination;
     /* the arrays, read once (the byte-sized stores below could alias d) */
-    const double *const xr = d->xr, *const incft = d->incft;
+    const double *const xr = d->xr, *const incft = d->incft, *const acc = d->acc;
     const uint8_t *const origin = d->origin;
     double *const kin = d->kin;
     double *const pred = d->pred;
@@ -789,7 +830,7 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
             const size_t p = (size_t)alist[pp];
             if (pp + DEM_GRAIN_AHEAD < p1) { /* pair forces and position, a few grains on */
                 const size_t pn = (size_t)alist[pp + DEM_GRAIN_AHEAD];
-                __builtin_prefetch(incft + 6 * (size_t)start[pn]);
+                if (!direct) __builtin_prefetch(incft + 6 * (size_t)start[pn]);
                 __builtin_prefetch(xr + DEM_XR * pn);
                 __builtin_prefetch(pred + DEM_PRED * pn);
                 __builtin_prefetch(kin + DEM_KIN * pn, 1);
@@ -797,15 +838,22 @@ static void grain_chunk(dem_t *d, size_t ch, int init)
             }
             if (fz && fz[p]) continue; /* at rest: its wall contact stands (dem_freeze) */
             const int q = nq++;
-            double *F = bF[q], *T = bT[q], nc = 0.0;
-            F[0] = F[1] = F[2] = T[0] = T[1] = T[2] = 0.0;
-            for (int32_t s = start[p]; s < start[p + 1]; s++) {
-                if (!sact[s]) continue;
-                nc += 1.0;
-                const double *f = incft + 6 * (size_t)s;
-                F[0] += f[0], F[1] += f[1], F[2] += f[2];
-                T[0] += f[3], T[1] += f[4], T[2] += f[5];
+            /* the pair sums in registers (bF and incft could alias) */
+            double sfx = 0.0, sfy = 0.0, sfz = 0.0, stx = 0.0, sty = 0.0, stz = 0.0, nc = 0.0;
+            if (direct) { /* summed by the pair loop */
+                const double *a = acc + DEM_ACC * p;
+                sfx = a[0], sfy = a[1], sfz = a[2], stx = a[3], sty = a[4], stz = a[5], nc = a[6];
+            } else {
+                for (int32_t s = start[p]; s < start[p + 1]; s++) {
+                    if (!sact[s]) continue;
+                    nc += 1.0;
+                    const double *f = incft + 6 * (size_t)s;
+                    sfx += f[0], sfy += f[1], sfz += f[2];
+                    stx += f[3], sty += f[4], stz += f[5];
+                }
             }
+            bF[q][0] = sfx, bF[q][1] = sfy, bF[q][2] = sfz;
+            bT[q][0] = stx, bT[q][1] = sty, bT[q][2] = stz;
             bp[q] = (int32_t)p;
             bl[q] = -1;
             bnc[q] = nc;
@@ -918,17 +966,19 @@ static void force_sweep(dem_t *d, int init)
 {
     const size_t nchp = (d->np_list + DEM_CHUNK - 1) / DEM_CHUNK;
     const size_t nchg = (d->na_list + DEM_CHUNK - 1) / DEM_CHUNK;
-    if (d->na_list > DEM_OMP_MIN) {
+    if (dem_threaded(d->na_list)) {
 #pragma omp parallel
         {
 #pragma omp for schedule(dynamic, 1)
-            for (size_t ch = 0; ch < nchp; ch++) pair_chunk(d, ch);
+            for (size_t ch = 0; ch < nchp; ch++) pair_chunk(d, ch, 0);
 #pragma omp for schedule(dynamic, 1)
-            for (size_t ch = 0; ch < nchg; ch++) grain_chunk(d, ch, init);
+            for (size_t ch = 0; ch < nchg; ch++) grain_chunk(d, ch, init, 0);
         }
-    } else {
-        for (size_t ch = 0; ch < nchp; ch++) pair_chunk(d, ch);
-        for (size_t ch = 0; ch < nchg; ch++) grain_chunk(d, ch, init);
+    } else { /* one thread: the pair loop adds into the grains' sums directly */
+        for (size_t a = 0; a < d->na_list; a++)
+            memset(d->acc + DEM_ACC * (size_t)d->alist[a], 0, DEM_ACC * sizeof(double));
+        for (size_t ch = 0; ch < nchp; ch++) pair_chunk(d, ch, 1);
+        for (size_t ch = 0; ch < nchg; ch++) grain_chunk(d, ch, init, 1);
     }
 }
 
@@ -1087,11 +1137,12 @@ int dem_init(dem_t *d, size_t n, const double *pos, const double *vel, const dou
         d->alist = calloc(n, sizeof *d->alist);
         d->newg = calloc(n, sizeof *d->newg);
         d->wxlist = calloc((n / DEM_CHUNK + 1) * DEM_CHUNK, sizeof *d->wxlist);
+        d->acc = calloc(DEM_ACC * (n ? n : 1), sizeof *d->acc);
         grain_row rows[4];
         grain_rows(d, rows);
         int bad = 0;
         for (int a = 0; a < 4; a++) bad |= !(*rows[a].a = calloc(rows[a].w * n, sizeof(double)));
-        if (!d->id || !d->alist || !d->newg || !d->wxlist || bad)
+        if (!d->id || !d->alist || !d->newg || !d->wxlist || !d->acc || bad)
             st = err_set(e, ERR_RUNTIME, "out of memory");
     }
     if (st) {
@@ -1193,7 +1244,7 @@ void dem_free(dem_t *d)
     free(d->prred), free(d->pmred), free(d->peta), free(d->pdelta[0]), free(d->pdelta[1]);
     free(d->pfcons[0]);
     free(d->pfcons[1]), free(d->ps[0]), free(d->ps[1]), free(d->pact), free(d->pcross);
-    free(d->incft), free(d->sact), free(d->chunk_p), free(d->chunk_first);
+    free(d->incft), free(d->sact), free(d->acc), free(d->chunk_p), free(d->chunk_first);
     free(d->away), free(d->dep_root), free(d->dep_sum), free(d->dep_flag), free(d->dep_vel), free(d->ghost);
     neigh_free(&d->nl);
     memset(d, 0, sizeof *d);
@@ -1332,7 +1383,7 @@ int dem_step(dem_t *d, err_t *e)
     const uint8_t *fz = d->frozen;
     const int32_t *alist = d->alist;
     const size_t na = d->na_list;
-    if (na > DEM_OMP_MIN) {
+    if (dem_threaded(na)) {
         /* dynamic: see force_sweep; the largest move does not depend on the order */
 #pragma omp parallel for schedule(dynamic, 512) reduction(max : maxd2)
         for (size_t pp = 0; pp < na; pp++) {

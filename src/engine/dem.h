@@ -125,6 +125,9 @@ enum { DEM_PRED_VX, DEM_PRED_VY, DEM_PRED_VZ, DEM_PRED_WX, DEM_PRED_WY, DEM_PRED
 /* Grain activity (dem_freeze): active grains are integrated; frozen grains
  * stay at rest and cost no force evaluation until woken; pinned grains are
  * frozen for good (the boundary shell of a cut scene). */
+/* Doubles per grain in dem_t.acc. */
+enum { DEM_ACC = 8 };
+
 enum { DEM_ACTIVE = 0, DEM_FROZEN = 1, DEM_PINNED = 2 };
 
 typedef struct {
@@ -182,6 +185,9 @@ typedef struct {
     /* per incidence (nl.inc order: each grain's pairs together, in pair order) */
     double *incft;           /* N, N m: the pair's force and torque on this grain (6 each) */
     uint8_t *sact;           /* 1, the pair's contact is active */
+    /* per grain, the one-thread sweep's pair sums (DEM_ACC each: force (N), torque (N m), active
+       contacts (1), a spare), added in pair order, as the incidence slots are summed */
+    double *acc;
     int cur;                 /* 1, which of the [2] arrays is current */
     /* chunk sums of dissipated power */
     size_t nchunk_cap;       /* 1 */
