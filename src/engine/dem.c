@@ -103,8 +103,8 @@ static int pair_capacity(dem_t *d, size_t np, err_t *e)
         if (!q) return err_set(e, ERR_RUNTIME, "out of memory for %zu pairs", cap);
         *li[i] = q;
     }
-    uint8_t **u[] = {&d->ps[0], &d->ps[1], &d->pact, &d->pcross, &d->pin};
-    for (size_t i = 0; i < 5; i++) {
+    uint8_t **u[] = {&d->ps[0], &d->ps[1], &d->pact, &d->pin};
+    for (size_t i = 0; i < 4; i++) {
         uint8_t *q = realloc(*u[i], cap);
         if (!q) return err_set(e, ERR_RUNTIME, "out of memory for %zu pairs", cap);
         *u[i] = q;
@@ -387,7 +387,6 @@ static int build_list(dem_t *d, err_t *e)
         /* both buffers and the activity hold the contact: pairs of frozen
          * grains are not evaluated (compute_forces overwrites the rest) */
         d->pact[k] = (uint8_t)contact_active(dl, s);
-        d->pcross[k] = 0;
     }
     free(bonds);
     for (size_t p = 0; p < d->n; p++)
@@ -654,7 +653,7 @@ static void pair_chunk(dem_t *d, size_t ch, int direct)
     const int32_t *const slot = d->nl.slot;
     double *const incft = d->incft, *const acc = d->acc;
     const uint8_t *const pso = d->ps[o], *const origin = d->origin;
-    uint8_t *const psc = d->ps[c], *const pact = d->pact, *const pcross = d->pcross;
+    uint8_t *const psc = d->ps[c], *const pact = d->pact;
     uint8_t *const sact = d->sact;
     int32_t *const wl = d->wlist + ch * DEM_CHUNK, *const xl = d->xlist + ch * DEM_CHUNK;
     double P[DEM_NDISS] = {0};
@@ -701,7 +700,6 @@ static void pair_chunk(dem_t *d, size_t ch, int direct)
             psc[k] = (uint8_t)s;
             pact[k] = (uint8_t)act;
             if (!direct) sact[slot[2 * k]] = sact[slot[2 * k + 1]] = (uint8_t)act;
-            pcross[k] = (uint8_t)crossed;
             if (crossed) xl[nx++] = k; /* for the jump correction, in pair order */
             if (fz && (fz[i] == DEM_FROZEN || fz[j] == DEM_FROZEN) && (act || crossed)) {
                 /* wake the frozen one on a contact made or broken, or when
@@ -1243,7 +1241,7 @@ void dem_free(dem_t *d)
     free(d->ain), free(d->alist), free(d->newg), free(d->plist), free(d->newp), free(d->pin);
     free(d->prred), free(d->pmred), free(d->peta), free(d->pdelta[0]), free(d->pdelta[1]);
     free(d->pfcons[0]);
-    free(d->pfcons[1]), free(d->ps[0]), free(d->ps[1]), free(d->pact), free(d->pcross);
+    free(d->pfcons[1]), free(d->ps[0]), free(d->ps[1]), free(d->pact);
     free(d->incft), free(d->sact), free(d->acc), free(d->chunk_p), free(d->chunk_first);
     free(d->away), free(d->dep_root), free(d->dep_sum), free(d->dep_flag), free(d->dep_vel), free(d->ghost);
     neigh_free(&d->nl);
@@ -1277,7 +1275,6 @@ int dem_freeze(dem_t *d, const uint8_t *flag, err_t *e)
         d->pdelta[o][k] = d->pdelta[c][k];
         d->ps[o][k] = d->ps[c][k];
         d->pfcons[o][k] = d->pfcons[c][k];
-        d->pcross[k] = 0;
     }
     for (size_t p = 0; p < d->n; p++) {
         d->wd[o][p] = d->wd[c][p];
@@ -1337,7 +1334,6 @@ static void sleep_pass(dem_t *d)
             d->pdelta[o][k] = d->pdelta[c][k];
             d->ps[o][k] = d->ps[c][k];
             d->pfcons[o][k] = d->pfcons[c][k];
-            d->pcross[k] = 0;
             d->np_dead++;
         }
         d->wd[o][p] = d->wd[c][p];

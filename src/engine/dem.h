@@ -181,7 +181,7 @@ typedef struct {
     double *peta;            /* kg/s, the pair's friction regularisation (contact_eta) */
     double *pdelta[2], *pfcons[2]; /* m, N: overlap and conservative normal force (prev, cur) */
     uint8_t *ps[2];          /* 1, pair state (prev, cur) */
-    uint8_t *pact, *pcross;  /* 1, active; regime changed during the last drift */
+    uint8_t *pact;           /* 1, the pair's contact is active */
     /* per incidence (nl.inc order: each grain's pairs together, in pair order) */
     double *incft;           /* N, N m: the pair's force and torque on this grain (6 each) */
     uint8_t *sact;           /* 1, the pair's contact is active */
