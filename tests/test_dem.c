@@ -809,6 +809,104 @@ static void test_energy_stop(void)
 }
 
 
+/* Partial list builds with departed ghosts: a ghost is searched at a fixed
+ * parking place, so the builds after a departure can stay partial.  Two
+ * copies of one scene, with partial builds and without, must hold the same
+ * list after every step (pair for pair, in order) and the same state bit
+ * for bit; ghosts are in no pair; and a live grain rising towards the
+ * parking plane moves it (a full build), after which partial builds go on. */
+static void test_ghost_partial(void)
+{
+    reset("paper");
+    const double r = 1e-6, m = smass(r), R = 500e-6, skin = 0.3 * r;
+    contact_model cm;
+    err_t e = {0};
+    contact_setup(&cm, &mat, "paper", P.eta_factor, 1.0, &e);
+    /* a layer of 8 x 8 grains at rest, 0.1 r apart (pairs within the skin,
+     * no contact); 4 grains rising fast far above it, two alone and two in
+     * contact (they depart, the pair as one piece with its inner pair);
+     * another pair in contact rising slowly off a grain at rest, within its
+     * skin (it departs later, when the gap has opened: the plane is placed
+     * by then, so that build can be partial); two
+     * side by side within the skin of each other, rising together (never
+     * departed: their pair does not separate), and one sinking slowly
+     * towards the layer from high above (it keeps the rebuilds coming) */
+    enum { NL = 64, NR = 4, N = NL + NR + 3 + 3 };
+    double pos[3 * N] = {0}, vel[3 * N] = {0}, rad[N], mass[N];
+    for (int i = 0; i < NL; i++)
+        pos[3 * i] = 2.1 * r * (i % 8), pos[3 * i + 1] = 2.1 * r * (i / 8), pos[3 * i + 2] = 0.0;
+    const double deq = contact_delta_eq(&cm, r / 2);
+    for (int i = 0; i < NR; i++) {
+        pos[3 * (NL + i)] = i < 3 ? 4.0 * r * i : 8.0 * r + 2.0 * r - deq;
+        pos[3 * (NL + i) + 2] = 20e-6;
+        vel[3 * (NL + i) + 2] = 3.0;
+    }
+    const int a2 = NL + NR, s1 = NL + NR + 2;
+    pos[3 * a2] = 30e-6, pos[3 * a2 + 2] = 8e-6, vel[3 * a2 + 2] = 5.0;
+    pos[3 * (a2 + 1)] = 30e-6 + 2.1 * r, pos[3 * (a2 + 1) + 2] = 8e-6, vel[3 * (a2 + 1) + 2] = 5.0;
+    pos[3 * s1 + 1] = -20e-6, pos[3 * s1 + 2] = 12e-6, vel[3 * s1 + 2] = -1.0;
+    const int q0 = NL + NR + 3;
+    pos[3 * q0] = -20e-6, pos[3 * q0 + 1] = 20e-6, pos[3 * q0 + 2] = 20e-6;
+    for (int i = 1; i <= 2; i++) {
+        pos[3 * (q0 + i)] = -20e-6, pos[3 * (q0 + i) + 1] = 20e-6;
+        pos[3 * (q0 + i) + 2] = 20e-6 + 2.05 * r + (i - 1) * (2.0 * r - deq);
+        vel[3 * (q0 + i) + 2] = 1.0;
+    }
+    for (int i = 0; i < N; i++) rad[i] = r, mass[i] = m;
+    dem_params par = plain_params(1e-9, skin);
+    par.wall_center[2] = -R; /* sets "away"; no wall contacts */
+    par.wall_radius = R;
+    par.neigh_partial = 0.5;
+    dem_t a, b;
+    CHECK(dem_init(&a, N, pos, vel, NULL, rad, mass, NULL, &cm, &par, &e) == ERR_OK,
+          "ghost scene set up (partial builds)");
+    par.neigh_partial = 0.0;
+    CHECK(dem_init(&b, N, pos, vel, NULL, rad, mass, NULL, &cm, &par, &e) == ERR_OK,
+          "ghost scene set up (full builds only)");
+    int same = 1, clean = 1;
+    long partial_at_depart = -1, partial_at_repark = -1;
+    double park0 = NAN;
+    size_t removed_total = 0, departures = 0;
+    for (int s = 0; s < 12000 && same; s++) {
+        const long built = a.rebuilds;
+        same &= dem_step(&a, &e) == ERR_OK && dem_step(&b, &e) == ERR_OK;
+        /* right after a rebuild, when nothing has moved since: a new
+         * ghost's search place changed all the same */
+        if (a.rebuilds != built) {
+            double ek;
+            size_t na, ra = 0, rb = 0;
+            same &= dem_departed(&a, &ek, &na, &e) == ERR_OK && dem_departed(&b, &ek, &na, &e) == ERR_OK;
+            same &= dem_depart(&a, 1e-6, &ra, &e) == ERR_OK && dem_depart(&b, 1e-6, &rb, &e) == ERR_OK;
+            same &= ra == rb;
+            removed_total += ra;
+            departures += ra > 0;
+            if (ra && partial_at_depart < 0) partial_at_depart = a.partial_builds;
+        }
+        if (a.ghost && isnan(park0)) park0 = a.park_z;
+        if (!isnan(park0) && a.park_z != park0 && partial_at_repark < 0)
+            partial_at_repark = a.partial_builds;
+        same &= a.nl.np == b.nl.np && !memcmp(a.nl.pi, b.nl.pi, a.nl.np * sizeof *a.nl.pi) &&
+                !memcmp(a.nl.pj, b.nl.pj, a.nl.np * sizeof *a.nl.pj) &&
+                !memcmp(a.xr, b.xr, DEM_XR * (size_t)N * sizeof(double)) &&
+                !memcmp(a.kin, b.kin, DEM_KIN * (size_t)N * sizeof(double));
+        for (size_t k = 0; a.ghost && k < a.nl.np; k++)
+            clean &= !a.ghost[a.id[a.nl.pi[k]]] && !a.ghost[a.id[a.nl.pj[k]]];
+    }
+    CHECK(same, "partial and full builds: the same list after every step and the same state "
+          "bit for bit (%zu grains departed)", removed_total);
+    CHECK(removed_total == NR + 2 && departures == 2,
+          "the %d fast risers departed, then the slow pair (%zu grains in %zu departures); the "
+          "pair rising side by side did not", NR, removed_total, departures);
+    CHECK(clean, "no ghost is in a pair");
+    CHECK(partial_at_depart >= 0 && partial_at_repark > partial_at_depart,
+          "builds after the departure are partial (%ld partial at the departure, %ld when the "
+          "parking plane moved)", partial_at_depart, partial_at_repark);
+    CHECK(a.partial_builds > partial_at_repark && b.partial_builds == 0,
+          "partial builds go on after the plane moved (%ld of %ld builds partial)",
+          a.partial_builds, a.rebuilds);
+    dem_free(&a), dem_free(&b);
+}
+
 /* Departed material (dem_departed, dem_departure_clear, dem_departure_advance):
  * which pieces count as gone for good, the path check and the free flight. */
 static void test_departed(void)
@@ -932,6 +1030,7 @@ static void test_departed(void)
 int main(void)
 {
     test_departed();
+    test_ghost_partial();
     test_packing();
     test_energy_stop();
     test_neigh();

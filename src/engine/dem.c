@@ -303,9 +303,9 @@ static int build_list(dem_t *d, err_t *e)
         qsort(bonds, nb, sizeof *bonds, cmp_u64);
     }
     /* A partial build (neigh_update) needs the grains' order and the scene
-     * of the last build: not after a spatial sort, nor with ghosts (their
-     * search places change with the scene) */
-    int partial = d->par.neigh_partial > 0.0 && d->nl.built && !d->ghost;
+     * of the last build: not after a spatial sort; a ghost's search place
+     * (its parking place, below) counts as moved when it changed */
+    int partial = d->par.neigh_partial > 0.0 && d->nl.built;
     if (d->par.sort_every > 0 && d->rebuilds % d->par.sort_every == 0) {
         partial = 0;
         int st = spatial_sort(d, e);
@@ -318,13 +318,20 @@ static int build_list(dem_t *d, err_t *e)
         size_t nm = 0;
         for (size_t p = 0; p < d->n; p++) {
             d->nmoved[p] = (uint8_t)(DEM_X(d, p) != DEM_X0(d, p) || DEM_Y(d, p) != DEM_Y0(d, p) ||
-                                     DEM_Z(d, p) != DEM_Z0(d, p));
+                                     DEM_Z(d, p) != DEM_Z0(d, p) ||
+                                     (d->ghost && d->ghost[d->id[p]] != d->parked[p]));
             nm += d->nmoved[p];
         }
         partial = (double)nm <= d->par.neigh_partial * (double)d->n;
     }
-    /* ghosts (dem_depart) are out of the scene: for the search each sits
-     * alone on a line far above it, then goes back to where it left */
+    /* ghosts (dem_depart) are out of the scene: for the search they sit
+     * in a parking plane above it, each at its own place (by original
+     * index, a pitch apart, so none is within reach of another), then go
+     * back to where they left.  The plane stays where it is while every
+     * grain is at least a pitch below it (grains move less than half a
+     * skin between builds), so that a ghost's search place does not change
+     * and a partial build can follow; otherwise it is raised by the scene's
+     * height, and the build is full. */
     double *gpos = NULL;
     size_t ng = 0;
     if (d->ghost) {
@@ -334,17 +341,25 @@ static int build_list(dem_t *d, err_t *e)
             free(bonds);
             return err_set(e, ERR_RUNTIME, "out of memory for %zu departed grains", ng);
         }
-        double zmax = -INFINITY, rmax = 0.0;
+        double zmax = -INFINITY, zmin = INFINITY, rmax = 0.0;
         for (size_t p = 0; p < d->n; p++) {
             if (DEM_Z(d, p) > zmax) zmax = DEM_Z(d, p);
+            if (DEM_Z(d, p) < zmin) zmin = DEM_Z(d, p);
             if (DEM_R(d, p) > rmax) rmax = DEM_R(d, p);
         }
         const double pitch = 2.0 * (2.0 * rmax + d->par.skin + d->reach_max);
+        if (!(d->park_z >= zmax + pitch)) {
+            d->park_z = zmax + pitch + (zmax - zmin);
+            partial = 0;
+        }
+        const size_t row = (size_t)ceil(sqrt((double)d->n));
         size_t g = 0;
         for (size_t p = 0; p < d->n; p++) {
             if (!d->ghost[d->id[p]]) continue;
             gpos[3 * g] = DEM_X(d, p), gpos[3 * g + 1] = DEM_Y(d, p), gpos[3 * g + 2] = DEM_Z(d, p);
-            DEM_X(d, p) = 0.0, DEM_Y(d, p) = 0.0, DEM_Z(d, p) = zmax + pitch * (double)(g + 1);
+            const size_t id = (size_t)d->id[p];
+            DEM_X(d, p) = pitch * (double)(id % row), DEM_Y(d, p) = pitch * (double)(id / row);
+            DEM_Z(d, p) = d->park_z;
             g++;
         }
     }
@@ -360,6 +375,7 @@ static int build_list(dem_t *d, err_t *e)
             g++;
         }
         free(gpos);
+        for (size_t p = 0; p < d->n; p++) d->parked[p] = d->ghost[d->id[p]];
     }
     if (!st) st = pair_capacity(d, d->nl.np, e);
     if (st) {
@@ -1243,7 +1259,7 @@ void dem_free(dem_t *d)
     free(d->pfcons[0]);
     free(d->pfcons[1]), free(d->ps[0]), free(d->ps[1]), free(d->pact);
     free(d->incft), free(d->sact), free(d->acc), free(d->chunk_p), free(d->chunk_first);
-    free(d->away), free(d->dep_root), free(d->dep_sum), free(d->dep_flag), free(d->dep_vel), free(d->ghost);
+    free(d->away), free(d->dep_root), free(d->dep_sum), free(d->dep_flag), free(d->dep_vel), free(d->ghost), free(d->parked);
     neigh_free(&d->nl);
     memset(d, 0, sizeof *d);
 }
@@ -1680,8 +1696,10 @@ int dem_depart(dem_t *d, double t_left, size_t *removed, err_t *e)
     }
     if (!d->ghost) {
         d->ghost = calloc(n, 1);
+        d->parked = calloc(n, 1);
         d->dep_vel = calloc(9 * n, sizeof *d->dep_vel);
-        if (!d->ghost || !d->dep_vel)
+        d->park_z = NAN;
+        if (!d->ghost || !d->parked || !d->dep_vel)
             return err_set(e, ERR_RUNTIME, "out of memory for %zu grains", n);
     }
     /* the potential energy of the contacts inside the pieces goes with them */

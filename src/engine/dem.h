@@ -213,6 +213,9 @@ typedef struct {
     long events;             /* 1, contacts made or broken so far (force regime changes) */
     uint8_t *away;           /* 1, per grain (scene order): departed (dem_departed; NULL: none) */
     uint8_t *ghost;          /* 1, per grain (original order): taken out by dem_depart (NULL: none) */
+    uint8_t *parked;         /* 1, per grain (scene order): a ghost at the last list build, which
+                                searched it at its parking place (build_list) */
+    double park_z;           /* m, height of the ghosts' parking plane (NaN: not placed yet) */
     double *dep_vel;         /* m/s, rad/s, m: per grain (original order), its velocity and spin at
                                 t_end and its displacement from where it left to its place at t_end
                                 (9 each; dem_depart) */
