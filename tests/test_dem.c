@@ -588,7 +588,8 @@ static void test_threads_and_extremes(void)
     CHECK(r1.n == r2.n && !memcmp(r1.pos1, r2.pos1, 3 * r1.n * sizeof(double)) &&
               !memcmp(r1.vel1, r2.vel1, 3 * r1.n * sizeof(double)) &&
               !memcmp(r1.omega1, r2.omega1, 3 * r1.n * sizeof(double)),
-          "final state bit-identical for 1 and 2 threads (%zu grains, %ld steps)", r1.n, r1.steps);
+          "final state bit-identical for 1 thread (the pair loop sums into the grains) and 2 "
+          "threads (the incidence slots; %zu grains, %ld steps)", r1.n, r1.steps);
     CHECK(isfinite(r1.first_contact[0]) && r1.first_contact_time > 0,
           "first contact found at t = %.3g s", r1.first_contact_time);
     collide_result_free(&r1);

@@ -2,9 +2,9 @@
  * velocity Verlet integrator for positions and spins (solid spheres,
  * I = 2/5 m r^2), the chondrule wall, the drag outside the pile radius, and
  * the exact work accounting where the contact force jumps (docs/physics.md,
- * "The discontinuity").  Forces: each pair once (any thread), written at
- * both grains' incidence slots, then summed per grain in pair order, so that
- * results are bit-identical for any thread count. */
+ * "The discontinuity").  Forces: each pair once, summed per grain in pair
+ * order (one thread: into the grains' sums at once; several: at incidence
+ * slots, then summed), so results are bit-identical for any thread count. */
 #ifndef DUSTRIM_DEM_H
 #define DUSTRIM_DEM_H
 
