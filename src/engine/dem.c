@@ -648,8 +648,8 @@ static inline int regime(const contact_model *cm, int stateful, double delta, do
 }
 
 /* One chunk of the pair loop: forces of the active set's pairs into the
- * grains' incidence slots, the chunk's dissipated power, first pile-projectile
- * contact and grains to wake; in blocks of DEM_LANES pairs (see above). */
+ * grains' sums (direct) or incidence slots, the chunk's dissipated power, the
+ * first pile-projectile contact, grains to wake; in blocks of DEM_LANES. */
 static void pair_chunk(dem_t *d, size_t ch, int direct)
 {
     const int o = d->cur, c = o ^ 1;

@@ -122,12 +122,12 @@ enum { DEM_PRED_VX, DEM_PRED_VY, DEM_PRED_VZ, DEM_PRED_WX, DEM_PRED_WY, DEM_PRED
 #define DEM_WRRED(d, p) DEM_ROW(d, ref, DEM_REF, p, DEM_REF_WR)
 #define DEM_WETA(d, p) DEM_ROW(d, ref, DEM_REF, p, DEM_REF_WE)
 
-/* Grain activity (dem_freeze): active grains are integrated; frozen grains
- * stay at rest and cost no force evaluation until woken; pinned grains are
- * frozen for good (the boundary shell of a cut scene). */
-/* Doubles per grain in dem_t.acc. */
+/* Doubles per grain in dem_t.acc: the pair sums the one-thread force sweep
+ * forms in its pair loop (force, torque, active contacts and a spare, so a
+ * row is one 64-byte line), in the order in which the incidence slots would
+ * be summed (dem.c, pair_chunk). */
 enum { DEM_ACC = 8 };
-
+/* Grain activity (dem_freeze): active; frozen (at rest until woken); pinned for good. */
 enum { DEM_ACTIVE = 0, DEM_FROZEN = 1, DEM_PINNED = 2 };
 
 typedef struct {
