@@ -40,6 +40,78 @@ static dem_params plain_params(double dt, double skin)
     return p;
 }
 
+/* The search visits only the cells whose box comes within reach of the
+ * centre (neigh.c, axis_gap): exact lists against brute force in scenes
+ * that stress the cell geometry -- a dense polydisperse box around the
+ * origin (negative coordinates, floor below zero), and grains sitting on
+ * cell faces, edges and corners, a rounding error either side, with
+ * partners just inside the cut across the boundary. */
+static void test_neigh_cells(void)
+{
+    const double skin = 0.2e-6, cell = 2 * 0.6e-6 + skin;
+    err_t e = {0};
+    gsl_rng *g = rng_stream(1, "test-neigh-cells", 0, &e);
+    for (int scene = 0; scene < 2; scene++) {
+        size_t n = scene == 0 ? 3000 : 0;
+        double *xr = malloc(4 * 4000 * sizeof *xr);
+        if (scene == 0)
+            for (size_t i = 0; i < n; i++) {
+                for (int a = 0; a < 3; a++) xr[4 * i + a] = 30e-6 * (gsl_rng_uniform(g) - 0.5);
+                xr[4 * i + 3] = 0.5e-6 * pow(1 - gsl_rng_uniform(g) * (1 - pow(20.0, -2.5)), -0.4);
+            }
+        else
+            /* a grain on a cell corner (or a face or an edge), nudged by a
+             * few ulps either way, and a partner at 0.999 of the cut along
+             * a random direction */
+            for (int c = 0; c < 1000; c++) {
+                double *p = xr + 4 * n, *q = xr + 4 * (n + 1);
+                for (int a = 0; a < 3; a++) {
+                    double v = cell * (double)((long)(gsl_rng_uniform_int(g, 21)) - 10);
+                    if (gsl_rng_uniform(g) < 0.3) v += cell * gsl_rng_uniform(g);
+                    double ulps = (double)((long)gsl_rng_uniform_int(g, 7) - 3);
+                    p[a] = v + ulps * 1e-16 * (fabs(v) > 0 ? fabs(v) : 1e-6);
+                }
+                p[3] = 0.5e-6 * (1.0 + gsl_rng_uniform(g));
+                q[3] = 0.5e-6 * (1.0 + gsl_rng_uniform(g));
+                double dir[3], len = 0.0;
+                for (int a = 0; a < 3; a++) dir[a] = gsl_rng_uniform(g) - 0.5, len += dir[a] * dir[a];
+                len = sqrt(len);
+                double dist = 0.999 * (p[3] + q[3] + skin);
+                for (int a = 0; a < 3; a++) q[a] = p[a] + dist * dir[a] / len;
+                n += 2;
+            }
+        neigh_t nl;
+        neigh_init(&nl);
+        int st = neigh_build(&nl, n, xr, cell, skin, &e);
+        size_t brute = 0, found = 0;
+        for (size_t i = 0; i < n; i++)
+            for (size_t j = i + 1; j < n; j++) {
+                double d2 = 0.0, c = xr[4 * i + 3] + xr[4 * j + 3] + skin;
+                for (int a = 0; a < 3; a++) {
+                    double d = xr[4 * i + a] - xr[4 * j + a];
+                    d2 += d * d;
+                }
+                if (d2 < c * c) brute++;
+            }
+        for (size_t k = 0; k < nl.np; k++) {
+            int32_t i = nl.pi[k], j = nl.pj[k];
+            double d2 = 0.0, c = xr[4 * i + 3] + xr[4 * j + 3] + skin;
+            for (int a = 0; a < 3; a++) {
+                double d = xr[4 * (size_t)i + a] - xr[4 * (size_t)j + a];
+                d2 += d * d;
+            }
+            found += d2 < c * c && i != j;
+        }
+        CHECK(st == ERR_OK && nl.np == brute && found == brute && brute > (scene ? 999u : 1000u),
+              "%s: the list holds exactly the %zu brute-force pairs (got %zu)",
+              scene ? "grains on cell faces, edges and corners, partners across them"
+                    : "dense polydisperse box around the origin", brute, nl.np);
+        neigh_free(&nl);
+        free(xr);
+    }
+    gsl_rng_free(g);
+}
+
 static void test_neigh(void)
 {
     /* polydisperse random grains, 0.5-10 um, in a 60 um box */
@@ -1035,6 +1107,7 @@ int main(void)
     test_packing();
     test_energy_stop();
     test_neigh();
+    test_neigh_cells();
     test_lanes_exact();
     test_resting_pair();
     test_oblique();

@@ -151,6 +151,21 @@ static double grid_cells(const neigh_grid *g, double reach)
     return (2.0 * k + 1.0) * (2.0 * k + 1.0) * (2.0 * k + 1.0);
 }
 
+/* Slack of axis_gap, in cell edges: far above the rounding of a position's
+ * cell (floor of x / cell) and of its place in the cell, so that a cell that
+ * could hold a partner is never skipped (a tuning constant: the list is exact
+ * for any value >= 0 that covers the rounding; it only visits more cells). */
+#define NEIGH_GAP_SLACK 1e-9
+
+/* A lower bound (in cell edges) of the distance along one axis from a point
+ * at u (its place in its cell, 0..1) to the cell d cells away. */
+static inline double axis_gap(double u, int64_t d)
+{
+    double g = d > 0 ? (double)d - u : d < 0 ? u + (double)(-d) - 1.0 : 0.0;
+    g -= NEIGH_GAP_SLACK;
+    return g > 0.0 ? g : 0.0;
+}
+
 /* Append the partners of grain i found in grid g to b (the pairs i owns,
  * within reach = 2 r_i + cut_extra); returns how many.  cg holds the cell of
  * i (g itself, or the full grid of which g holds a subset). */
@@ -163,18 +178,29 @@ static size_t search(const neigh_grid *g, const neigh_grid *cg, int32_t i, const
     /* only cells that can hold a point within reach of the centre: a cell
      * |d| cells away is at least (|d| - 1) cell edges away along that axis */
     double c2 = g->cell * g->cell, reach2 = reach * reach;
+    /* where the centre sits in its cell (0..1 per axis), for the exact gap
+     * to each neighbouring cell along each axis (in cell edges) */
+    const double u[3] = {pi[0] / g->cell - (double)cg->cx[i], pi[1] / g->cell - (double)cg->cy[i],
+                         pi[2] / g->cell - (double)cg->cz[i]};
     for (int64_t dz = -k; dz <= k; dz++) {
         double gz = (double)(llabs(dz) > 0 ? llabs(dz) - 1 : 0);
+        const double az = axis_gap(u[2], dz);
         for (int64_t dy = -k; dy <= k; dy++) {
             double gy = (double)(llabs(dy) > 0 ? llabs(dy) - 1 : 0);
             double rest = reach2 - (gz * gz + gy * gy) * c2;
             if (rest < 0) continue;
+            const double ay = axis_gap(u[1], dy);
+            /* the exact gaps: what is left of the reach for the x axis */
+            const double restx = reach2 - (az * az + ay * ay) * c2;
+            if (restx < 0) continue;
             int64_t kx = k; /* (at k <= 2 pruning saves nothing: visit the whole row) */
             if (k > 2) {
                 kx = (int64_t)ceil(sqrt(rest) / g->cell) + 1;
                 if (kx > k) kx = k;
             }
             for (int64_t dx = -kx; dx <= kx; dx++) {
+                const double ax = axis_gap(u[0], dx);
+                if (ax * ax * c2 > restx) continue; /* no point of that cell is within reach */
                 int64_t qx = cg->cx[i] + dx, qy = cg->cy[i] + dy, qz = cg->cz[i] + dz;
                 size_t h = cell_hash(qx, qy, qz, g->nb);
                 const uint64_t key = cell_key(qx, qy, qz);
