@@ -40,6 +40,37 @@ static dem_params plain_params(double dt, double skin)
     return p;
 }
 
+/* Within the cut: grains i and j of xr (x, y, z, r rows) closer than
+ * r_i + r_j + skin. */
+static int within_cut(const double *xr, size_t i, size_t j, double skin)
+{
+    double d2 = 0.0, c = xr[4 * i + 3] + xr[4 * j + 3] + skin;
+    for (int a = 0; a < 3; a++) {
+        double d = xr[4 * i + a] - xr[4 * j + a];
+        d2 += d * d;
+    }
+    return d2 < c * c;
+}
+
+/* The pairs within the cut, by brute force. */
+static size_t brute_pairs(const double *xr, size_t n, double skin)
+{
+    size_t c = 0;
+    for (size_t i = 0; i < n; i++)
+        for (size_t j = i + 1; j < n; j++) c += (size_t)within_cut(xr, i, j, skin);
+    return c;
+}
+
+/* The pairs of the list that are within the cut (and not a grain with itself). */
+static size_t listed_within(const neigh_t *nl, const double *xr, double skin)
+{
+    size_t c = 0;
+    for (size_t k = 0; k < nl->np; k++)
+        c += nl->pi[k] != nl->pj[k] &&
+             within_cut(xr, (size_t)nl->pi[k], (size_t)nl->pj[k], skin);
+    return c;
+}
+
 /* The search visits only the cells whose box comes within reach of the
  * centre (neigh.c, axis_gap): exact lists against brute force in scenes
  * that stress the cell geometry -- a dense polydisperse box around the
@@ -83,25 +114,7 @@ static void test_neigh_cells(void)
         neigh_t nl;
         neigh_init(&nl);
         int st = neigh_build(&nl, n, xr, cell, skin, &e);
-        size_t brute = 0, found = 0;
-        for (size_t i = 0; i < n; i++)
-            for (size_t j = i + 1; j < n; j++) {
-                double d2 = 0.0, c = xr[4 * i + 3] + xr[4 * j + 3] + skin;
-                for (int a = 0; a < 3; a++) {
-                    double d = xr[4 * i + a] - xr[4 * j + a];
-                    d2 += d * d;
-                }
-                if (d2 < c * c) brute++;
-            }
-        for (size_t k = 0; k < nl.np; k++) {
-            int32_t i = nl.pi[k], j = nl.pj[k];
-            double d2 = 0.0, c = xr[4 * i + 3] + xr[4 * j + 3] + skin;
-            for (int a = 0; a < 3; a++) {
-                double d = xr[4 * (size_t)i + a] - xr[4 * (size_t)j + a];
-                d2 += d * d;
-            }
-            found += d2 < c * c && i != j;
-        }
+        size_t brute = brute_pairs(xr, n, skin), found = listed_within(&nl, xr, skin);
         CHECK(st == ERR_OK && nl.np == brute && found == brute && brute > (scene ? 999u : 1000u),
               "%s: the list holds exactly the %zu brute-force pairs (got %zu)",
               scene ? "grains on cell faces, edges and corners, partners across them"
@@ -136,17 +149,7 @@ static void test_neigh(void)
         xr[4 * i + 3] = r[i];
     }
     int st = neigh_build(&nl, n, xr, 2 * 0.6e-6 + skin, skin, &e);
-    size_t brute = 0, found = 0;
-    for (size_t i = 0; i < n; i++)
-        for (size_t j = i + 1; j < n; j++) {
-            double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j], c = r[i] + r[j] + skin;
-            if (dx * dx + dy * dy + dz * dz < c * c) brute++;
-        }
-    for (size_t k = 0; k < nl.np; k++) {
-        int32_t i = nl.pi[k], j = nl.pj[k];
-        double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j], c = r[i] + r[j] + skin;
-        if (dx * dx + dy * dy + dz * dz < c * c && i != j) found++;
-    }
+    size_t brute = brute_pairs(xr, n, skin), found = listed_within(&nl, xr, skin);
     CHECK(st == ERR_OK && nl.np == brute && found == brute,
           "hashed-cell list finds exactly the %zu brute-force pairs (got %zu)", brute, nl.np);
     int dup = 0, order = 1;
